@@ -1,0 +1,8 @@
+# firmware/: everything that decides.  Depends on hal/ and Eigen only; never on a board or OS header.
+add_subdirectory(core)
+add_subdirectory(joint)
+foreach(module erm canopen giru pa10 apps)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+    add_subdirectory(${module})
+  endif()
+endforeach()

@@ -1,0 +1,13 @@
+# sim_board/: the host-side virtual board.  plant/ and hal_sim/ are plain C++ (no OS), so the
+# processor-in-the-loop images can carry the same plant onto the emulated Cortex-M4F; the
+# transports and executables that need Linux are host-only.
+add_subdirectory(plant)
+add_subdirectory(hal_sim)
+foreach(module can erm pa10 giru)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+    add_subdirectory(${module})
+  endif()
+endforeach()
+if(FW_BOARD STREQUAL "host")
+  add_subdirectory(apps)
+endif()

@@ -1,0 +1,25 @@
+# Host executables of the virtual board.  Each robot's part of `kin` lives in kin/kin_<robot>.cpp;
+# each other app in its own folder.
+find_package(nlohmann_json 3 REQUIRED)
+
+set(KIN_SOURCES kin/kin_main.cpp)
+set(KIN_LIBS fw_core)
+foreach(robot erm pa10 giru)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/kin/kin_${robot}.cpp AND TARGET fw_${robot})
+    list(APPEND KIN_SOURCES kin/kin_${robot}.cpp)
+    list(APPEND KIN_LIBS fw_${robot})
+    string(TOUPPER ${robot} R)
+    list(APPEND KIN_DEFS KIN_HAS_${R}=1)
+  endif()
+endforeach()
+add_executable(kin ${KIN_SOURCES})
+target_link_libraries(kin PRIVATE ${KIN_LIBS} nlohmann_json::nlohmann_json)
+target_compile_definitions(kin PRIVATE ${KIN_DEFS})
+target_include_directories(kin PRIVATE ${PROJECT_SOURCE_DIR})
+
+file(GLOB app_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(dir ${app_dirs})
+  if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()

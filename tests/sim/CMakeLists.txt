@@ -1,0 +1,6 @@
+add_subdirectory(joint)
+foreach(module erm pa10 giru)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+    add_subdirectory(${module})
+  endif()
+endforeach()

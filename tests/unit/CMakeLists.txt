@@ -1,0 +1,11 @@
+add_subdirectory(core)
+add_subdirectory(joint)
+if(NOT FW_SANITIZE)
+  # Interposes malloc; cannot coexist with the sanitizer's allocator.
+  add_subdirectory(alloc)
+endif()
+foreach(module erm canopen giru pa10 board)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+    add_subdirectory(${module})
+  endif()
+endforeach()
