@@ -3,6 +3,7 @@
 # transports and executables that need Linux are host-only.
 add_subdirectory(plant)
 add_subdirectory(hal_sim)
+add_subdirectory(joint_demo)
 foreach(module can erm pa10 giru)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})

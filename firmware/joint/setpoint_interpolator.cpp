@@ -30,12 +30,15 @@ void InterpolatorNewTarget(SetpointInterpolatorState* s, float target, float per
 InterpolatedSetpoint InterpolatorStep(SetpointInterpolatorState* s, float dt) {
   const float before = s->elapsed;
   s->elapsed += dt;
-  if (s->elapsed >= s->ramp_time) {
+  // Half a tick of tolerance: elapsed is a float sum of dt and would otherwise land a hair
+  // short of (or past) the ramp end when the period is an exact multiple of dt.
+  const float half_tick = 0.5F * dt;
+  if (s->elapsed + half_tick >= s->ramp_time) {
     s->elapsed = s->ramp_time;
     // The tick that lands on the ramp end still moves at the ramp velocity; only ticks past
     // it (no new target arrived) hold still.  Keeps the feed-forward steady when targets
     // arrive exactly once per period.
-    const bool crossing = before < s->ramp_time;
+    const bool crossing = before + half_tick < s->ramp_time;
     return {s->target, crossing ? s->velocity : 0.0F};
   }
   return {s->start + s->velocity * s->elapsed, s->velocity};
