@@ -1,0 +1,11 @@
+# sim_can: CAN transports of the virtual board.  The in-process bus and the bit-length
+# arithmetic are plain C++ (they also go into the processor-in-the-loop image); the
+# SocketCAN port needs Linux and is host-only.
+set(SIM_CAN_SOURCES in_process_bus.cpp)
+set(SIM_CAN_HEADERS can_bits.hpp in_process_bus.hpp)
+if(FW_BOARD STREQUAL "host")
+  list(APPEND SIM_CAN_SOURCES socket_can_port.cpp)
+  list(APPEND SIM_CAN_HEADERS socket_can_port.hpp)
+endif()
+fw_library(sim_can SOURCES ${SIM_CAN_SOURCES} DEPS hal fw_core)
+fw_header_check(sim_can ${SIM_CAN_HEADERS})

@@ -1,0 +1,244 @@
+#include "sim_board/can/socket_can_port.hpp"
+
+#include <linux/can.h>
+#include <linux/can/error.h>
+#include <linux/can/raw.h>
+#include <net/if.h>
+#include <poll.h>
+#include <sys/ioctl.h>
+#include <sys/socket.h>
+#include <sys/uio.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+
+namespace sim {
+
+int64_t MonotonicMicros() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<int64_t>(ts.tv_sec) * 1000000 + ts.tv_nsec / 1000;
+}
+
+void ApplyCanErrorFrame(const can_frame& f, CanErrorState* s) {
+  ++s->error_frames;
+  const canid_t cls = f.can_id & CAN_ERR_MASK;
+  s->last_error_class = cls;
+  if (cls & CAN_ERR_CNT) {
+    // Counters are only meaningful when the driver says so.
+    s->tec = f.data[6];
+    s->rec = f.data[7];
+  }
+  if (cls & CAN_ERR_BUSOFF) {
+    s->state = hal::CanBusState::kBusOff;
+    return;
+  }
+  if (cls & CAN_ERR_RESTARTED) {
+    s->state = hal::CanBusState::kErrorActive;
+  }
+  if (cls & CAN_ERR_CRTL) {
+    const uint8_t c = f.data[1];
+    if (c & (CAN_ERR_CRTL_RX_PASSIVE | CAN_ERR_CRTL_TX_PASSIVE)) {
+      s->state = hal::CanBusState::kErrorPassive;
+    } else if (c & CAN_ERR_CRTL_ACTIVE) {
+      s->state = hal::CanBusState::kErrorActive;
+    }
+  }
+}
+
+SocketCanPort::~SocketCanPort() { Close(); }
+
+void SocketCanPort::Close() {
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
+}
+
+bool SocketCanPort::Open(const char* ifname, std::string* error) {
+  Close();
+  auto fail = [&](const char* what) {
+    if (error != nullptr) {
+      *error = std::string(what) + " (" + ifname + "): " + std::strerror(errno);
+    }
+    Close();
+    return false;
+  };
+  if (ifname == nullptr || std::strlen(ifname) >= IFNAMSIZ) {
+    errno = EINVAL;
+    return fail("bad interface name");
+  }
+  fd_ = ::socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW);
+  if (fd_ < 0) return fail("socket(PF_CAN)");
+
+  const unsigned int ifindex = if_nametoindex(ifname);
+  if (ifindex == 0) return fail("no such CAN interface");
+
+  // All error classes: bus-off, controller state and counters are what BusState() reports.
+  can_err_mask_t err_mask = CAN_ERR_MASK;
+  if (setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &err_mask, sizeof(err_mask)) != 0) {
+    return fail("CAN_RAW_ERR_FILTER");
+  }
+  // Count what the kernel drops when we read too slowly.
+  int one = 1;
+  if (setsockopt(fd_, SOL_SOCKET, SO_RXQ_OVFL, &one, sizeof(one)) != 0) {
+    return fail("SO_RXQ_OVFL");
+  }
+
+  sockaddr_can addr{};
+  addr.can_family = AF_CAN;
+  addr.can_ifindex = static_cast<int>(ifindex);
+  if (::bind(fd_, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) != 0) return fail("bind");
+  ifname_ = ifname;
+  stats_ = SocketCanStats{};
+  err_ = CanErrorState{};
+  return true;
+}
+
+bool SocketCanPort::SetFilters(const CanFilter* filters, size_t count) {
+  if (fd_ < 0 || count > kMaxFilters || (count > 0 && filters == nullptr)) return false;
+  can_filter k[kMaxFilters];
+  for (size_t i = 0; i < count; ++i) {
+    // EFF flag in the mask with a clear id bit: only 11-bit frames pass, as on the
+    // in-process bus.  RTR flag is not in the mask: data and remote frames both pass.
+    k[i].can_id = filters[i].id & CAN_SFF_MASK;
+    k[i].can_mask = (filters[i].mask & CAN_SFF_MASK) | CAN_EFF_FLAG;
+  }
+  const socklen_t len = static_cast<socklen_t>(count * sizeof(can_filter));
+  return setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_FILTER, count > 0 ? k : nullptr, len) == 0;
+}
+
+bool SocketCanPort::AcceptAll() {
+  if (fd_ < 0) return false;
+  can_filter all{};
+  all.can_id = 0;
+  all.can_mask = 0;
+  return setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_FILTER, &all, sizeof(all)) == 0;
+}
+
+bool SocketCanPort::SetReceiveOwn(bool on) {
+  if (fd_ < 0) return false;
+  int v = on ? 1 : 0;
+  return setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_RECV_OWN_MSGS, &v, sizeof(v)) == 0;
+}
+
+bool SocketCanPort::Send(const hal::CanFrame& frame) {
+  if (fd_ < 0 || !CanFrameValid(frame)) {
+    ++stats_.send_invalid;
+    return false;
+  }
+  can_frame f{};
+  f.can_id = frame.id;
+  if (frame.rtr) f.can_id |= CAN_RTR_FLAG;
+  f.len = frame.dlc;
+  if (!frame.rtr) std::memcpy(f.data, frame.data, frame.dlc);
+  return SendRaw(f);
+}
+
+bool SocketCanPort::SendRaw(const can_frame& f) {
+  if (fd_ < 0) {
+    ++stats_.send_errors;
+    return false;
+  }
+  const ssize_t n = ::write(fd_, &f, sizeof(f));
+  if (n == static_cast<ssize_t>(sizeof(f))) {
+    ++stats_.sent;
+    return true;
+  }
+  if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK || errno == ENOBUFS)) {
+    ++stats_.send_busy;
+  } else {
+    ++stats_.send_errors;
+  }
+  return false;
+}
+
+bool SocketCanPort::Receive(hal::CanFrame* frame) {
+  if (fd_ < 0) return false;
+  for (;;) {
+    can_frame f{};
+    iovec iov{&f, sizeof(f)};
+    alignas(cmsghdr) char control[CMSG_SPACE(sizeof(uint32_t))];
+    msghdr msg{};
+    msg.msg_iov = &iov;
+    msg.msg_iovlen = 1;
+    msg.msg_control = control;
+    msg.msg_controllen = sizeof(control);
+    const ssize_t n = ::recvmsg(fd_, &msg, MSG_DONTWAIT);
+    if (n < 0) {
+      if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) ++stats_.rx_errors;
+      return false;
+    }
+    for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
+      if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_RXQ_OVFL) {
+        uint32_t drops = 0;
+        std::memcpy(&drops, CMSG_DATA(c), sizeof(drops));
+        stats_.kernel_drops = drops;  // the kernel reports a running total
+      }
+    }
+    if (n != static_cast<ssize_t>(sizeof(can_frame))) {
+      ++stats_.rx_fd_dropped;
+      continue;
+    }
+    if (f.can_id & CAN_ERR_FLAG) {
+      ++stats_.error_frames;
+      ApplyCanErrorFrame(f, &err_);
+      continue;
+    }
+    if (f.can_id & CAN_EFF_FLAG) {
+      ++stats_.rx_eff_dropped;
+      continue;
+    }
+    const bool rtr = (f.can_id & CAN_RTR_FLAG) != 0;
+    const uint8_t len = f.len > 8 ? 8 : f.len;
+    *frame = hal::CanFrame{};
+    frame->id = static_cast<uint16_t>(f.can_id & CAN_SFF_MASK);
+    frame->dlc = len;
+    frame->rtr = rtr;
+    if (!rtr) std::memcpy(frame->data, f.data, len);
+    ++stats_.received;
+    return true;
+  }
+}
+
+hal::CanErrorCounters SocketCanPort::ErrorCounters() const {
+  hal::CanErrorCounters c;
+  c.tec = err_.tec;
+  c.rec = err_.rec;
+  c.rx_overruns = stats_.kernel_drops;
+  c.error_frames = err_.error_frames;
+  return c;
+}
+
+bool SocketCanPort::WaitReadable(int64_t timeout_us) const {
+  if (fd_ < 0) return false;
+  pollfd p{fd_, POLLIN, 0};
+  timespec ts{};
+  timespec* tsp = nullptr;
+  if (timeout_us >= 0) {
+    ts.tv_sec = static_cast<time_t>(timeout_us / 1000000);
+    ts.tv_nsec = static_cast<long>((timeout_us % 1000000) * 1000);
+    tsp = &ts;
+  }
+  for (;;) {
+    const int r = ::ppoll(&p, 1, tsp, nullptr);
+    if (r > 0) return (p.revents & POLLIN) != 0;
+    if (r == 0) return false;
+    if (errno != EINTR) return false;
+  }
+}
+
+bool SocketCanPort::ReceiveWait(hal::CanFrame* frame, int64_t timeout_us,
+                                bool (*accept)(const hal::CanFrame&, void*), void* ctx) {
+  const int64_t deadline = MonotonicMicros() + timeout_us;
+  for (;;) {
+    while (Receive(frame)) {
+      if (accept == nullptr || accept(*frame, ctx)) return true;
+    }
+    const int64_t left = deadline - MonotonicMicros();
+    if (left <= 0) return false;
+    WaitReadable(left);
+  }
+}
+
+}  // namespace sim
