@@ -5,7 +5,7 @@ namespace sim {
 uint32_t SimEncoder::RawCount() const {
   const uint8_t bits = CounterBits();
   const uint32_t mask = bits >= 32 ? 0xFFFFFFFFu : ((1u << bits) - 1u);
-  return (motor_->EncoderRaw() + static_cast<uint32_t>(glitch_)) & mask;
+  return (latched_ + static_cast<uint32_t>(glitch_)) & mask;
 }
 
 }  // namespace sim

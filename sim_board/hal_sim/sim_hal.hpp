@@ -20,11 +20,14 @@ class LockstepClock final : public hal::Clock {
   uint64_t now_us_ = 0;
 };
 
-// Encoder whose counter is the plant motor's, with fault injection for tests.
+// Encoder whose counter is the plant motor's, with fault injection for tests.  Like a
+// hardware counter register, the count is latched when the plant moves (Latch()), so reading
+// it costs the firmware what a register read costs, not the plant's arithmetic.
 class SimEncoder final : public hal::Encoder {
  public:
-  explicit SimEncoder(const DcMotor* motor) : motor_(motor) {}
+  explicit SimEncoder(const DcMotor* motor) : motor_(motor) { Latch(); }
   uint32_t RawCount() const override;
+  void Latch() { latched_ = motor_->EncoderRaw(); }
   uint8_t CounterBits() const override { return motor_->params().encoder_bits; }
   bool SignalFault() const override { return signal_fault_; }
 
@@ -34,6 +37,7 @@ class SimEncoder final : public hal::Encoder {
 
  private:
   const DcMotor* motor_;
+  uint32_t latched_ = 0;
   bool signal_fault_ = false;
   int32_t glitch_ = 0;
 };
@@ -90,7 +94,10 @@ class SimCycleCounter final : public hal::CycleCounter {
 struct SimJointHardware {
   explicit SimJointHardware(const DcMotorParams& p) : motor(p), encoder(&motor) {}
   // Advances the plant by dt with the present PWM/brake outputs.
-  void StepPlant(double dt) { motor.Step(pwm.duty(), pwm.Enabled(), brake.Get(), dt); }
+  void StepPlant(double dt) {
+    motor.Step(pwm.duty(), pwm.Enabled(), brake.Get(), dt);
+    encoder.Latch();
+  }
 
   DcMotor motor;
   SimEncoder encoder;

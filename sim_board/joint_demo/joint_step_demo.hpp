@@ -20,7 +20,7 @@ class JointStepExperiment {
  public:
   static constexpr uint32_t kLoopHz = 10000;
   static constexpr uint32_t kTraceDecimation = 100;  // one trace sample every 10 ms
-  static constexpr uint32_t kTraceCapacity = 128;
+  static constexpr uint32_t kTraceCapacity = 256;
 
   JointStepExperiment(const hal::CycleCounter* cycles, float step_units);
 

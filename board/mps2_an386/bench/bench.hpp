@@ -17,4 +17,17 @@ class Reporter {
   void Measure(const char* key, Fn fn, void* context, uint32_t iterations, uint32_t warmup = 10);
 };
 
+// For tasks that need the world to move between calls (a plant step, new CAN frames): time
+// each call with Time(), do the untimed work in between, then Report() once.
+class Accumulator {
+ public:
+  void Time(Fn fn, void* context);
+  void Report(const char* key) const;
+
+ private:
+  uint64_t total_ = 0;
+  uint32_t worst_ = 0;
+  uint32_t calls_ = 0;
+};
+
 }  // namespace bench

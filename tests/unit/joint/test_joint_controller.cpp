@@ -93,6 +93,7 @@ TEST(JointControllerSafety, FollowingErrorTrips) {
   for (int i = 0; i < 200; ++i) {
     loop.Tick();
     hw.motor.Step(hw.pwm.duty(), hw.pwm.Enabled(), true, 1e-4);
+    hw.encoder.Latch();
   }
   CHECK_TRUE(faults.Active(fw::Fault::kFollowingError));
   CHECK_FALSE(hw.pwm.Enabled());

@@ -1,0 +1,44 @@
+# QEMU mps2-an386 images: processor-in-the-loop runs and instruction-count benchmarks.
+add_library(mps2_board STATIC semihosting.cpp systick_counter.cpp)
+target_include_directories(mps2_board PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(mps2_board PUBLIC hal)
+target_compile_options(mps2_board PRIVATE ${FW_WARNINGS})
+
+set(MPS2_LD ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386.ld)
+
+# The joint loop against the motor plant, on the emulated MCU (tests/target).
+fw_image(pil_joint_step LINKER_SCRIPT ${MPS2_LD} SOURCES pil_joint_step.cpp
+         LIBS mps2_board sim_joint_demo)
+
+# Instruction counts per firmware task: bench/bench_<module>.cpp each contribute
+# RunBench<Module>(); this list calls whichever exist.
+set(BENCH_SOURCES bench/bench_main.cpp bench/bench_reporter.cpp)
+set(BENCH_DECLS "")
+set(BENCH_CALLS "")
+set(BENCH_LIBS mps2_board sim_joint_demo)
+file(GLOB bench_files ${CMAKE_CURRENT_SOURCE_DIR}/bench/bench_*.cpp)
+foreach(f ${bench_files})
+  get_filename_component(stem ${f} NAME_WE)
+  string(REPLACE "bench_" "" module ${stem})
+  if(module STREQUAL "main" OR module STREQUAL "reporter")
+    continue()
+  endif()
+  if(NOT module STREQUAL "joint" AND NOT TARGET fw_${module})
+    continue()
+  endif()
+  string(SUBSTRING ${module} 0 1 first)
+  string(SUBSTRING ${module} 1 -1 rest)
+  string(TOUPPER ${first} first)
+  list(APPEND BENCH_SOURCES ${f})
+  string(APPEND BENCH_DECLS "void RunBench${first}${rest}(bench::Reporter& r);\n")
+  string(APPEND BENCH_CALLS "  RunBench${first}${rest}(r);\n")
+  if(TARGET fw_${module})
+    list(APPEND BENCH_LIBS fw_${module})
+  endif()
+  if(TARGET sim_${module})
+    list(APPEND BENCH_LIBS sim_${module})
+  endif()
+endforeach()
+configure_file(bench/bench_modules.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/bench_modules.cpp)
+list(APPEND BENCH_SOURCES ${CMAKE_CURRENT_BINARY_DIR}/bench_modules.cpp)
+fw_image(bench LINKER_SCRIPT ${MPS2_LD} SOURCES ${BENCH_SOURCES} LIBS ${BENCH_LIBS})

@@ -1,0 +1,10 @@
+/* STM32F405/F407: 1 MB flash at 0x08000000, 128 KB SRAM (SRAM1+SRAM2) at 0x20000000,
+   64 KB CCM at 0x10000000 (CPU-only: no DMA; used for the stack). */
+MEMORY
+{
+  FLASH (rx)  : ORIGIN = 0x08000000, LENGTH = 1024K
+  RAM   (rwx) : ORIGIN = 0x20000000, LENGTH = 128K
+  CCM   (rw)  : ORIGIN = 0x10000000, LENGTH = 64K
+}
+STACK_SIZE = 4K;
+INCLUDE common.ld
