@@ -1,0 +1,13 @@
+# STM32F405/F407 images (168 MHz Cortex-M4F).
+add_library(stm32f4_board STATIC dwt_counter.cpp systick_tick.cpp)
+target_include_directories(stm32f4_board PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(stm32f4_board PUBLIC hal)
+target_compile_options(stm32f4_board PRIVATE ${FW_WARNINGS})
+
+set(STM32F4_LD ${CMAKE_CURRENT_SOURCE_DIR}/stm32f405.ld)
+
+# Self-test image: the joint loop servoing the on-chip motor model through the 1 rad step,
+# scheduled by the real 10 kHz SysTick tick and timed by the DWT cycle counter.  Results stay
+# in RAM (g_selftest) for a debugger: `arm-none-eabi-gdb -ex 'print g_selftest'`.
+fw_image(joint_selftest_stm32f4 LINKER_SCRIPT ${STM32F4_LD} SOURCES joint_selftest.cpp
+         LIBS stm32f4_board sim_joint_demo)
