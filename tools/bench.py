@@ -30,7 +30,8 @@ def target_instructions():
     if out.returncode != 0:
         sys.exit("bench: bench.elf failed under QEMU:\n" + out.stdout + out.stderr)
     figures = {}
-    for line in out.stdout.splitlines():
+    # QEMU writes the semihosting console to stderr.
+    for line in (out.stdout + out.stderr).splitlines():
         w = line.split()
         if len(w) == 4 and w[0] == "bench":
             figures[w[1]] = {"mean": int(w[2]), "max": int(w[3])}
