@@ -1,0 +1,38 @@
+# HIL tests: real processes speaking CAN over a real SocketCAN interface (vcan0).  Each test
+# executable is registered through tools/vcan-run, which runs it directly where the host
+# kernel has vcan and inside User-Mode Linux where it has none (this machine).
+#   ctest -L hil            (from any build directory of the host preset)
+set(HIL_RUNNER ${PROJECT_SOURCE_DIR}/tools/vcan-run)
+
+# hil_test(NAME SOURCES ... [LIBS ...] [DEPENDS executables...])
+function(hil_test name)
+  cmake_parse_arguments(T "" "TIMEOUT" "SOURCES;LIBS;DEPENDS" ${ARGN})
+  add_executable(${name} ${T_SOURCES} hil_support.cpp $<TARGET_OBJECTS:test_main>)
+  target_link_libraries(${name} PRIVATE cpputest sim_can ${T_LIBS})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_compile_options(${name} PRIVATE -Wall -Wextra -Werror)
+  # Where the node executables are: the same bin/ as the test.
+  target_compile_definitions(${name} PRIVATE HIL_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+  if(T_DEPENDS)
+    add_dependencies(${name} ${T_DEPENDS})
+  endif()
+  if(NOT T_TIMEOUT)
+    set(T_TIMEOUT 300)
+  endif()
+  # vcan-run's own timeout is a little shorter than ctest's, so a hung guest is reported
+  # as a timeout with its console rather than killed silently.
+  math(EXPR uml_timeout "${T_TIMEOUT} - 20")
+  add_test(NAME ${name}
+           COMMAND ${HIL_RUNNER} -q --timeout ${uml_timeout} $<TARGET_FILE:${name}> -c -v)
+  set_tests_properties(${name} PROPERTIES LABELS hil TIMEOUT ${T_TIMEOUT}
+                       # UML boots share the machine's 2 cores; one at a time.
+                       RESOURCE_LOCK vcan_uml)
+endfunction()
+
+hil_test(hil_can_transport SOURCES test_transport.cpp)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_drive_node.cpp AND TARGET drive_node)
+  hil_test(hil_drive_node SOURCES test_drive_node.cpp LIBS ${HIL_CANOPEN_LIBS} DEPENDS drive_node)
+endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_wrist_node.cpp AND TARGET wrist_node)
+  hil_test(hil_wrist_node SOURCES test_wrist_node.cpp DEPENDS wrist_node)
+endif()

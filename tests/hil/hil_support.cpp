@@ -1,0 +1,119 @@
+#include "tests/hil/hil_support.hpp"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+namespace hil {
+
+const char* Interface() {
+  const char* e = std::getenv("HIL_CAN_IFACE");
+  return (e != nullptr && *e != '\0') ? e : "vcan0";
+}
+
+std::string BinPath(const char* name) { return std::string(HIL_BIN_DIR) + "/" + name; }
+
+bool NodeProcess::Start(const std::string& path, const std::vector<std::string>& args) {
+  Stop();
+  if (!log_path_.empty()) unlink(log_path_.c_str());
+  char tmpl[] = "/tmp/hil_node_XXXXXX";
+  const int log_fd = mkstemp(tmpl);
+  if (log_fd < 0) return false;
+  log_path_ = tmpl;
+  std::vector<char*> argv;
+  argv.push_back(const_cast<char*>(path.c_str()));
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  const pid_t pid = fork();
+  if (pid < 0) {
+    close(log_fd);
+    return false;
+  }
+  if (pid == 0) {
+    dup2(log_fd, STDOUT_FILENO);
+    dup2(log_fd, STDERR_FILENO);
+    execv(path.c_str(), argv.data());
+    _exit(127);
+  }
+  close(log_fd);
+  pid_ = pid;
+  return true;
+}
+
+NodeProcess::~NodeProcess() {
+  Stop();
+  if (!log_path_.empty()) unlink(log_path_.c_str());
+}
+
+bool NodeProcess::Running() {
+  if (pid_ <= 0) return false;
+  int st = 0;
+  return waitpid(pid_, &st, WNOHANG) == 0;
+}
+
+int NodeProcess::Stop() {
+  if (pid_ <= 0) return 0;
+  int st = 0;
+  int result = 0;
+  kill(pid_, SIGTERM);
+  for (int i = 0; i < 200; ++i) {  // up to 2 s for a clean exit
+    const pid_t r = waitpid(pid_, &st, WNOHANG);
+    if (r == pid_) {
+      result = WIFEXITED(st) ? WEXITSTATUS(st) : -WTERMSIG(st);
+      pid_ = -1;
+      return result;
+    }
+    if (r < 0) {
+      pid_ = -1;
+      return -1;
+    }
+    timespec ts{0, 10000000};
+    nanosleep(&ts, nullptr);
+  }
+  kill(pid_, SIGKILL);
+  waitpid(pid_, &st, 0);
+  pid_ = -1;
+  return -SIGKILL;
+}
+
+std::string NodeProcess::Log() const {
+  std::ifstream in(log_path_);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+bool WaitFor(sim::SocketCanPort* port, uint16_t id, hal::CanFrame* out, int64_t timeout_us) {
+  struct Ctx {
+    uint16_t id;
+  } ctx{id};
+  return port->ReceiveWait(
+      out, timeout_us,
+      [](const hal::CanFrame& f, void* c) { return f.id == static_cast<Ctx*>(c)->id; }, &ctx);
+}
+
+void Drain(sim::SocketCanPort* port) {
+  hal::CanFrame f;
+  while (port->Receive(&f)) {
+  }
+}
+
+hal::CanFrame Frame(uint16_t id, std::initializer_list<uint8_t> bytes) {
+  hal::CanFrame f;
+  f.id = id;
+  uint8_t n = 0;
+  for (uint8_t b : bytes) {
+    if (n < 8) f.data[n] = b;
+    ++n;
+  }
+  f.dlc = n;
+  return f;
+}
+
+}  // namespace hil
