@@ -1,0 +1,132 @@
+#include <cmath>
+#include <random>
+
+#include "CppUTest/TestHarness.h"
+#include "firmware/giru/giru_cube.hpp"
+
+namespace {
+
+giru::CubeConfig Test2Cube() {
+  giru::CubeConfig c;
+  c.min_m[0] = 0.08F;
+  c.max_m[0] = 0.15F;
+  c.min_m[1] = 0.10F;
+  c.max_m[1] = 0.25F;
+  return c;
+}
+
+// Nearest point of the box by brute force over a grid of the box (independent of the clamp).
+void BruteNearest(const giru::CubeConfig& c, const float x[3], float out[3]) {
+  double best = 1e9;
+  const int n = 70;
+  for (int i = 0; i <= n; ++i)
+    for (int j = 0; j <= n; ++j)
+      for (int k = 0; k <= 20; ++k) {
+        const double p[3] = {c.min_m[0] + (c.max_m[0] - c.min_m[0]) * i / n,
+                             c.min_m[1] + (c.max_m[1] - c.min_m[1]) * j / n,
+                             c.min_m[2] + (c.max_m[2] - c.min_m[2]) * k / 20.0};
+        const double d = std::hypot(p[0] - x[0], p[1] - x[1], p[2] - x[2]);
+        if (d < best) {
+          best = d;
+          for (int a = 0; a < 3; ++a) out[a] = static_cast<float>(p[a]);
+        }
+      }
+}
+
+}  // namespace
+
+TEST_GROUP(GiruCube){};
+
+TEST(GiruCube, InsideIsFreeWithNoForce) {
+  const giru::CubeConfig c = Test2Cube();
+  giru::CubeState s;
+  giru::CubeOutput o;
+  const float x[3] = {0.12F, 0.2F, 0.0F};
+  giru::CubeStep(c, &s, x, &o);
+  CHECK(o.mode == giru::CubeMode::kFree);
+  for (int k = 0; k < 3; ++k) {
+    DOUBLES_EQUAL(x[k], o.x_d_m[k], 0.0);
+    DOUBLES_EQUAL(0.0, o.force_n[k], 0.0);
+  }
+  LONGS_EQUAL(0, s.switches);
+}
+
+TEST(GiruCube, OutsideProjectsToNearestBoxPointAndPushesBack) {
+  const giru::CubeConfig c = Test2Cube();
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<float> u(0.0F, 0.35F);
+  for (int n = 0; n < 30; ++n) {
+    giru::CubeState s;
+    giru::CubeOutput o;
+    const float x[3] = {u(rng), u(rng), 0.0F};
+    giru::CubeStep(c, &s, x, &o);
+    float ref[3];
+    BruteNearest(c, x, ref);
+    // Grid spacing 1-2 mm: the clamp must be at least as near as the best grid point.
+    const double d_clamp = std::hypot(o.x_d_m[0] - x[0], o.x_d_m[1] - x[1], o.x_d_m[2] - x[2]);
+    const double d_grid = std::hypot(ref[0] - x[0], ref[1] - x[1], ref[2] - x[2]);
+    CHECK(d_clamp <= d_grid + 1e-7);
+    for (int k = 0; k < 3; ++k) DOUBLES_EQUAL(ref[k], o.x_d_m[k], 2.2e-3);
+    const bool outside = d_clamp > 0.0;
+    CHECK(outside == (o.mode == giru::CubeMode::kAutomatic));
+    if (outside) {
+      // Spring on the penetration, pointing back inside (unless clipped).
+      const double f = std::hypot(o.force_n[0], o.force_n[1], o.force_n[2]);
+      const double expect = std::fmin(c.wall_stiffness_n_per_m * d_clamp, c.max_force_n);
+      DOUBLES_EQUAL(expect, f, 1e-4);
+      for (int k = 0; k < 3; ++k) CHECK(o.force_n[k] * (o.x_d_m[k] - x[k]) >= 0.0F);
+    }
+  }
+}
+
+TEST(GiruCube, NoChatterWhenHoveringAtAFace) {
+  // The command dithers +-0.3 mm about the x = 0.15 face for 2000 periods: one switch in.
+  const giru::CubeConfig c = Test2Cube();
+  giru::CubeState s;
+  giru::CubeOutput o;
+  int raw_crossings = 0;
+  bool was_out = false;
+  for (int k = 0; k < 2000; ++k) {
+    const float x[3] = {0.15F + 3e-4F * std::sin(0.37F * static_cast<float>(k)), 0.2F, 0.0F};
+    giru::CubeStep(c, &s, x, &o);
+    const bool out = x[0] > 0.15F;
+    if (out != was_out) ++raw_crossings;
+    was_out = out;
+  }
+  CHECK(raw_crossings > 100);  // without hysteresis the flag would toggle this often
+  LONGS_EQUAL(1, s.switches);
+  CHECK(o.mode == giru::CubeMode::kAutomatic);
+  // Inside by less than the band: stays automatic.
+  for (int k = 0; k < 100; ++k) {
+    const float x[3] = {0.15F - 0.5F * c.exit_band_m, 0.2F, 0.0F};
+    giru::CubeStep(c, &s, x, &o);
+  }
+  CHECK(o.mode == giru::CubeMode::kAutomatic);
+  // Deeper than the band for N-1 periods: still automatic; the N-th releases.
+  const float in[3] = {0.15F - 2.0F * c.exit_band_m, 0.2F, 0.0F};
+  for (int k = 0; k < c.exit_periods - 1; ++k) giru::CubeStep(c, &s, in, &o);
+  CHECK(o.mode == giru::CubeMode::kAutomatic);
+  giru::CubeStep(c, &s, in, &o);
+  CHECK(o.mode == giru::CubeMode::kFree);
+  LONGS_EQUAL(2, s.switches);
+}
+
+TEST(GiruCube, ForceIsClipped) {
+  const giru::CubeConfig c = Test2Cube();
+  giru::CubeState s;
+  giru::CubeOutput o;
+  const float x[3] = {0.30F, 0.2F, 0.0F};  // 150 mm through the wall
+  giru::CubeStep(c, &s, x, &o);
+  CHECK(o.force_limited);
+  DOUBLES_EQUAL(-c.max_force_n, o.force_n[0], 1e-5);
+}
+
+TEST(GiruCube, ConfigValidation) {
+  giru::CubeConfig c = Test2Cube();
+  CHECK(giru::CubeConfigValid(c));
+  c.max_m[0] = c.min_m[0];
+  CHECK_FALSE(giru::CubeConfigValid(c));
+  c = Test2Cube();
+  c.min_m[2] = NAN;
+  CHECK_FALSE(giru::CubeConfigValid(c));
+}
