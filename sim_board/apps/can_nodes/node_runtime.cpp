@@ -1,0 +1,151 @@
+#include "sim_board/apps/can_nodes/node_runtime.hpp"
+
+#include <time.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+
+namespace can_nodes {
+
+volatile std::sig_atomic_t g_stop = 0;
+
+namespace {
+void OnStop(int) { g_stop = 1; }
+
+bool ParseU32(const char* s, uint32_t* out) {
+  char* end = nullptr;
+  const unsigned long v = std::strtoul(s, &end, 0);
+  if (end == s || *end != '\0' || v > 0xFFFFFFFFul) return false;
+  *out = static_cast<uint32_t>(v);
+  return true;
+}
+
+int64_t MonoNs() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
+}
+
+void SleepUntilNs(int64_t t_ns) {
+  timespec ts{};
+  ts.tv_sec = static_cast<time_t>(t_ns / 1000000000);
+  ts.tv_nsec = static_cast<long>(t_ns % 1000000000);
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) != 0 && !g_stop) {
+  }
+}
+}  // namespace
+
+void InstallStopHandlers() {
+  struct sigaction sa {};
+  sa.sa_handler = OnStop;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGTERM, &sa, nullptr);
+  sigaction(SIGINT, &sa, nullptr);
+}
+
+bool ParseNodeOptions(int argc, char** argv, const char* usage, NodeOptions* o, ExtraOption extra,
+                      void* ctx) {
+  auto fail = [&](const char* why, const char* what) {
+    std::fprintf(stderr, "%s: %s%s%s\n%s", argv[0], why, what ? " " : "", what ? what : "", usage);
+    return false;
+  };
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    const char* v = i + 1 < argc ? argv[i + 1] : nullptr;
+    uint32_t u = 0;
+    if (a == "--help" || a == "-h") {
+      std::fputs(usage, stdout);
+      std::exit(0);
+    } else if (a == "--bus") {
+      if (!v) return fail("missing value for", "--bus");
+      o->bus = v;
+      ++i;
+    } else if (a == "--node") {
+      if (!v || !ParseU32(v, &u) || u < 1 || u > 127) return fail("--node needs 1..127, got", v);
+      o->node = static_cast<int>(u);
+      ++i;
+    } else if (a == "--tick-us") {
+      if (!v || !ParseU32(v, &u) || u == 0) return fail("--tick-us needs a positive integer, got", v);
+      o->tick_us = u;
+      ++i;
+    } else if (a == "--wake-us") {
+      if (!v || !ParseU32(v, &u)) return fail("--wake-us needs an integer, got", v);
+      o->wake_us = u;
+      ++i;
+    } else if (a == "--duration") {
+      char* end = nullptr;
+      if (!v) return fail("missing value for", "--duration");
+      o->duration_s = std::strtod(v, &end);
+      if (end == v || *end != '\0' || !(o->duration_s >= 0.0)) return fail("bad --duration", v);
+      ++i;
+    } else if (a == "--free-run") {
+      o->free_run = true;
+    } else if (a == "--verbose" || a == "-v") {
+      o->verbose = true;
+    } else if (extra != nullptr && a.rfind("--", 0) == 0) {
+      // Flags first, then options with a value.
+      if (extra(a, nullptr, ctx)) continue;
+      if (v != nullptr && extra(a, v, ctx)) {
+        ++i;
+        continue;
+      }
+      return fail("bad option or value:", argv[i]);
+    } else {
+      return fail("unknown argument", argv[i]);
+    }
+  }
+  if (o->bus.empty()) return fail("--bus IFACE is required", nullptr);
+  if (o->node < 0) return fail("--node N is required", nullptr);
+  return true;
+}
+
+LoopStats RunLoop(const NodeOptions& o, LoopClock* clock, bool (*step)(uint64_t, void*), void* ctx,
+                  void (*wake_fn)(void*)) {
+  LoopStats st;
+  const uint64_t tick = o.tick_us;
+  const uint64_t end_us =
+      o.duration_s > 0.0 ? static_cast<uint64_t>(o.duration_s * 1e6) : UINT64_MAX;
+  const int64_t t0 = MonoNs();
+  uint64_t node_us = 0;  // time of the next tick
+  const uint64_t wake = o.wake_us == 0 ? tick : (o.wake_us < tick ? tick : o.wake_us);
+  uint64_t next_free_wake = 0;
+  while (!g_stop && node_us < end_us) {
+    if (o.free_run) {
+      if (node_us >= next_free_wake) {
+        if (wake_fn != nullptr) wake_fn(ctx);
+        next_free_wake += wake;
+      }
+      clock->Set(node_us);
+      if (!step(node_us, ctx)) break;
+      ++st.ticks;
+      node_us += tick;
+      continue;
+    }
+    // Every tick whose time has come runs now, in order, with its own time stamp.
+    const int64_t now_ns = MonoNs() - t0;
+    const uint64_t wall_us = static_cast<uint64_t>(now_ns / 1000);
+    if (wall_us > node_us + 100000) {
+      // More than 100 ms behind (stopped in a debugger, starved): skip ahead rather than
+      // replay a burst that would look like a flood of frames.
+      const uint64_t skip = (wall_us - node_us) / tick;
+      st.skipped_ticks += skip;
+      node_us += skip * tick;
+    }
+    if (wall_us > node_us + wake + tick) ++st.late_wakeups;
+    if (wake_fn != nullptr) wake_fn(ctx);
+    while (node_us <= wall_us && node_us < end_us) {
+      clock->Set(node_us);
+      if (!step(node_us, ctx)) return st;
+      ++st.ticks;
+      node_us += tick;
+    }
+    ++st.wakeups;
+    // Next wake-up on the wake grid (absolute: no drift).
+    const uint64_t next_wake = (node_us + wake - 1) / wake * wake;
+    SleepUntilNs(t0 + static_cast<int64_t>(next_wake) * 1000);
+  }
+  return st;
+}
+
+}  // namespace can_nodes

@@ -1,0 +1,135 @@
+#include "sim_board/apps/can_nodes/wrist_encoder_node.hpp"
+
+#include <cstddef>
+
+#include "firmware/canopen/pdo.hpp"
+#include "firmware/canopen/sync.hpp"
+
+namespace can_nodes {
+
+namespace {
+using canopen::OdAccess;
+using canopen::OdType;
+using canopen::OdVar;
+constexpr canopen::OdEntry kWristEntries[] = {
+    OdVar(0x1000, 0, OdType::kU32, OdAccess::kRo, offsetof(WristObjects, device_type), "Device type", 0x00020196),
+    OdVar(0x1017, 0, OdType::kU16, OdAccess::kRw, offsetof(WristObjects, hb_producer_ms), "Producer heartbeat time", 100),
+    OdVar(0x2100, 0, OdType::kU8, OdAccess::kConst, offsetof(WristObjects, angles_count), "Wrist angles: entries", 2),
+    OdVar(0x2100, 1, OdType::kI32, OdAccess::kRo, offsetof(WristObjects, theta4_urad), "theta4 (urad)", 0),
+    OdVar(0x2100, 2, OdType::kI32, OdAccess::kRo, offsetof(WristObjects, theta5_urad), "theta5 (urad)", 0),
+    OdVar(0x2101, 0, OdType::kU32, OdAccess::kRo, offsetof(WristObjects, tpdos_sent), "TPDOs sent", 0),
+};
+constexpr canopen::OdTable kWristOd{kWristEntries, sizeof(kWristEntries) / sizeof(kWristEntries[0]),
+                                    sizeof(WristObjects)};
+static_assert(canopen::OdTableValid(kWristOd), "wrist object dictionary layout");
+}  // namespace
+
+hal::CanFrame EncodeWristTpdo(uint8_t node_id, int32_t theta4_urad, int32_t theta5_urad) {
+  hal::CanFrame f = canopen::MakeFrame(static_cast<uint16_t>(canopen::kCobTpdo1Base + node_id),
+                                       WristEncoderNode::kTpdoLength);
+  canopen::PutLe(&f.data[0], static_cast<uint32_t>(theta4_urad), 4);
+  canopen::PutLe(&f.data[4], static_cast<uint32_t>(theta5_urad), 4);
+  return f;
+}
+
+bool DecodeWristTpdo(const hal::CanFrame& f, uint8_t node_id, int32_t* theta4_urad,
+                     int32_t* theta5_urad) {
+  if (f.id != canopen::kCobTpdo1Base + node_id || f.rtr || f.dlc != WristEncoderNode::kTpdoLength) {
+    return false;
+  }
+  *theta4_urad = canopen::GetI32(&f.data[0]);
+  *theta5_urad = canopen::GetI32(&f.data[4]);
+  return true;
+}
+
+WristEncoderNode::WristEncoderNode(uint8_t node_id, hal::CanPort* can)
+    : node_id_(canopen::ValidNodeId(node_id) ? node_id : kDefaultNodeId),
+      can_(can),
+      sdo_(&kWristOd, &od_, nullptr) {}
+
+void WristEncoderNode::Send(const hal::CanFrame& f) {
+  if (!can_->Send(f)) ++counters_.tx_failed;
+}
+
+void WristEncoderNode::Boot(uint64_t now_us) {
+  const int32_t t4 = od_.theta4_urad;
+  const int32_t t5 = od_.theta5_urad;
+  canopen::OdApplyDefaults(kWristOd, &od_, node_id_, false);
+  // The encoders keep reading through a reset.
+  od_.theta4_urad = t4;
+  od_.theta5_urad = t5;
+  Send(canopen::EncodeBootup(node_id_));
+  nmt_ = canopen::NmtState::kPreOperational;
+  hb_.Restart(now_us, od_.hb_producer_ms);
+}
+
+void WristEncoderNode::SetAngles(float theta4_rad, float theta5_rad) {
+  od_.theta4_urad = canopen::ToWirePosition(theta4_rad);
+  od_.theta5_urad = canopen::ToWirePosition(theta5_rad);
+}
+
+void WristEncoderNode::Step(uint64_t now_us) {
+  hal::CanFrame f;
+  for (int i = 0; i < kMaxFramesPerPoll && can_->Receive(&f); ++i) HandleFrame(f, now_us);
+  if (nmt_ != canopen::NmtState::kInitialising && hb_.Due(now_us)) {
+    Send(canopen::EncodeHeartbeat(node_id_, nmt_));
+  }
+}
+
+void WristEncoderNode::HandleFrame(const hal::CanFrame& f, uint64_t now_us) {
+  ++counters_.frames;
+  if (f.id == canopen::kCobNmt) {
+    canopen::NmtRequest req;
+    switch (canopen::DecodeNmt(f, node_id_, &req)) {
+      case canopen::NmtDecode::kOk:
+        break;
+      case canopen::NmtDecode::kOtherNode:
+        ++counters_.nmt_other_node;
+        return;
+      case canopen::NmtDecode::kBadDlc:
+        ++counters_.bad_dlc;
+        return;
+      default:
+        ++counters_.nmt_bad;
+        return;
+    }
+    if (req.command == canopen::NmtCommand::kResetNode ||
+        req.command == canopen::NmtCommand::kResetCommunication) {
+      Boot(now_us);
+    } else {
+      nmt_ = canopen::NmtNext(nmt_, req.command);
+    }
+    return;
+  }
+  if (f.id == canopen::kCobSync) {
+    canopen::Sync s;
+    if (canopen::DecodeSync(f, &s) != canopen::SyncDecode::kOk) {
+      ++counters_.bad_dlc;
+      return;
+    }
+    ++counters_.syncs;
+    if (nmt_ == canopen::NmtState::kOperational) {
+      Send(EncodeWristTpdo(node_id_, od_.theta4_urad, od_.theta5_urad));
+      ++counters_.tpdos;
+      od_.tpdos_sent = counters_.tpdos;
+    }
+    return;
+  }
+  if (f.id == canopen::kCobSdoRxBase + node_id_) {
+    // SDO works in pre-operational and operational, not in stopped (CiA 301).
+    if (nmt_ == canopen::NmtState::kStopped) return;
+    hal::CanFrame reply;
+    const canopen::SdoResult r = sdo_.Handle(f, node_id_, &reply);
+    if (r == canopen::SdoResult::kReplied) {
+      Send(reply);
+      // A new heartbeat time (a successful download, reply 0x60) takes effect at once.
+      if (reply.data[0] == 0x60) hb_.Restart(now_us, od_.hb_producer_ms);
+    } else if (r == canopen::SdoResult::kIgnored) {
+      ++counters_.bad_dlc;
+    }
+    return;
+  }
+  ++counters_.unknown_cob_id;
+}
+
+}  // namespace can_nodes

@@ -1,0 +1,86 @@
+#pragma once
+#include <cstdint>
+
+#include "firmware/canopen/canopen.hpp"
+#include "firmware/canopen/nmt.hpp"
+#include "firmware/canopen/od.hpp"
+#include "firmware/canopen/sdo_server.hpp"
+#include "hal/can_port.hpp"
+
+// The ERM's passive-wrist encoder node (default node id 5): reads theta4 and theta5 and
+// publishes them at every SYNC.  Written like firmware (no heap, no clock reads, never
+// blocks) so it can move to firmware/ when a real wrist board exists.
+//
+// Bus interface (CANopen, predefined connection set):
+//   boot-up / heartbeat   0x700+id, 1 byte (NMT state); heartbeat every 0x1017 ms
+//   NMT                   0x000: start, stop, pre-operational, reset node / communication
+//   TPDO1                 0x180+id, DLC 8, sent on every SYNC in NMT operational:
+//                           bytes 0..3  theta4, INTEGER32, micro-radians (0x6064 sub 1 style)
+//                           bytes 4..7  theta5, INTEGER32, micro-radians
+//                         (beta = -theta5 and alpha = theta2 + theta3 + theta4: ERM eq. 14)
+//   SDO server            0x600+id / 0x580+id, expedited, objects:
+//     1000/0 device type U32 ro 0x00020196 (CiA 406 encoder profile)
+//     1017/0 producer heartbeat time U16 rw 100 ms
+//     2100/1 theta4 INTEGER32 ro micro-radians, 2100/2 theta5 INTEGER32 ro
+//     2101/0 TPDOs sent U32 ro
+// Bad frames (wrong DLC, NMT for another node, unknown COB-IDs) are counted, never acted on.
+namespace can_nodes {
+
+struct WristObjects {
+  uint32_t device_type;
+  uint16_t hb_producer_ms;
+  uint8_t angles_count;
+  int32_t theta4_urad;
+  int32_t theta5_urad;
+  uint32_t tpdos_sent;
+};
+
+struct WristCounters {
+  uint32_t frames = 0;
+  uint32_t syncs = 0;
+  uint32_t tpdos = 0;
+  uint32_t bad_dlc = 0;
+  uint32_t nmt_other_node = 0;
+  uint32_t nmt_bad = 0;
+  uint32_t unknown_cob_id = 0;
+  uint32_t tx_failed = 0;
+};
+
+class WristEncoderNode {
+ public:
+  static constexpr uint8_t kDefaultNodeId = 5;
+  static constexpr uint8_t kTpdoLength = 8;
+  static constexpr int kMaxFramesPerPoll = 16;
+
+  WristEncoderNode(uint8_t node_id, hal::CanPort* can);
+
+  // Power-on / reset: objects to defaults, boot-up frame, NMT pre-operational.
+  void Boot(uint64_t now_us);
+  // Latest encoder angles (rad), sampled into the next TPDO.
+  void SetAngles(float theta4_rad, float theta5_rad);
+  // Receives up to kMaxFramesPerPoll frames, answers, sends heartbeat when due.
+  void Step(uint64_t now_us);
+  void HandleFrame(const hal::CanFrame& f, uint64_t now_us);
+
+  canopen::NmtState nmt_state() const { return nmt_; }
+  const WristCounters& counters() const { return counters_; }
+  uint8_t node_id() const { return node_id_; }
+
+ private:
+  void Send(const hal::CanFrame& f);
+
+  uint8_t node_id_;
+  hal::CanPort* can_;
+  WristObjects od_{};
+  canopen::SdoServer sdo_;
+  canopen::HeartbeatProducer hb_;
+  canopen::NmtState nmt_ = canopen::NmtState::kInitialising;
+  WristCounters counters_;
+};
+
+// Encodes / decodes the wrist TPDO (for the master, tools and tests).
+hal::CanFrame EncodeWristTpdo(uint8_t node_id, int32_t theta4_urad, int32_t theta5_urad);
+bool DecodeWristTpdo(const hal::CanFrame& f, uint8_t node_id, int32_t* theta4_urad,
+                     int32_t* theta5_urad);
+
+}  // namespace can_nodes
