@@ -1,0 +1,419 @@
+#include "firmware/canopen/drive_node.hpp"
+
+namespace canopen {
+
+namespace {
+constexpr uint32_t kMinWatchdogUs = 1000;  // floor, so bunched SYNCs on a busy host can't make it tiny
+constexpr uint32_t kMinPeriodUs = 100;      // SYNC intervals outside [min, max] are not periods
+constexpr uint32_t kMaxPeriodUs = 100000;
+}  // namespace
+
+DriveNode::DriveNode(const DriveNodeConfig& config, hal::CanPort* can, hal::Encoder* encoder,
+                     hal::PwmChannel* pwm, hal::DigitalOutput* brake)
+    : config_(config),
+      can_(can),
+      joint_(&jcfg_, &faults_),
+      loop_(&joint_, encoder, pwm, brake),
+      sdo_(&kDriveOd, &od_, this) {
+  ResetApplication();
+}
+
+void DriveNode::Boot(uint64_t now_us) {
+  now_us_ = now_us;
+  ResetApplication();
+  ResetCommunication(now_us);
+}
+
+void DriveNode::ResetApplication() {
+  uint32_t keep[kDriveCounterCount];
+  for (int i = 0; i < kDriveCounterCount; ++i) keep[i] = od_.counters[i];
+  OdApplyDefaults(kDriveOd, &od_, config_.node_id, false);
+  for (int i = 0; i < kDriveCounterCount; ++i) od_.counters[i] = keep[i];
+  od_.serial = config_.serial;
+  RebuildJointConfig();
+  joint_.ResetFaults();  // NMT reset node is an explicit reset
+  reported_[0] = reported_[1] = 0;
+  loop_.ForceSafe();
+  // Transitions 0 and 1: nothing to initialise that takes time.
+  state_ = Cia402State::kSwitchOnDisabled;
+  last_cw_ = 0;
+  UpdateMirrors();
+}
+
+void DriveNode::ResetCommunication(uint64_t now_us) {
+  OdApplyDefaults(kDriveOd, &od_, config_.node_id, true);
+  od_.serial = config_.serial;
+  hb_consumer_.Configure(od_.hb_consumer);
+  hb_producer_.Restart(now_us, od_.hb_producer_ms);
+  rpdo_pending_ = false;
+  have_sync_ = false;
+  measured_period_us_ = 0;
+  nmt_ = NmtState::kInitialising;
+  Send(EncodeBootup(config_.node_id));
+  nmt_ = NmtState::kPreOperational;
+  UpdateMirrors();
+}
+
+void DriveNode::RebuildJointConfig() {
+  const DriveHardwareConfig& hw = config_.hw;
+  jcfg_.encoder = hw.encoder;
+  jcfg_.loop_hz = hw.loop_hz;
+  jcfg_.hard_limit_margin = hw.hard_limit_margin;
+  jcfg_.pid.kp = od_.kp;
+  jcfg_.pid.ki = od_.ki;
+  jcfg_.pid.kd = od_.kd;
+  jcfg_.pid.kff = od_.kff;
+  jcfg_.pid.output_limit = od_.output_limit;
+  jcfg_.pid.d_cutoff_hz = hw.d_cutoff_hz;
+  jcfg_.pid.integral_limit = hw.integral_limit;
+  jcfg_.min_position = FromWirePosition(od_.limit_min);
+  jcfg_.max_position = FromWirePosition(od_.limit_max);
+  jcfg_.max_following_error = static_cast<float>(od_.following_error_window) / kWireUnitsPerJointUnit;
+}
+
+uint32_t DriveNode::SyncPeriodUs() const {
+  return od_.cycle_period_us != 0 ? od_.cycle_period_us : measured_period_us_;
+}
+
+uint32_t DriveNode::WatchdogTimeoutUs() const {
+  const uint32_t p = SyncPeriodUs();
+  uint32_t t = od_.watchdog_us;
+  if (p != 0 && p <= t / 3) t = 3 * p;
+  if (t < kMinWatchdogUs) t = kMinWatchdogUs;
+  if (t > od_.watchdog_us) t = od_.watchdog_us;
+  return t;
+}
+
+void DriveNode::PollCan(uint64_t now_us) {
+  now_us_ = now_us;
+  hal::CanFrame f;
+  for (int i = 0; i < kMaxFramesPerPoll && can_->Receive(&f); ++i) HandleFrame(f, now_us);
+  if (nmt_ != NmtState::kInitialising && hb_producer_.Due(now_us)) {
+    Send(EncodeHeartbeat(config_.node_id, nmt_));
+  }
+}
+
+void DriveNode::HandleFrame(const hal::CanFrame& f, uint64_t now_us) {
+  now_us_ = now_us;
+  Count(kCntFramesReceived);
+  if (f.dlc > 8) {  // outside the hal contract; never index past data[7]
+    Count(kCntBadDlc);
+    return;
+  }
+  const uint8_t id = config_.node_id;
+  if (f.id == kCobNmt) {
+    NmtRequest req;
+    switch (DecodeNmt(f, id, &req)) {
+      case NmtDecode::kOk: ApplyNmt(req.command, now_us); break;
+      case NmtDecode::kBadDlc: Count(kCntBadDlc); break;
+      case NmtDecode::kBadCommand: Count(kCntNmtBadCommand); break;
+      case NmtDecode::kOtherNode: Count(kCntNmtOtherNode); break;
+      case NmtDecode::kNotNmt: break;
+    }
+  } else if (f.id > kCobHeartbeatBase && f.id <= kCobHeartbeatBase + kMaxNodeId) {
+    Heartbeat hb;
+    const HeartbeatDecode r = DecodeHeartbeat(f, &hb);
+    if (f.id - kCobHeartbeatBase != hb_consumer_.node_id() || !hb_consumer_.Enabled()) {
+      Count(kCntUnknownCobId);  // another node's heartbeat: not ours to watch
+    } else if (r != HeartbeatDecode::kOk) {
+      Count(kCntBadDlc);
+    } else {
+      hb_consumer_.OnHeartbeat(hb, now_us);
+    }
+  } else if (nmt_ == NmtState::kStopped) {
+    // Stopped: only NMT and heartbeat.
+    if (f.id == kCobRpdo1Base + id) {
+      Count(kCntPdoNotOperational);
+    } else {
+      Count(kCntUnknownCobId);
+    }
+  } else if (f.id == kCobSync) {
+    OnSync(f, now_us);
+  } else if (f.id == kCobSdoRxBase + id) {
+    if (f.rtr || f.dlc != 8) Count(kCntBadDlc);
+    hal::CanFrame resp;
+    if (sdo_.Handle(f, id, &resp) == SdoResult::kReplied) {
+      if (resp.data[0] == 0x80) Count(kCntSdoAborts);
+      UpdateMirrors();
+      Send(resp);
+    }
+  } else if (f.id == kCobRpdo1Base + id) {
+    OnRpdo(f, now_us);
+  } else {
+    Count(kCntUnknownCobId);
+  }
+  ReportNewFaults();
+  UpdateMirrors();
+}
+
+void DriveNode::ApplyNmt(NmtCommand c, uint64_t now_us) {
+  switch (c) {
+    case NmtCommand::kStart:
+      nmt_ = NmtState::kOperational;
+      break;
+    case NmtCommand::kStop:
+      CommunicationLost();
+      nmt_ = NmtState::kStopped;
+      break;
+    case NmtCommand::kEnterPreOperational:
+      if (nmt_ == NmtState::kOperational) CommunicationLost();
+      nmt_ = NmtState::kPreOperational;
+      break;
+    case NmtCommand::kResetNode:
+      ResetApplication();
+      ResetCommunication(now_us);
+      break;
+    case NmtCommand::kResetCommunication:
+      CommunicationLost();
+      ResetCommunication(now_us);
+      break;
+  }
+}
+
+void DriveNode::CommunicationLost() {
+  if (!PowerStageOn()) return;
+  faults_.Raise(fw::Fault::kCommandTimeout);
+  Count(kCntCommandTimeouts);
+  FaultReaction();
+  ReportNewFaults();  // before the NMT state changes: EMCY is not allowed in Stopped
+}
+
+void DriveNode::OnSync(const hal::CanFrame& f, uint64_t now_us) {
+  Sync s;
+  const SyncDecode r = DecodeSync(f, &s);
+  if (r == SyncDecode::kBadLength) {
+    Count(kCntBadDlc);
+    SendEmcy(emcy::kSyncLength, 0);
+    return;
+  }
+  if (r != SyncDecode::kOk) {  // counter byte out of 1..240: not a SYNC we can trust
+    Count(kCntBadDlc);
+    return;
+  }
+  Count(kCntSyncReceived);
+  if (have_sync_) {
+    const uint64_t dt = now_us - last_sync_us_;
+    if (dt >= kMinPeriodUs && dt <= kMaxPeriodUs) {
+      const auto m = static_cast<uint32_t>(dt);
+      // Low-pass (1/8): one bunched or late SYNC must not redefine the period.
+      if (measured_period_us_ == 0) {
+        measured_period_us_ = m;
+      } else {
+        const int64_t delta = static_cast<int64_t>(m) - static_cast<int64_t>(measured_period_us_);
+        measured_period_us_ = static_cast<uint32_t>(static_cast<int64_t>(measured_period_us_) + delta / 8);
+      }
+    }
+  }
+  have_sync_ = true;
+  last_sync_us_ = now_us;
+  if (nmt_ != NmtState::kOperational) return;
+
+  if (rpdo_pending_) {
+    rpdo_pending_ = false;
+    ApplyControlword(pending_.controlword, now_us);
+    od_.target_position = pending_.target_position;
+    if (state_ == Cia402State::kOperationEnabled) {
+      const float period_s = static_cast<float>(SyncPeriodUs()) * 1.0e-6F;
+      if (!joint_.SetTarget(FromWirePosition(pending_.target_position), period_s)) {
+        od_.counters[kCntSetpointsRejected] = joint_.state().rejected_setpoints;
+      }
+      if (!faults_.Any()) last_command_us_ = now_us;
+    } else if (state_ == Cia402State::kQuickStopActive) {
+      last_command_us_ = now_us;  // commands keep arriving; the target is ignored
+    }
+  }
+  // A fault raised by SetTarget is reacted to before the TPDO reports the state.
+  if (faults_.Any() && state_ != Cia402State::kFault) FaultReaction();
+  UpdateMirrors();
+  Tpdo1 t;
+  t.statusword = od_.statusword;
+  t.position_actual = od_.position_actual;
+  Send(EncodeTpdo1(config_.node_id, t));
+}
+
+void DriveNode::OnRpdo(const hal::CanFrame& f, uint64_t now_us) {
+  if (nmt_ != NmtState::kOperational) {
+    Count(kCntPdoNotOperational);
+    return;
+  }
+  Rpdo1 p;
+  if (DecodeRpdo1(f, config_.node_id, &p) != PdoDecode::kOk) {
+    Count(kCntPdoLength);
+    SendEmcy(emcy::kPdoLength, static_cast<uint8_t>(fw::Fault::kPdoLength));
+    return;
+  }
+  (void)now_us;
+  Count(kCntRpdoReceived);
+  pending_ = p;
+  rpdo_pending_ = true;
+}
+
+bool DriveNode::ApplyControlword(uint16_t cw, uint64_t now_us) {
+  const Cia402Step step = Cia402Apply(state_, cw, last_cw_);
+  last_cw_ = cw;
+  od_.controlword = cw;
+  if (step.refused) {
+    Count(kCntControlwordRefused);
+    return false;
+  }
+  if (step.transition == 0) return true;
+  switch (step.next) {
+    case Cia402State::kOperationEnabled:
+      if (step.transition == 4) {
+        // Enabling needs CSP selected, an initialised encoder and no latched fault.
+        if (od_.mode != kModeCyclicSyncPosition || !joint_.Enable()) {
+          Count(kCntControlwordRefused);
+          return false;
+        }
+      }
+      last_command_us_ = now_us;  // the watchdog starts counting from the enable
+      break;
+    case Cia402State::kQuickStopActive:
+      // Stop where the setpoint is now and hold it there with the servo.
+      joint_.Disable();
+      if (!joint_.Enable()) {
+        state_ = step.next;
+        FaultReaction();
+        return true;
+      }
+      break;
+    case Cia402State::kSwitchOnDisabled:
+      if (step.transition == 15) {
+        joint_.ResetFaults();
+        reported_[0] = reported_[1] = 0;
+        SendEmcy(emcy::kNoError, 0);
+      } else {
+        joint_.Disable();
+      }
+      break;
+    default:
+      joint_.Disable();
+      break;
+  }
+  state_ = step.next;
+  return true;
+}
+
+void DriveNode::FaultReaction() {
+  // Transition 13 then 14: the reaction is immediate (no ramp), so Fault reaction active
+  // lasts zero ticks.
+  state_ = Cia402State::kFaultReactionActive;
+  joint_.Disable();
+  loop_.ForceSafe();
+  state_ = Cia402State::kFault;
+}
+
+void DriveNode::Tick(uint64_t now_us) {
+  now_us_ = now_us;
+  loop_.Tick();
+  if (can_->BusState() == hal::CanBusState::kBusOff) faults_.Raise(fw::Fault::kCanBusOff);
+  if (PowerStageOn() && !faults_.Active(fw::Fault::kCommandTimeout) &&
+      now_us - last_command_us_ >= WatchdogTimeoutUs()) {
+    faults_.Raise(fw::Fault::kCommandTimeout);
+    Count(kCntCommandTimeouts);
+  }
+  if (hb_consumer_.TimedOut(now_us)) {
+    faults_.Raise(fw::Fault::kMasterHeartbeatLost);
+    Count(kCntHeartbeatLosses);
+  }
+  if (faults_.Any() && state_ != Cia402State::kFault) FaultReaction();
+  od_.counters[kCntSetpointsRejected] = joint_.state().rejected_setpoints;
+  ReportNewFaults();
+  UpdateMirrors();
+}
+
+void DriveNode::ReportNewFaults() {
+  for (int w = 0; w < 2; ++w) {
+    uint64_t fresh = faults_.ActiveMask(w) & ~reported_[w];
+    reported_[w] |= fresh;
+    while (fresh != 0) {
+      const int bit = __builtin_ctzll(fresh);
+      fresh &= fresh - 1;
+      const auto f = static_cast<fw::Fault>(w * 64 + bit);
+      SendEmcy(EmcyCodeFor(f), static_cast<uint8_t>(f));
+    }
+  }
+}
+
+void DriveNode::SendEmcy(uint16_t code, uint8_t fault_number) {
+  if (nmt_ == NmtState::kStopped || nmt_ == NmtState::kInitialising) return;
+  Emcy e;
+  e.node_id = config_.node_id;
+  e.code = code;
+  e.error_register = ErrorRegisterFor(faults_);
+  e.fault_number = fault_number;
+  Count(kCntEmcySent);
+  Send(EncodeEmcy(e));
+}
+
+void DriveNode::Send(const hal::CanFrame& f) {
+  if (!can_->Send(f)) Count(kCntTxFailed);
+}
+
+uint16_t DriveNode::Statusword() const {
+  uint16_t sw = Cia402StateBits(state_) | statusword::kRemote;
+  if (state_ == Cia402State::kOperationEnabled && od_.mode_display == kModeCyclicSyncPosition) {
+    sw |= statusword::kCspFollowing;
+  }
+  if (faults_.Active(fw::Fault::kFollowingError)) sw |= statusword::kCspFollowingError;
+  return sw;
+}
+
+void DriveNode::UpdateMirrors() {
+  const fw::JointControllerState& js = joint_.state();
+  od_.statusword = Statusword();
+  od_.position_actual = ToWirePosition(js.position);
+  od_.following_error_actual = js.enabled ? ToWirePosition(js.setpoint - js.position) : 0;
+  od_.error_register = ErrorRegisterFor(faults_);
+  od_.fault_number = static_cast<uint8_t>(faults_.First());
+  od_.mode_display = od_.mode;
+}
+
+uint32_t DriveNode::BeforeWrite(const OdEntry& e, uint32_t raw) {
+  switch (e.index) {
+    case 0x6040:
+      return ApplyControlword(static_cast<uint16_t>(raw), now_us_) ? 0 : sdo_abort::kDeviceState;
+    case 0x6060: {
+      const auto mode = static_cast<int8_t>(static_cast<uint8_t>(raw));
+      if (mode != 0 && mode != kModeCyclicSyncPosition) return sdo_abort::kValueRange;
+      if (PowerStageOn() && mode != kModeCyclicSyncPosition) return sdo_abort::kDeviceState;
+      return 0;
+    }
+    case 0x607D: {
+      const auto v = static_cast<int32_t>(raw);
+      const int32_t lo = e.sub == 1 ? v : od_.limit_min;
+      const int32_t hi = e.sub == 2 ? v : od_.limit_max;
+      return lo < hi ? 0 : sdo_abort::kMaxLessThanMin;
+    }
+    default:
+      return 0;
+  }
+}
+
+void DriveNode::AfterWrite(const OdEntry& e) {
+  switch (e.index) {
+    case 0x2000: case 0x2001: case 0x6065: case 0x607D:
+      RebuildJointConfig();
+      break;
+    case 0x1016:
+      hb_consumer_.Configure(od_.hb_consumer);
+      break;
+    case 0x1017:
+      hb_producer_.Restart(now_us_, od_.hb_producer_ms);
+      break;
+    case 0x2004:
+      for (uint32_t& c : od_.counters) c = 0;
+      od_.clear_counters = 0;
+      break;
+    default:
+      break;
+  }
+  UpdateMirrors();
+}
+
+void DriveNode::BeforeRead(const OdEntry& e) {
+  (void)e;
+  UpdateMirrors();
+}
+
+}  // namespace canopen

@@ -1,0 +1,89 @@
+#include "firmware/canopen/drive_od.hpp"
+
+namespace canopen {
+
+namespace {
+using T = OdType;
+using A = OdAccess;
+constexpr uint8_t kPdo = od_flags::kPdoMappable;
+constexpr uint8_t kNid = od_flags::kNodeIdRelative;
+constexpr uint8_t kLim = od_flags::kLimits;
+#define OFF(field) offsetof(DriveObjects, field)
+#define CNT(i) (offsetof(DriveObjects, counters) + 4u * (i))
+
+constexpr OdEntry kEntries[] = {
+    OdVar(0x1000, 0, T::kU32, A::kRo, OFF(device_type), "Device type", 0x00020192),
+    OdVar(0x1001, 0, T::kU8, A::kRo, OFF(error_register), "Error register", 0, kPdo),
+    OdVar(0x1005, 0, T::kU32, A::kConst, OFF(cob_id_sync), "COB-ID SYNC", 0x80),
+    OdVar(0x1006, 0, T::kU32, A::kRw, OFF(cycle_period_us), "Communication cycle period", 0, kLim, 0, 100000),
+    OdVar(0x1014, 0, T::kU32, A::kConst, OFF(cob_id_emcy), "COB-ID EMCY", 0x80, kNid),
+    OdVar(0x1016, 0, T::kU8, A::kConst, OFF(hb_consumer_count), "Consumer heartbeat time: entries", 1),
+    OdVar(0x1016, 1, T::kU32, A::kRw, OFF(hb_consumer), "Consumer heartbeat time: master", 0x000100C8, kLim, 0, 0x007FFFFF),
+    OdVar(0x1017, 0, T::kU16, A::kRw, OFF(hb_producer_ms), "Producer heartbeat time", 100),
+    OdVar(0x1018, 0, T::kU8, A::kConst, OFF(identity_count), "Identity object: entries", 4),
+    OdVar(0x1018, 1, T::kU32, A::kRo, OFF(vendor_id), "Vendor-ID", kDriveVendorId),
+    OdVar(0x1018, 2, T::kU32, A::kRo, OFF(product_code), "Product code", kDriveProductCode),
+    OdVar(0x1018, 3, T::kU32, A::kRo, OFF(revision), "Revision number", kDriveRevision),
+    OdVar(0x1018, 4, T::kU32, A::kRo, OFF(serial), "Serial number", 0),
+    OdVar(0x1400, 0, T::kU8, A::kConst, OFF(rpdo1_comm_count), "RPDO1 communication: entries", 2),
+    OdVar(0x1400, 1, T::kU32, A::kConst, OFF(rpdo1_cob_id), "RPDO1 COB-ID", 0x200, kNid),
+    OdVar(0x1400, 2, T::kU8, A::kConst, OFF(rpdo1_type), "RPDO1 transmission type", 1),
+    OdVar(0x1600, 0, T::kU8, A::kConst, OFF(rpdo1_map_count), "RPDO1 mapping: entries", 2),
+    OdVar(0x1600, 1, T::kU32, A::kConst, OFF(rpdo1_map[0]), "RPDO1 mapping 1: controlword", 0x60400010),
+    OdVar(0x1600, 2, T::kU32, A::kConst, OFF(rpdo1_map[1]), "RPDO1 mapping 2: target position", 0x607A0020),
+    OdVar(0x1800, 0, T::kU8, A::kConst, OFF(tpdo1_comm_count), "TPDO1 communication: entries", 2),
+    OdVar(0x1800, 1, T::kU32, A::kConst, OFF(tpdo1_cob_id), "TPDO1 COB-ID", 0x180, kNid),
+    OdVar(0x1800, 2, T::kU8, A::kConst, OFF(tpdo1_type), "TPDO1 transmission type", 1),
+    OdVar(0x1A00, 0, T::kU8, A::kConst, OFF(tpdo1_map_count), "TPDO1 mapping: entries", 2),
+    OdVar(0x1A00, 1, T::kU32, A::kConst, OFF(tpdo1_map[0]), "TPDO1 mapping 1: statusword", 0x60410010),
+    OdVar(0x1A00, 2, T::kU32, A::kConst, OFF(tpdo1_map[1]), "TPDO1 mapping 2: position actual", 0x60640020),
+    OdVar(0x2000, 0, T::kU8, A::kConst, OFF(gains_count), "PID gains: entries", 4),
+    OdReal(0x2000, 1, A::kRw, OFF(kp), "PID kp", 8.0F, 0.0F, 1.0e6F),
+    OdReal(0x2000, 2, A::kRw, OFF(ki), "PID ki", 40.0F, 0.0F, 1.0e6F),
+    OdReal(0x2000, 3, A::kRw, OFF(kd), "PID kd", 0.06F, 0.0F, 1.0e6F),
+    OdReal(0x2000, 4, A::kRw, OFF(kff), "PID kff", 0.099F, 0.0F, 1.0e6F),
+    OdReal(0x2001, 0, A::kRw, OFF(output_limit), "PWM output limit", 1.0F, 0.0F, 1.0F),
+    OdVar(0x2002, 0, T::kU32, A::kRw, OFF(watchdog_us), "Command watchdog time", 10000, kLim, 1000, 10000),
+    OdVar(0x2003, 0, T::kU8, A::kRo, OFF(fault_number), "First latched fault", 0),
+    OdVar(0x2004, 0, T::kU32, A::kWo, OFF(clear_counters), "Clear diagnostic counters", 0, kLim, 1, 1),
+    OdVar(0x2010, 0, T::kU8, A::kConst, OFF(counters_count), "Diagnostic counters: entries", kDriveCounterCount),
+    OdVar(0x2010, 1, T::kU32, A::kRo, CNT(kCntFramesReceived), "Frames received", 0),
+    OdVar(0x2010, 2, T::kU32, A::kRo, CNT(kCntBadDlc), "Bad DLC", 0),
+    OdVar(0x2010, 3, T::kU32, A::kRo, CNT(kCntUnknownCobId), "Unknown COB-ID", 0),
+    OdVar(0x2010, 4, T::kU32, A::kRo, CNT(kCntNmtOtherNode), "NMT for other node", 0),
+    OdVar(0x2010, 5, T::kU32, A::kRo, CNT(kCntNmtBadCommand), "NMT bad command", 0),
+    OdVar(0x2010, 6, T::kU32, A::kRo, CNT(kCntSdoAborts), "SDO aborts sent", 0),
+    OdVar(0x2010, 7, T::kU32, A::kRo, CNT(kCntPdoLength), "PDO length errors", 0),
+    OdVar(0x2010, 8, T::kU32, A::kRo, CNT(kCntPdoNotOperational), "PDO while not operational", 0),
+    OdVar(0x2010, 9, T::kU32, A::kRo, CNT(kCntControlwordRefused), "Controlword refused", 0),
+    OdVar(0x2010, 10, T::kU32, A::kRo, CNT(kCntSetpointsRejected), "Setpoints rejected", 0),
+    OdVar(0x2010, 11, T::kU32, A::kRo, CNT(kCntCommandTimeouts), "Command timeouts", 0),
+    OdVar(0x2010, 12, T::kU32, A::kRo, CNT(kCntHeartbeatLosses), "Master heartbeat losses", 0),
+    OdVar(0x2010, 13, T::kU32, A::kRo, CNT(kCntTxFailed), "Transmit failures", 0),
+    OdVar(0x2010, 14, T::kU32, A::kRo, CNT(kCntSyncReceived), "SYNC received", 0),
+    OdVar(0x2010, 15, T::kU32, A::kRo, CNT(kCntRpdoReceived), "RPDO received", 0),
+    OdVar(0x2010, 16, T::kU32, A::kRo, CNT(kCntEmcySent), "EMCY sent", 0),
+    OdVar(0x6007, 0, T::kI16, A::kConst, OFF(abort_connection_option), "Abort connection option code", 1),
+    OdVar(0x6040, 0, T::kU16, A::kRw, OFF(controlword), "Controlword", 0, kPdo),
+    OdVar(0x6041, 0, T::kU16, A::kRo, OFF(statusword), "Statusword", 0, kPdo),
+    OdVar(0x6060, 0, T::kI8, A::kRw, OFF(mode), "Modes of operation", 8, kLim, 0, 8),
+    OdVar(0x6061, 0, T::kI8, A::kRo, OFF(mode_display), "Modes of operation display", 8, kPdo),
+    OdVar(0x6064, 0, T::kI32, A::kRo, OFF(position_actual), "Position actual value", 0, kPdo),
+    OdVar(0x6065, 0, T::kU32, A::kRw, OFF(following_error_window), "Following error window", 200000, kLim, 1, 100000000),
+    OdVar(0x607A, 0, T::kI32, A::kRw, OFF(target_position), "Target position", 0, kPdo),
+    OdVar(0x607D, 0, T::kU8, A::kConst, OFF(limits_count), "Software position limit: entries", 2),
+    OdVar(0x607D, 1, T::kI32, A::kRw, OFF(limit_min), "Min position limit", -3000000),
+    OdVar(0x607D, 2, T::kI32, A::kRw, OFF(limit_max), "Max position limit", 3000000),
+    OdVar(0x60F4, 0, T::kI32, A::kRo, OFF(following_error_actual), "Following error actual value", 0, kPdo),
+    OdVar(0x6502, 0, T::kU32, A::kRo, OFF(supported_modes), "Supported drive modes", 0x00000080),
+};
+#undef OFF
+#undef CNT
+
+constexpr OdTable kTable{kEntries, sizeof(kEntries) / sizeof(kEntries[0]), sizeof(DriveObjects)};
+static_assert(OdTableValid(kTable), "drive OD: unsorted, misaligned or out-of-struct entry");
+}  // namespace
+
+const OdTable kDriveOd = kTable;
+
+}  // namespace canopen

@@ -1,0 +1,125 @@
+#pragma once
+#include <cstddef>
+#include <cstdint>
+
+#include "firmware/canopen/od.hpp"
+
+// Object dictionary of the joint-drive node.  eds/drive.eds describes exactly this table
+// (tests/unit/canopen/test_eds.cpp checks index, sub-index, type, access, default, limits).
+//
+//  index  sub  name                               type  access  default            notes
+//  1000   0    device type                        U32   ro      0x00020192         CiA 402 servo
+//  1001   0    error register                     U8    ro      0                  from faults
+//  1005   0    COB-ID SYNC                        U32   const   0x80
+//  1006   0    communication cycle period (us)    U32   rw      0                  0: measured
+//  1014   0    COB-ID EMCY                        U32   const   $NODEID+0x80
+//  1016   0/1  consumer heartbeat (master)        U32   rw      0x000100C8         node 1, 200 ms
+//  1017   0    producer heartbeat time (ms)       U16   rw      100
+//  1018   0-4  identity                           U32   ro
+//  1400   0-2  RPDO1 communication                      const   0x200+id, type 1
+//  1600   0-2  RPDO1 mapping                            const   6040/16, 607A/32
+//  1800   0-2  TPDO1 communication                      const   0x180+id, type 1
+//  1A00   0-2  TPDO1 mapping                            const   6041/16, 6064/32
+//  2000   1-4  PID kp, ki, kd, kff                REAL32 rw     duty/unit, duty/(unit s), duty/(unit/s)
+//  2001   0    PWM output limit                   REAL32 rw     1.0                (0..1 duty)
+//  2002   0    command watchdog time (us)         U32   rw      10000              1000..10000
+//  2003   0    first latched fault (fw::Fault)    U8    ro
+//  2004   0    clear diagnostic counters          U32   wo                         write 1
+//  2010   1-16 diagnostic counters                U32   ro                         see DriveCounter
+//  6007   0    abort connection option code       I16   const   1                  -> fault
+//  6040   0    controlword                        U16   rw
+//  6041   0    statusword                         U16   ro
+//  6060   0    modes of operation                 I8    rw      8                  0 or 8 only
+//  6061   0    modes of operation display         I8    ro
+//  6064   0    position actual value (u-units)    I32   ro
+//  6065   0    following error window (u-units)   U32   rw      200000             1..
+//  607A   0    target position (u-units)          I32   rw
+//  607D   1-2  software position limit min/max    I32   rw      -3000000/3000000
+//  60F4   0    following error actual value       I32   ro
+//  6502   0    supported drive modes              U32   ro      0x00000080         CSP only
+// "u-units": micro-radians (rotary joint) or micrometres (linear joint), see pdo.hpp.
+namespace canopen {
+
+// Diagnostic counters, object 0x2010 sub-index = value + 1.  They count, never reset by
+// themselves (0x2004 clears them), and survive NMT resets.
+enum DriveCounter : uint8_t {
+  kCntFramesReceived = 0,
+  kCntBadDlc,            // NMT, SYNC, heartbeat or SDO frame with the wrong DLC, or RTR
+  kCntUnknownCobId,      // frames this node does not consume
+  kCntNmtOtherNode,      // well-formed NMT for another node (ignored)
+  kCntNmtBadCommand,     // NMT with an unknown command specifier
+  kCntSdoAborts,         // SDO aborts sent
+  kCntPdoLength,         // RPDO with the wrong length (EMCY 0x8210 sent)
+  kCntPdoNotOperational, // PDO received while not NMT operational (ignored)
+  kCntControlwordRefused,// state-skipping or impossible controlword (state unchanged)
+  kCntSetpointsRejected, // targets refused by the joint controller (out of limits)
+  kCntCommandTimeouts,   // command watchdog trips
+  kCntHeartbeatLosses,   // master heartbeat timeouts
+  kCntTxFailed,          // frames the CAN port refused to queue
+  kCntSyncReceived,
+  kCntRpdoReceived,
+  kCntEmcySent,
+  kDriveCounterCount
+};
+
+struct DriveObjects {
+  // communication profile
+  uint32_t device_type;
+  uint32_t cob_id_sync;
+  uint32_t cycle_period_us;
+  uint32_t cob_id_emcy;
+  uint32_t hb_consumer;
+  uint32_t vendor_id;
+  uint32_t product_code;
+  uint32_t revision;
+  uint32_t serial;
+  uint32_t rpdo1_cob_id;
+  uint32_t rpdo1_map[2];
+  uint32_t tpdo1_cob_id;
+  uint32_t tpdo1_map[2];
+  uint16_t hb_producer_ms;
+  uint8_t error_register;
+  uint8_t hb_consumer_count;
+  uint8_t identity_count;
+  uint8_t rpdo1_comm_count;
+  uint8_t rpdo1_type;
+  uint8_t rpdo1_map_count;
+  uint8_t tpdo1_comm_count;
+  uint8_t tpdo1_type;
+  uint8_t tpdo1_map_count;
+  // manufacturer
+  uint8_t gains_count;
+  float kp;
+  float ki;
+  float kd;
+  float kff;
+  float output_limit;
+  uint32_t watchdog_us;
+  uint32_t clear_counters;
+  uint32_t counters[kDriveCounterCount];
+  uint8_t fault_number;
+  uint8_t counters_count;
+  // device profile (CiA 402)
+  int16_t abort_connection_option;
+  uint16_t controlword;
+  uint16_t statusword;
+  int8_t mode;
+  int8_t mode_display;
+  uint8_t limits_count;
+  int32_t position_actual;
+  uint32_t following_error_window;
+  int32_t target_position;
+  int32_t limit_min;
+  int32_t limit_max;
+  int32_t following_error_actual;
+  uint32_t supported_modes;
+};
+
+extern const OdTable kDriveOd;
+
+// Identity of the drive firmware (0x1018).  Vendor 0: not a CiA-registered vendor id.
+constexpr uint32_t kDriveVendorId = 0x00000000;
+constexpr uint32_t kDriveProductCode = 0x00000402;
+constexpr uint32_t kDriveRevision = 0x00010000;  // major.minor in the upper/lower 16 bits
+
+}  // namespace canopen

@@ -1,0 +1,204 @@
+// The EDS files (CiA 306) and the object-dictionary tables must describe the same objects.
+// Host-only test code: a small INI reader with the STL.
+#include <algorithm>
+#include <cctype>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <string>
+
+#include "CppUTest/TestHarness.h"
+#include "firmware/canopen/drive_od.hpp"
+#include "firmware/canopen/master_od.hpp"
+
+using namespace canopen;
+
+namespace {
+using Section = std::map<std::string, std::string>;  // lower-case key -> value
+using Ini = std::map<std::string, Section>;          // lower-case section -> keys
+
+std::string Lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
+  return s;
+}
+std::string Trim(const std::string& s) {
+  const size_t a = s.find_first_not_of(" \t\r");
+  if (a == std::string::npos) return "";
+  const size_t b = s.find_last_not_of(" \t\r");
+  return s.substr(a, b - a + 1);
+}
+
+Ini ReadIni(const std::string& path) {
+  std::ifstream in(path);
+  CHECK_TRUE_TEXT(in.good(), path.c_str());
+  Ini ini;
+  std::string line;
+  std::string cur;
+  while (std::getline(in, line)) {
+    line = Trim(line);
+    if (line.empty() || line[0] == ';') continue;
+    if (line.front() == '[' && line.back() == ']') {
+      cur = Lower(line.substr(1, line.size() - 2));
+      CHECK_TRUE_TEXT(ini.count(cur) == 0, ("duplicate section " + cur).c_str());
+      ini[cur];
+      continue;
+    }
+    const size_t eq = line.find('=');
+    CHECK_TRUE_TEXT(eq != std::string::npos, line.c_str());
+    ini[cur][Lower(Trim(line.substr(0, eq)))] = Trim(line.substr(eq + 1));
+  }
+  return ini;
+}
+
+const char* AccessName(OdAccess a) {
+  switch (a) {
+    case OdAccess::kRo: return "ro";
+    case OdAccess::kWo: return "wo";
+    case OdAccess::kRw: return "rw";
+    case OdAccess::kConst: return "const";
+  }
+  return "?";
+}
+
+std::string Hex4(unsigned v) {
+  char b[8];
+  snprintf(b, sizeof b, "%04x", v);
+  return b;
+}
+
+struct IntValue {
+  bool node_relative = false;
+  long long value = 0;
+};
+IntValue ParseInt(const std::string& text) {
+  IntValue v;
+  std::string s = Lower(text);
+  const std::string prefix = "$nodeid+";
+  if (s.compare(0, prefix.size(), prefix) == 0) {
+    v.node_relative = true;
+    s = s.substr(prefix.size());
+  }
+  char* end = nullptr;
+  v.value = std::strtoll(s.c_str(), &end, 0);
+  CHECK_TRUE_TEXT(end != nullptr && *end == '\0', text.c_str());
+  return v;
+}
+
+const std::string& Get(const Section& s, const std::string& key, const std::string& where) {
+  const auto it = s.find(key);
+  CHECK_TRUE_TEXT(it != s.end(), (where + ": missing " + key).c_str());
+  return it->second;
+}
+
+void CheckAgainstTable(const std::string& file, const OdTable& t) {
+  const Ini ini = ReadIni(std::string(CANOPEN_EDS_DIR) + "/" + file);
+  std::map<unsigned, int> subs_per_index;
+  for (size_t i = 0; i < t.count; ++i) ++subs_per_index[t.entries[i].index];
+
+  std::set<std::string> expected_sections;
+  for (const auto& kv : subs_per_index) {
+    const bool var = kv.second == 1;
+    const std::string top = Hex4(kv.first);
+    expected_sections.insert(top);
+    const Section& s = ini.at(top);
+    LONGS_EQUAL_TEXT(var ? 7 : 0, var ? ParseInt(Get(s, "objecttype", top)).value : 0, top.c_str());
+    if (!var) {
+      const long long ot = ParseInt(Get(s, "objecttype", top)).value;
+      CHECK_TRUE_TEXT(ot == 8 || ot == 9, top.c_str());
+      LONGS_EQUAL_TEXT(kv.second, ParseInt(Get(s, "subnumber", top)).value, top.c_str());
+    }
+  }
+  for (size_t i = 0; i < t.count; ++i) {
+    const OdEntry& e = t.entries[i];
+    const bool var = subs_per_index[e.index] == 1;
+    CHECK_TRUE(!var || e.sub == 0);
+    char name[24];
+    snprintf(name, sizeof name, "%04xsub%x", e.index, e.sub);
+    const std::string where = var ? Hex4(e.index) : std::string(name);
+    expected_sections.insert(where);
+    CHECK_TRUE_TEXT(ini.count(where) == 1, ("missing section " + where).c_str());
+    const Section& s = ini.at(where);
+    LONGS_EQUAL_TEXT(static_cast<long>(e.type), ParseInt(Get(s, "datatype", where)).value, where.c_str());
+    STRCMP_EQUAL_TEXT(AccessName(e.access), Lower(Get(s, "accesstype", where)).c_str(), where.c_str());
+    STRCMP_EQUAL_TEXT(e.name, Get(s, "parametername", where).c_str(), where.c_str());
+    LONGS_EQUAL_TEXT((e.flags & od_flags::kPdoMappable) ? 1 : 0, ParseInt(Get(s, "pdomapping", where)).value,
+                     where.c_str());
+    if (e.type == OdType::kReal32) {
+      const float d = std::strtof(Get(s, "defaultvalue", where).c_str(), nullptr);
+      const float lo = std::strtof(Get(s, "lowlimit", where).c_str(), nullptr);
+      const float hi = std::strtof(Get(s, "highlimit", where).c_str(), nullptr);
+      CHECK_TRUE_TEXT(d == e.fdef && lo == e.fmin && hi == e.fmax, where.c_str());
+      continue;
+    }
+    const IntValue d = ParseInt(Get(s, "defaultvalue", where));
+    CHECK_EQUAL_TEXT((e.flags & od_flags::kNodeIdRelative) != 0, d.node_relative, where.c_str());
+    LONGS_EQUAL_TEXT(e.def, d.value, where.c_str());
+    const bool has_limits = s.count("lowlimit") != 0 || s.count("highlimit") != 0;
+    CHECK_EQUAL_TEXT((e.flags & od_flags::kLimits) != 0, has_limits, where.c_str());
+    if (has_limits) {
+      LONGS_EQUAL_TEXT(e.min, ParseInt(Get(s, "lowlimit", where)).value, where.c_str());
+      LONGS_EQUAL_TEXT(e.max, ParseInt(Get(s, "highlimit", where)).value, where.c_str());
+    }
+  }
+
+  // No object in the EDS that the table does not have.
+  for (const auto& kv : ini) {
+    const std::string& sec = kv.first;
+    const bool object = sec.size() >= 4 && std::all_of(sec.begin(), sec.begin() + 4, ::isxdigit) &&
+                        (sec.size() == 4 || sec.compare(4, 3, "sub") == 0);
+    if (object) CHECK_TRUE_TEXT(expected_sections.count(sec) == 1, ("extra section " + sec).c_str());
+  }
+  // The object lists name every index exactly once, in the right list.
+  std::set<unsigned> listed;
+  for (const char* list : {"mandatoryobjects", "optionalobjects", "manufacturerobjects"}) {
+    const Section& s = ini.at(list);
+    const long long n = ParseInt(Get(s, "supportedobjects", list)).value;
+    LONGS_EQUAL_TEXT(static_cast<long long>(s.size()) - 1, n, list);
+    for (long long k = 1; k <= n; ++k) {
+      const auto index = static_cast<unsigned>(ParseInt(Get(s, std::to_string(k), list)).value);
+      CHECK_TRUE(listed.insert(index).second);
+      const bool mandatory = index == 0x1000 || index == 0x1001 || index == 0x1018;
+      const bool manufacturer = index >= 0x2000 && index < 0x6000;
+      if (std::string(list) == "mandatoryobjects") CHECK_TRUE(mandatory);
+      if (std::string(list) == "manufacturerobjects") CHECK_TRUE(manufacturer);
+      if (std::string(list) == "optionalobjects") CHECK_TRUE(!mandatory && !manufacturer);
+    }
+  }
+  LONGS_EQUAL(subs_per_index.size(), listed.size());
+  for (const auto& kv : subs_per_index) CHECK_TRUE(listed.count(kv.first) == 1);
+}
+}  // namespace
+
+TEST_GROUP(Eds){};
+
+TEST(Eds, DriveEdsAgreesWithDriveObjectDictionary) {
+  CheckAgainstTable("drive.eds", kDriveOd);
+  const Ini ini = ReadIni(std::string(CANOPEN_EDS_DIR) + "/drive.eds");
+  LONGS_EQUAL(kDriveProductCode, ParseInt(ini.at("deviceinfo").at("productnumber")).value);
+  LONGS_EQUAL(kDriveRevision, ParseInt(ini.at("deviceinfo").at("revisionnumber")).value);
+}
+
+TEST(Eds, MasterEdsAgreesWithMasterObjectDictionary) {
+  CheckAgainstTable("master.eds", kMasterOd);
+  const Ini ini = ReadIni(std::string(CANOPEN_EDS_DIR) + "/master.eds");
+  LONGS_EQUAL(kMasterProductCode, ParseInt(ini.at("deviceinfo").at("productnumber")).value);
+}
+
+// The static PDO mapping objects encode exactly what the codecs put on the wire.
+TEST(Eds, PdoMappingObjectsMatchTheCodec) {
+  DriveObjects o{};
+  OdApplyDefaults(kDriveOd, &o, 2, false);
+  LONGS_EQUAL(0x202, o.rpdo1_cob_id);
+  LONGS_EQUAL(0x182, o.tpdo1_cob_id);
+  // Mapping entries: index << 16 | sub << 8 | bit length; lengths sum to the PDO's DLC.
+  LONGS_EQUAL(6 * 8, (o.rpdo1_map[0] & 0xFF) + (o.rpdo1_map[1] & 0xFF));
+  LONGS_EQUAL(6 * 8, (o.tpdo1_map[0] & 0xFF) + (o.tpdo1_map[1] & 0xFF));
+  for (uint32_t m : {o.rpdo1_map[0], o.rpdo1_map[1], o.tpdo1_map[0], o.tpdo1_map[1]}) {
+    const OdLookup l = OdFind(kDriveOd, static_cast<uint16_t>(m >> 16), static_cast<uint8_t>((m >> 8) & 0xFF));
+    CHECK_TRUE(l.kind == 0);
+    LONGS_EQUAL(8 * OdSize(l.entry->type), m & 0xFF);
+    CHECK_TRUE((l.entry->flags & od_flags::kPdoMappable) != 0);
+  }
+}
