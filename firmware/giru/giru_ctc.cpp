@@ -123,6 +123,10 @@ void CtcStep(const CtcConfig& c, CtcState* s, const Dynamics<float>& model, cons
       for (int j = 0; j < kDof; ++j) q_d_new[j] = s->q_d[j];
     }
   }
+  if (out->setpoint_held || s->safe_hold) {
+    // What the controller really tracks is the held setpoint, not the refused target.
+    Position(q_d_new, out->x_d_m);
+  }
 
   // Desired velocity and acceleration by backward differences of the setpoint.
   const float inv_dt = 1.0F / dt;

@@ -1,0 +1,438 @@
+#include "sim_board/giru/giru_scenario.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+#include "firmware/core/fault.hpp"
+#include "firmware/giru/giru_kinematics.hpp"
+
+namespace sim {
+
+using nlohmann::json;
+
+namespace {
+
+// Reads typed values out of the scenario JSON; the first error wins and names its path.
+class Reader {
+ public:
+  explicit Reader(std::string* error) : error_(error) {}
+  bool ok() const { return ok_; }
+
+  bool Fail(const std::string& path, const std::string& what) {
+    if (ok_) *error_ = (path.empty() ? std::string("/") : path) + ": " + what;
+    ok_ = false;
+    return false;
+  }
+
+  bool Keys(const json& j, const std::string& path, const std::set<std::string>& allowed) {
+    if (!j.is_object()) return Fail(path, "expected an object");
+    for (auto it = j.begin(); it != j.end(); ++it) {
+      if (allowed.count(it.key()) == 0) return Fail(path + "/" + it.key(), "unknown key");
+    }
+    return true;
+  }
+
+  bool Number(const json& j, const std::string& path, double* out) {
+    if (!j.is_number()) return Fail(path, "expected a number");
+    const double v = j.get<double>();
+    if (!std::isfinite(v)) return Fail(path, "expected a finite number");
+    *out = v;
+    return true;
+  }
+
+  bool OptNumber(const json& parent, const std::string& path, const char* key, double* out,
+                 double lo, double hi) {
+    if (!parent.contains(key)) return true;
+    const std::string p = path + "/" + key;
+    double v = 0;
+    if (!Number(parent[key], p, &v)) return false;
+    if (v < lo || v > hi) {
+      std::ostringstream m;
+      m << "out of range [" << lo << ", " << hi << "]";
+      return Fail(p, m.str());
+    }
+    *out = v;
+    return true;
+  }
+
+  bool Array(const json& j, const std::string& path, size_t n, double* out) {
+    if (!j.is_array() || j.size() != n) {
+      return Fail(path, "expected an array of " + std::to_string(n) + " numbers");
+    }
+    for (size_t i = 0; i < n; ++i) {
+      if (!Number(j[i], path + "/" + std::to_string(i), &out[i])) return false;
+    }
+    return true;
+  }
+
+  bool OptBool(const json& parent, const std::string& path, const char* key, bool* out) {
+    if (!parent.contains(key)) return true;
+    if (!parent[key].is_boolean()) return Fail(path + "/" + key, "expected true or false");
+    *out = parent[key].get<bool>();
+    return true;
+  }
+
+ private:
+  std::string* error_;
+  bool ok_ = true;
+};
+
+void ParseControl(Reader& r, const json& j, GiruScenario* s) {
+  const std::string p = "/control";
+  if (!r.Keys(j, p, {"rate_hz", "kp", "kv", "acceleration_feedforward", "torque_limit_nm"})) return;
+  double kp = s->ctc.kp, kv = s->ctc.kv;
+  r.OptNumber(j, p, "rate_hz", &s->rate_hz, 100.0, 100000.0);
+  r.OptNumber(j, p, "kp", &kp, 1e-6, 1e9);
+  r.OptNumber(j, p, "kv", &kv, 1e-6, 1e6);
+  s->ctc.kp = static_cast<float>(kp);
+  s->ctc.kv = static_cast<float>(kv);
+  r.OptBool(j, p, "acceleration_feedforward", &s->ctc.acceleration_feedforward);
+  if (j.contains("torque_limit_nm")) {
+    double t[giru::kDof];
+    if (r.Array(j["torque_limit_nm"], p + "/torque_limit_nm", giru::kDof, t)) {
+      for (int k = 0; k < giru::kDof; ++k) {
+        if (!(t[k] > 0)) {
+          r.Fail(p + "/torque_limit_nm/" + std::to_string(k), "must be > 0");
+          return;
+        }
+        s->ctc.torque_limit_nm[k] = static_cast<float>(t[k]);
+      }
+    }
+  }
+}
+
+void ParsePlant(Reader& r, const json& j, GiruScenario* s) {
+  const std::string p = "/plant";
+  if (!r.Keys(j, p, {"substeps", "viscous_nm_s_per_rad"})) return;
+  double sub = s->plant.substeps;
+  r.OptNumber(j, p, "substeps", &sub, 1, 1000);
+  s->plant.substeps = static_cast<int>(sub);
+  if (j.contains("viscous_nm_s_per_rad")) {
+    r.Array(j["viscous_nm_s_per_rad"], p + "/viscous_nm_s_per_rad", giru::kDof,
+            s->plant.viscous_nm_s_per_rad);
+  }
+}
+
+void ParseCube(Reader& r, const json& j, GiruScenario* s) {
+  const std::string p = "/cube";
+  if (!r.Keys(j, p, {"min_m", "max_m", "exit_band_m", "exit_periods", "wall_stiffness_n_per_m",
+                     "max_force_n"})) {
+    return;
+  }
+  giru::CubeConfig& c = s->ctc.cube;
+  double mn[3], mx[3];
+  if (!j.contains("min_m")) {
+    r.Fail(p + "/min_m", "missing");
+    return;
+  }
+  if (!j.contains("max_m")) {
+    r.Fail(p + "/max_m", "missing");
+    return;
+  }
+  if (!r.Array(j["min_m"], p + "/min_m", 3, mn) || !r.Array(j["max_m"], p + "/max_m", 3, mx)) return;
+  for (int k = 0; k < 3; ++k) {
+    c.min_m[k] = static_cast<float>(mn[k]);
+    c.max_m[k] = static_cast<float>(mx[k]);
+  }
+  double band = c.exit_band_m, periods = c.exit_periods, k_wall = c.wall_stiffness_n_per_m,
+         f_max = c.max_force_n;
+  r.OptNumber(j, p, "exit_band_m", &band, 0.0, 0.05);
+  r.OptNumber(j, p, "exit_periods", &periods, 0, 60000);
+  r.OptNumber(j, p, "wall_stiffness_n_per_m", &k_wall, 0.0, 1e6);
+  r.OptNumber(j, p, "max_force_n", &f_max, 0.0, 1e3);
+  c.exit_band_m = static_cast<float>(band);
+  c.exit_periods = static_cast<uint16_t>(periods);
+  c.wall_stiffness_n_per_m = static_cast<float>(k_wall);
+  c.max_force_n = static_cast<float>(f_max);
+  if (r.ok() && !giru::CubeConfigValid(c)) r.Fail(p, "min_m must be below max_m by more than 2 exit_band_m");
+}
+
+void ParseOperator(Reader& r, const json& j, GiruScenario* s) {
+  const std::string p = "/operator";
+  if (!r.Keys(j, p, {"waypoints", "q4_rad", "smoothing_s", "dither", "nan_windows_s"})) return;
+  if (!j.contains("waypoints") || !j["waypoints"].is_array() || j["waypoints"].empty()) {
+    r.Fail(p + "/waypoints", "expected a non-empty array of [t_s, x_m, y_m, z_m]");
+    return;
+  }
+  double last_t = -1.0;
+  for (size_t i = 0; i < j["waypoints"].size(); ++i) {
+    const std::string wp = p + "/waypoints/" + std::to_string(i);
+    double v[4];
+    if (!r.Array(j["waypoints"][i], wp, 4, v)) return;
+    if (!(v[0] > last_t)) {
+      r.Fail(wp + "/0", "times must increase and be >= 0");
+      return;
+    }
+    last_t = v[0];
+    s->waypoints.push_back(GiruWaypoint{v[0], {v[1], v[2], v[3]}});
+  }
+  r.OptNumber(j, p, "q4_rad", &s->q4_cmd_rad, -M_PI, M_PI);
+  r.OptNumber(j, p, "smoothing_s", &s->smoothing_s, 0.0, 10.0);
+  if (j.contains("dither")) {
+    const json& d = j["dither"];
+    if (!d.is_array()) {
+      r.Fail(p + "/dither", "expected an array of objects");
+      return;
+    }
+    for (size_t i = 0; i < d.size(); ++i) {
+      const std::string dp = p + "/dither/" + std::to_string(i);
+      if (!r.Keys(d[i], dp, {"start_s", "end_s", "frequency_hz", "amplitude_m"})) return;
+      GiruDither g;
+      r.OptNumber(d[i], dp, "start_s", &g.start_s, 0, 1e6);
+      r.OptNumber(d[i], dp, "end_s", &g.end_s, 0, 1e6);
+      r.OptNumber(d[i], dp, "frequency_hz", &g.frequency_hz, 0, 1e3);
+      if (d[i].contains("amplitude_m")) r.Array(d[i]["amplitude_m"], dp + "/amplitude_m", 3, g.amplitude_m);
+      s->dithers.push_back(g);
+    }
+  }
+  if (j.contains("nan_windows_s")) {
+    const json& n = j["nan_windows_s"];
+    if (!n.is_array()) {
+      r.Fail(p + "/nan_windows_s", "expected an array of [t0_s, t1_s]");
+      return;
+    }
+    for (size_t i = 0; i < n.size(); ++i) {
+      double v[2];
+      if (!r.Array(n[i], p + "/nan_windows_s/" + std::to_string(i), 2, v)) return;
+      s->nan_windows_s.push_back({v[0], v[1]});
+    }
+  }
+}
+
+}  // namespace
+
+bool LoadGiruScenario(const std::string& path, GiruScenario* out, std::string* error) {
+  std::ifstream f(path);
+  if (!f) {
+    *error = path + ": cannot open";
+    return false;
+  }
+  json j;
+  try {
+    j = json::parse(f);
+  } catch (const json::parse_error& e) {
+    *error = std::string("/: not valid JSON: ") + e.what();
+    return false;
+  }
+  GiruScenario s;
+  Reader r(error);
+  if (!r.Keys(j, "", {"name", "duration_s", "control", "plant", "cube", "home_q_rad", "operator"})) {
+    return false;
+  }
+  if (j.contains("name")) {
+    if (!j["name"].is_string()) return r.Fail("/name", "expected a string");
+    s.name = j["name"].get<std::string>();
+  }
+  r.OptNumber(j, "", "duration_s", &s.duration_s, 1e-3, 3600.0);
+  if (j.contains("control")) ParseControl(r, j["control"], &s);
+  if (r.ok() && j.contains("plant")) ParsePlant(r, j["plant"], &s);
+  if (r.ok()) {
+    if (!j.contains("cube")) return r.Fail("/cube", "missing");
+    ParseCube(r, j["cube"], &s);
+  }
+  if (r.ok() && j.contains("home_q_rad")) r.Array(j["home_q_rad"], "/home_q_rad", giru::kDof, s.home_q_rad);
+  if (r.ok()) {
+    if (!j.contains("operator")) return r.Fail("/operator", "missing");
+    ParseOperator(r, j["operator"], &s);
+  }
+  if (!r.ok()) return false;
+  // The arm starts at rest at the first waypoint: it must be reachable within the limits.
+  giru::IkSolutions<double> sol;
+  double q[3];
+  if (giru::InverseGeometric(s.waypoints[0].x_m, &sol) != giru::IkStatus::kOk ||
+      giru::NearestSolution(sol, s.home_q_rad, true, q) < 0) {
+    return r.Fail("/operator/waypoints/0", "start point not reachable within the joint limits");
+  }
+  *out = s;
+  return true;
+}
+
+namespace {
+
+void PiecewiseLinear(const std::vector<GiruWaypoint>& wp, double t, double x[3]) {
+  if (t <= wp.front().t_s) {
+    for (int k = 0; k < 3; ++k) x[k] = wp.front().x_m[k];
+  } else if (t >= wp.back().t_s) {
+    for (int k = 0; k < 3; ++k) x[k] = wp.back().x_m[k];
+  } else {
+    size_t i = 1;
+    while (wp[i].t_s < t) ++i;
+    const double a = (t - wp[i - 1].t_s) / (wp[i].t_s - wp[i - 1].t_s);
+    for (int k = 0; k < 3; ++k) x[k] = wp[i - 1].x_m[k] + a * (wp[i].x_m[k] - wp[i - 1].x_m[k]);
+  }
+}
+
+}  // namespace
+
+void GiruOperatorCommand(const GiruScenario& s, double t, double x[3]) {
+  for (const auto& w : s.nan_windows_s) {
+    if (t >= w[0] && t < w[1]) {
+      for (int k = 0; k < 3; ++k) x[k] = std::nan("");
+      return;
+    }
+  }
+  if (s.smoothing_s > 0.0) {
+    // Centred moving average by the trapezoid rule over 50 samples.
+    const int n = 50;
+    for (int k = 0; k < 3; ++k) x[k] = 0.0;
+    for (int i = 0; i <= n; ++i) {
+      double xi[3];
+      PiecewiseLinear(s.waypoints, t - 0.5 * s.smoothing_s + s.smoothing_s * i / n, xi);
+      const double w = (i == 0 || i == n) ? 0.5 / n : 1.0 / n;
+      for (int k = 0; k < 3; ++k) x[k] += w * xi[k];
+    }
+  } else {
+    PiecewiseLinear(s.waypoints, t, x);
+  }
+  for (const auto& d : s.dithers) {
+    if (t >= d.start_s && t < d.end_s) {
+      const double ph = std::sin(2.0 * M_PI * d.frequency_hz * (t - d.start_s));
+      for (int k = 0; k < 3; ++k) x[k] += d.amplitude_m[k] * ph;
+    }
+  }
+}
+
+GiruSummary RunGiruScenario(const GiruScenario& s, std::ostream* csv) {
+  GiruSummary sum;
+  sum.name = s.name;
+  sum.rate_hz = s.rate_hz;
+  const double dt = 1.0 / s.rate_hz;
+  const float dt_f = static_cast<float>(dt);
+
+  // Start at rest on the first waypoint.
+  giru::IkSolutions<double> sol;
+  giru::InverseGeometric(s.waypoints[0].x_m, &sol);
+  double q0[giru::kDof] = {0, 0, 0, s.q4_cmd_rad};
+  giru::NearestSolution(sol, s.home_q_rad, true, q0);
+  const double zero[giru::kDof] = {0, 0, 0, 0};
+  GiruPlant plant(s.plant);
+  plant.SetState(q0, zero);
+
+  static giru::Dynamics<float> model;  // the firmware's float model
+  giru::CtcState st;
+  float qf[giru::kDof];
+  for (int j = 0; j < giru::kDof; ++j) qf[j] = static_cast<float>(q0[j]);
+  giru::CtcInit(&st, qf);
+
+  if (csv != nullptr) {
+    *csv << "t_s,x_cmd,y_cmd,z_cmd,x_d,y_d,z_d,x,y,z,err_m,mode,fx_n,fy_n,fz_n,"
+            "tau1,tau2,tau3,tau4,q1,q2,q3,q4,rejected,held,saturated\n";
+  }
+  const uint32_t n = static_cast<uint32_t>(std::llround(s.duration_s * s.rate_hz));
+  double sum_e2 = 0;
+  uint32_t n_auto = 0;
+  for (uint32_t k = 0; k < n; ++k) {
+    const double t = k * dt;
+    double x_cmd[3];
+    GiruOperatorCommand(s, t, x_cmd);
+    giru::CtcInput in;
+    for (int i = 0; i < 3; ++i) in.x_cmd_m[i] = static_cast<float>(x_cmd[i]);
+    in.q4_cmd_rad = static_cast<float>(s.q4_cmd_rad);
+    for (int j = 0; j < giru::kDof; ++j) {
+      in.q_rad[j] = static_cast<float>(plant.q()[j]);
+      in.qd_rad_s[j] = static_cast<float>(plant.qd()[j]);
+    }
+    giru::CtcOutput out;
+    giru::CtcStep(s.ctc, &st, model, in, dt_f, &out);
+
+    // Truth: the plant's end-effector point in double, before this period's torque acts.
+    double x[3];
+    giru::Position(plant.q(), x);
+    double e2 = 0, exy2 = 0, corr2 = 0, viol2 = 0;
+    for (int i = 0; i < 3; ++i) {
+      const double d = static_cast<double>(out.x_d_m[i]) - x[i];
+      e2 += d * d;
+      if (i < 2) exy2 += d * d;
+      if (std::isfinite(x_cmd[i])) {
+        const double c = x_cmd[i] - static_cast<double>(out.x_d_m[i]);
+        corr2 += c * c;
+      }
+      double v = 0;
+      if (x[i] < s.ctc.cube.min_m[i]) v = s.ctc.cube.min_m[i] - x[i];
+      if (x[i] > s.ctc.cube.max_m[i]) v = x[i] - s.ctc.cube.max_m[i];
+      viol2 += v * v;
+    }
+    const double e = std::sqrt(e2);
+    sum.max_correction_m = std::fmax(sum.max_correction_m, std::sqrt(corr2));
+    sum.max_boundary_violation_m = std::fmax(sum.max_boundary_violation_m, std::sqrt(viol2));
+    if (out.mode == giru::CubeMode::kAutomatic) {
+      ++n_auto;
+      sum_e2 += e2;
+      sum.max_cart_error_constrained_m = std::fmax(sum.max_cart_error_constrained_m, e);
+      sum.max_xy_error_constrained_m = std::fmax(sum.max_xy_error_constrained_m, std::sqrt(exy2));
+    } else {
+      sum.max_cart_error_free_m = std::fmax(sum.max_cart_error_free_m, e);
+    }
+    const double f = std::sqrt(static_cast<double>(out.force_n[0]) * out.force_n[0] +
+                               static_cast<double>(out.force_n[1]) * out.force_n[1] +
+                               static_cast<double>(out.force_n[2]) * out.force_n[2]);
+    sum.peak_force_n = std::fmax(sum.peak_force_n, f);
+    double tau[giru::kDof];
+    for (int j = 0; j < giru::kDof; ++j) {
+      tau[j] = out.tau_nm[j];
+      sum.max_abs_torque_nm[j] = std::fmax(sum.max_abs_torque_nm[j], std::fabs(tau[j]));
+      sum.min_q_rad[j] = std::fmin(sum.min_q_rad[j], plant.q()[j]);
+      sum.max_q_rad[j] = std::fmax(sum.max_q_rad[j], plant.q()[j]);
+    }
+    if (csv != nullptr) {
+      *csv << t;
+      for (int i = 0; i < 3; ++i) *csv << ',' << x_cmd[i];
+      for (int i = 0; i < 3; ++i) *csv << ',' << out.x_d_m[i];
+      for (int i = 0; i < 3; ++i) *csv << ',' << x[i];
+      *csv << ',' << e << ',' << static_cast<int>(out.mode);
+      for (int i = 0; i < 3; ++i) *csv << ',' << out.force_n[i];
+      for (int j = 0; j < giru::kDof; ++j) *csv << ',' << tau[j];
+      for (int j = 0; j < giru::kDof; ++j) *csv << ',' << plant.q()[j];
+      *csv << ',' << int{out.command_rejected} << ',' << int{out.setpoint_held} << ','
+           << int{out.saturated} << '\n';
+    }
+    plant.Step(tau, dt);
+    ++sum.periods;
+  }
+  sum.time_automatic_s = n_auto * dt;
+  sum.rms_cart_error_constrained_m = n_auto > 0 ? std::sqrt(sum_e2 / n_auto) : 0.0;
+  sum.mode_switches = st.cube.switches;
+  sum.rejected_commands = st.rejected_commands;
+  sum.held_setpoints = st.held_setpoints;
+  sum.saturated_periods = st.saturated_periods;
+  sum.safe_hold = st.safe_hold;
+  sum.plant_healthy = plant.healthy();
+  for (int f = 1; f <= fw::kMaxFaultNumber; ++f) {
+    const auto fault = static_cast<fw::Fault>(f);
+    if (st.faults.Count(fault) > 0) sum.fault_counts[fw::FaultName(fault)] = st.faults.Count(fault);
+    if (st.faults.Active(fault)) sum.faults_active.push_back(fw::FaultName(fault));
+  }
+  return sum;
+}
+
+std::string GiruSummaryJson(const GiruSummary& s) {
+  json j;
+  j["scenario"] = s.name;
+  j["periods"] = s.periods;
+  j["control_rate_hz"] = s.rate_hz;
+  j["max_cartesian_error_constrained_m"] = s.max_cart_error_constrained_m;
+  j["rms_cartesian_error_constrained_m"] = s.rms_cart_error_constrained_m;
+  j["max_xy_error_constrained_m"] = s.max_xy_error_constrained_m;
+  j["max_cartesian_error_free_m"] = s.max_cart_error_free_m;
+  j["max_boundary_violation_m"] = s.max_boundary_violation_m;
+  j["max_correction_m"] = s.max_correction_m;
+  j["time_automatic_s"] = s.time_automatic_s;
+  j["peak_feedback_force_n"] = s.peak_force_n;
+  j["mode_switches"] = s.mode_switches;
+  j["rejected_commands"] = s.rejected_commands;
+  j["held_setpoints"] = s.held_setpoints;
+  j["torque_saturated_periods"] = s.saturated_periods;
+  j["safe_hold"] = s.safe_hold;
+  j["plant_healthy"] = s.plant_healthy;
+  j["max_abs_torque_nm"] = std::vector<double>(s.max_abs_torque_nm, s.max_abs_torque_nm + giru::kDof);
+  j["min_q_rad"] = std::vector<double>(s.min_q_rad, s.min_q_rad + giru::kDof);
+  j["max_q_rad"] = std::vector<double>(s.max_q_rad, s.max_q_rad + giru::kDof);
+  j["faults"] = s.fault_counts;
+  j["faults_active"] = s.faults_active;
+  return j.dump();
+}
+
+}  // namespace sim
