@@ -45,6 +45,8 @@ enum class Fault : uint8_t {
   kJoystickDeadman = 62,
   kIkUnreachable = 63,
   kActuatorSaturation = 64,
+  kErmUnknownWord = 65,        // a voice word the interpreter does not know
+  kErmPresetInvalid = 66,      // preset slot out of range, or recalled while empty
   // PA10
   kPa10WrenchInvalid = 80,
   kPa10WrenchSaturated = 81,

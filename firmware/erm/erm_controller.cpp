@@ -1,0 +1,526 @@
+#include "firmware/erm/erm_controller.hpp"
+
+#include <cmath>
+
+namespace erm {
+
+namespace {
+
+bool Finite(float v) { return std::isfinite(v); }
+
+float Clamp(float v, float lo, float hi) { return v < lo ? lo : (v > hi ? hi : v); }
+
+// Normalised trapezoidal velocity profile: s(0) = 0, s(duration) = 1, accelerating for
+// `accel` s, braking for `accel` s.
+float Trapezoid(float t, float duration, float accel) {
+  if (t <= 0.0F) return 0.0F;
+  if (t >= duration) return 1.0F;
+  const float v = 1.0F / (duration - accel);  // peak normalised rate
+  if (t < accel) return 0.5F * v * t * t / accel;
+  if (t <= duration - accel) return v * (t - 0.5F * accel);
+  const float r = duration - t;
+  return 1.0F - 0.5F * v * r * r / accel;
+}
+
+}  // namespace
+
+bool ErmController::Init() {
+  const ErmControllerConfig& c = config_;
+  const ErmRobot& r = c.robot;
+  bool ok = r.l2_mm > 0.0F && r.l3_mm > 0.0F && r.gear_ratio > 0.0F && r.lead_mm_per_rev > 0.0F &&
+            r.motor_max_speed_rad_s > 0.0F && r.d1_max_mm > r.d1_min_mm &&
+            r.theta2_max_rad > r.theta2_min_rad && r.theta3_abs_min_rad > 0.0F &&
+            r.theta3_abs_max_rad > r.theta3_abs_min_rad && r.theta3_abs_max_rad < kPi &&
+            r.optic_length_mm > 0.0F && r.max_insertion_mm > 0.0F;
+  const ErmTaskLimits& l = c.limits;
+  ok = ok && l.alpha_max_rad > l.alpha_min_rad && l.beta_max_rad > l.beta_min_rad &&
+       l.beta_max_rad < 0.0F && l.beta_min_rad > -0.5F * kPi && l.rho_max_mm > l.rho_min_mm &&
+       l.rho_min_mm > 0.0F;
+  // T <= tau / 10 (section 3) for every tau the controller can choose (>= the floor), with at
+  // least one Step per PI period.
+  ok = ok && c.tau_floor_s > 0.0F && c.pi_period_fraction > 0.0F && c.pi_period_fraction <= 0.1F &&
+       c.control_period_s > 0.0F && c.control_period_s <= c.pi_period_fraction * c.tau_floor_s;
+  ok = ok && c.profile_duration_tau >= 1.0F && c.profile_accel_fraction > 0.0F &&
+       c.profile_accel_fraction <= 0.5F && c.voice_step_mm > 0.0F && c.min_tip_lever_mm > 0.0F &&
+       c.joystick_tip_speed_mm_s > 0.0F && c.joystick_timeout_s > 0.0F &&
+       c.joystick_wrist_speed_fraction > 0.0F && c.joystick_wrist_speed_fraction <= 1.0F &&
+       c.rho_initial_mm >= c.rls.rho_min_mm && c.rho_initial_mm <= c.rls.rho_max_mm &&
+       c.rls.forgetting > 0.0F && c.rls.forgetting <= 1.0F && c.rls.p_min_mm2 > 0.0F &&
+       c.rls.p_max_mm2 >= c.rls.p_init_mm2 && c.rls.p_init_mm2 >= c.rls.p_min_mm2 &&
+       c.rls.noise_var_mm2 > 0.0F && c.psi_grid_theta2 >= 2 && c.psi_grid_theta3 >= 2;
+  config_ok_ = ok;
+  state_ = ErmControllerState{};
+  if (!ok) {
+    Latch(fw::Fault::kConfigInvalid);
+    return false;
+  }
+  workspace_ = ComputeWorkspacePsi<float>(r, c.psi_grid_theta2, c.psi_grid_theta3);
+  return true;
+}
+
+void ErmController::Latch(fw::Fault f) {
+  if (faults_ != nullptr) faults_->Raise(f);
+  if (state_.mode != ErmMode::kUninitialised) state_.mode = ErmMode::kFaulted;
+}
+
+void ErmController::Reject(fw::Fault reason) {
+  ErmRejections& r = state_.rejections;
+  ++r.by_reason[static_cast<uint8_t>(reason) & fw::kMaxFaultNumber];
+  ++r.total;
+  r.last = reason;
+  state_.last_command_result = reason;
+}
+
+void ErmController::ResetFaults() {
+  if (faults_ != nullptr) faults_->Reset();
+  // Keep counters, presets and the estimate; restart the loops from the next measurement.
+  const ErmRejections rej = state_.rejections;
+  ErmPreset presets[kPresetSlots];
+  for (int i = 0; i < kPresetSlots; ++i) presets[i] = state_.presets[i];
+  const float rho = state_.rls.rho_mm;
+  const uint32_t steps = state_.steps;
+  state_ = ErmControllerState{};
+  state_.rejections = rej;
+  for (int i = 0; i < kPresetSlots; ++i) state_.presets[i] = presets[i];
+  state_.steps = steps;
+  if (Finite(rho) && rho >= config_.rls.rho_min_mm && rho <= config_.rls.rho_max_mm) {
+    state_.rls.rho_mm = rho;  // carried into InitialiseFrom
+  }
+}
+
+void ErmController::SetTau(float tau, float dt) {
+  ErmControllerState& s = state_;
+  s.tau_s = tau;
+  s.dt_s = dt;
+  float n = std::floor(config_.pi_period_fraction * tau / dt + 1e-4F);
+  if (n < 1.0F) n = 1.0F;
+  if (n > 60000.0F) n = 60000.0F;
+  s.pi_ticks = static_cast<uint16_t>(n);
+  s.pi_period_s = n * dt;  // T <= tau / 10 by construction
+  s.a_pi = std::exp(-s.pi_period_s / tau);
+  s.a_tick = std::exp(-dt / tau);
+  s.ticks_to_pi = 0;  // sample the loop at once with the new constants
+}
+
+float ErmController::RhoMeasured(const Vec3<float>& w) const { return Norm(Sub(w, state_.fulcrum_plan)); }
+
+float ErmController::TipLeverMm() const {
+  // Distance of the optic tip beyond the fulcrum, from the estimate.
+  const float d = config_.robot.optic_length_mm - state_.axis[kRho].measured;
+  return d > config_.min_tip_lever_mm ? d : config_.min_tip_lever_mm;
+}
+
+void ErmController::InitialiseFrom(const ErmInputs& in) {
+  ErmControllerState& s = state_;
+  const float rho0 = s.rls.rho_mm > 0.0F ? s.rls.rho_mm : config_.rho_initial_mm;
+  RhoRlsReset(config_.rls, &s.rls, rho0);
+  s.elbow_sign = in.joints.theta3_rad < 0.0F ? -1.0F : 1.0F;
+  const Vec3<float> w = WristCentre(config_.robot, in.joints);
+  const float alpha = AlphaFromEncoders(in.joints.theta2_rad, in.joints.theta3_rad, in.theta4_rad);
+  const float beta = BetaFromEncoders(in.theta5_rad);
+  const Vec3<float> n = OpticDirection(alpha, beta);
+  s.fulcrum_plan = FulcrumFromRho(w, n, rho0);
+  s.rho_plan_mm = rho0;
+  const float value[kAxes] = {alpha, beta, rho0};
+  const float k_arc[kAxes] = {rho0 * std::fabs(std::sin(beta)), rho0, 1.0F};
+  for (int i = 0; i < kAxes; ++i) {
+    AxisState& a = s.axis[i];
+    a = AxisState{};
+    a.target = a.desired = a.profile_start = a.measured = value[i];
+    a.origin = a.planned = value[i];
+    a.k_arc = k_arc[i] > 1e-3F ? k_arc[i] : 1e-3F;
+    a.pi.integral = a.pi.output = value[i];  // bumpless: u = planned, nothing requested
+  }
+  s.wrist_planned = w;
+  s.setpoint = in.joints;
+  s.setpoint_rate = ArmJoints<float>{};
+  s.mode = ErmMode::kHold;
+  SetTau(config_.tau_floor_s, config_.control_period_s);
+}
+
+// Re-plan about the latest fulcrum estimate without moving the setpoints (see header).
+void ErmController::Replan(const ErmInputs& in) {
+  ErmControllerState& s = state_;
+  const Vec3<float> w = WristCentre(config_.robot, in.joints);
+  const Vec3<float> n = OpticDirection(s.alpha_measured, s.beta_measured);
+  const float rho_hat = s.rls.rho_mm;
+  const float rho_meas_old = RhoMeasured(w);
+  const Vec3<float> f = FulcrumFromRho(w, n, rho_hat);
+  const Spherical<float> p = SphericalFromVector(Sub(s.wrist_planned, f));
+  const float planned_new[kAxes] = {p.alpha_rad, p.beta_rad, p.rho_mm};
+  const float k_arc[kAxes] = {p.rho_mm * std::fabs(std::sin(p.beta_rad)), p.rho_mm, 1.0F};
+  for (int i = 0; i < kAxes; ++i) {
+    AxisState& a = s.axis[i];
+    const float shift = planned_new[i] - a.planned;
+    a.pi.integral += shift;
+    a.pi.output += shift;
+    a.origin = a.planned = planned_new[i];
+    a.k_arc = k_arc[i] > 1e-3F ? k_arc[i] : 1e-3F;
+    a.arc_mm = 0.0F;
+    a.arc_requested_mm = a.k_arc * (a.pi.output - a.origin);
+  }
+  // rho numbers are relative to the planning fulcrum: relabel so the physical depth holds.
+  const float relabel = rho_hat - rho_meas_old;
+  AxisState& r = s.axis[kRho];
+  r.measured += relabel;
+  r.desired += relabel;
+  r.target += relabel;
+  r.profile_start += relabel;
+  for (ErmPreset& pr : s.presets) {
+    if (pr.valid) pr.rho_mm += relabel;
+  }
+  s.fulcrum_plan = f;
+  s.rho_plan_mm = p.rho_mm;
+  ++s.replans;
+}
+
+fw::Fault ErmController::CheckTarget(float alpha, float beta, float rho) const {
+  if (!(Finite(alpha) && Finite(beta) && Finite(rho))) return fw::Fault::kSetpointNotFinite;
+  const ErmRobot& r = config_.robot;
+  if (r.optic_length_mm - rho > r.max_insertion_mm) return fw::Fault::kInsertionLimit;
+  const ErmTaskLimits& l = config_.limits;
+  if (alpha < l.alpha_min_rad || alpha > l.alpha_max_rad || beta < l.beta_min_rad ||
+      beta > l.beta_max_rad || rho < l.rho_min_mm || rho > l.rho_max_mm) {
+    return fw::Fault::kSetpointOutOfRange;
+  }
+  // Reachability of the end point and the midpoint on the planning sphere; the planning
+  // coordinates differ from the measured ones by the present offset (rho' != rho).
+  const ErmControllerState& s = state_;
+  const float target[kAxes] = {alpha, beta, rho};
+  for (int pass = 0; pass < 2; ++pass) {
+    Spherical<float> sp;
+    float v[kAxes];
+    for (int i = 0; i < kAxes; ++i) {
+      const AxisState& a = s.axis[i];
+      const float end = pass == 0 ? target[i] : 0.5F * (target[i] + a.desired);
+      v[i] = end + (a.planned - a.measured);
+    }
+    sp.alpha_rad = v[kAlpha];
+    sp.beta_rad = v[kBeta];
+    sp.rho_mm = v[kRho];
+    ArmJoints<float> q;
+    if (ArmIk(r, WristOnSphere(s.fulcrum_plan, sp), s.elbow_sign, &q) != IkStatus::kOk) {
+      return fw::Fault::kIkUnreachable;
+    }
+  }
+  return fw::Fault::kNone;
+}
+
+bool ErmController::TryMove(float alpha, float beta, float rho, float dt) {
+  const fw::Fault why = CheckTarget(alpha, beta, rho);
+  if (why != fw::Fault::kNone) {
+    Reject(why);
+    return false;
+  }
+  ErmControllerState& s = state_;
+  const float target[kAxes] = {alpha, beta, rho};
+  // Arc of the wrist centre for eq. 13.
+  float arc2 = 0.0F;
+  for (int i = 0; i < kAxes; ++i) {
+    AxisState& a = s.axis[i];
+    a.target = target[i];
+    a.profile_start = a.desired;
+    a.joystick_rate = 0.0F;
+    const float d = a.k_arc * (a.target - a.desired);
+    arc2 += d * d;
+  }
+  const float tau = TauForArc(std::sqrt(arc2), workspace_.v_max_mm_s, config_.tau_floor_s);  // ERM eq. 13
+  SetTau(tau, dt);
+  s.profile_time_s = 0.0F;
+  s.profile_duration_s = config_.profile_duration_tau * tau;
+  s.mode = ErmMode::kProfile;
+  s.last_command_result = fw::Fault::kNone;
+  return true;
+}
+
+void ErmController::StopMotion() {
+  ErmControllerState& s = state_;
+  for (AxisState& a : s.axis) {
+    a.target = a.desired;
+    a.profile_start = a.desired;
+    a.joystick_rate = 0.0F;
+    a.clamped = false;
+  }
+  s.mode = ErmMode::kHold;
+}
+
+void ErmController::HandleCommand(const ErmCommand& c, const ErmInputs& in, float dt) {
+  ErmControllerState& s = state_;
+  switch (c.type) {
+    case CommandType::kNone:
+      return;
+    case CommandType::kStop:
+      StopMotion();
+      s.last_command_result = fw::Fault::kNone;
+      return;
+    case CommandType::kVoice: {
+      const VoiceWord w = ParseVoiceWord(c.word);
+      if (w == VoiceWord::kUnknown) {
+        Reject(fw::Fault::kErmUnknownWord);
+        return;
+      }
+      Replan(in);
+      // A fixed displacement of the optic tip, turned into a spherical step with the
+      // estimated distances: the tip is TipLever mm past the fulcrum, on a circle of that
+      // radius in beta and of radius TipLever |sin beta| in alpha.
+      const float lever = TipLeverMm();
+      const float step = config_.voice_step_mm;
+      float sb = std::fabs(std::sin(s.axis[kBeta].target));
+      if (sb * lever < config_.min_tip_lever_mm) sb = config_.min_tip_lever_mm / lever;
+      float t[kAxes] = {s.axis[kAlpha].target, s.axis[kBeta].target, s.axis[kRho].target};
+      switch (w) {
+        case VoiceWord::kUp: t[kBeta] -= step / lever; break;    // |beta| grows: tip rises
+        case VoiceWord::kDown: t[kBeta] += step / lever; break;
+        case VoiceWord::kLeft: t[kAlpha] += step / (lever * sb); break;
+        case VoiceWord::kRight: t[kAlpha] -= step / (lever * sb); break;
+        case VoiceWord::kIn: t[kRho] -= step; break;
+        case VoiceWord::kOut: t[kRho] += step; break;
+        case VoiceWord::kUnknown: break;
+      }
+      TryMove(t[kAlpha], t[kBeta], t[kRho], dt);
+      return;
+    }
+    case CommandType::kAbsolute:
+      if (!(Finite(c.alpha_rad) && Finite(c.beta_rad) && Finite(c.rho_mm))) {
+        Reject(fw::Fault::kSetpointNotFinite);
+        return;
+      }
+      Replan(in);
+      TryMove(c.alpha_rad, c.beta_rad, c.rho_mm, dt);
+      return;
+    case CommandType::kPresetSave: {
+      if (c.slot >= kPresetSlots) {
+        Reject(fw::Fault::kErmPresetInvalid);
+        return;
+      }
+      ErmPreset& p = s.presets[c.slot];
+      p.valid = true;
+      p.alpha_rad = s.alpha_measured;
+      p.beta_rad = s.beta_measured;
+      p.rho_mm = RhoMeasured(WristCentre(config_.robot, in.joints));
+      s.last_command_result = fw::Fault::kNone;
+      return;
+    }
+    case CommandType::kPresetRecall: {
+      if (c.slot >= kPresetSlots || !s.presets[c.slot].valid) {
+        Reject(fw::Fault::kErmPresetInvalid);
+        return;
+      }
+      Replan(in);
+      const ErmPreset& p = s.presets[c.slot];  // after Replan: rho relabelled
+      TryMove(p.alpha_rad, p.beta_rad, p.rho_mm, dt);
+      return;
+    }
+    case CommandType::kJoystick: {
+      if (!(Finite(c.joy_alpha) && Finite(c.joy_beta) && Finite(c.joy_rho))) {
+        Reject(fw::Fault::kSetpointNotFinite);
+        return;
+      }
+      if (std::fabs(c.joy_alpha) > 1.0F || std::fabs(c.joy_beta) > 1.0F || std::fabs(c.joy_rho) > 1.0F) {
+        Reject(fw::Fault::kSetpointOutOfRange);
+        return;
+      }
+      s.last_command_result = fw::Fault::kNone;
+      if (!c.deadman) {  // switch released: an ordinary stop
+        if (s.mode == ErmMode::kJoystick) StopMotion();
+        return;
+      }
+      if (s.mode != ErmMode::kJoystick) {
+        Replan(in);
+        StopMotion();  // targets := desired; any profile in progress ends here
+        SetTau(config_.tau_floor_s, dt);
+        s.mode = ErmMode::kJoystick;
+      }
+      s.joystick_idle_s = 0.0F;
+      // Tip speed -> spherical rates with the estimated distances, then capped so the wrist
+      // centre (which moves rho / lever times faster than the tip in angle) stays under v_max.
+      const float lever = TipLeverMm();
+      const float v = config_.joystick_tip_speed_mm_s;
+      float sb = std::fabs(std::sin(s.axis[kBeta].desired));
+      if (sb * lever < config_.min_tip_lever_mm) sb = config_.min_tip_lever_mm / lever;
+      float ra = v * c.joy_alpha / (lever * sb);
+      float rb = -v * c.joy_beta / lever;
+      float rr = -v * c.joy_rho;
+      const float rho = s.axis[kRho].measured;
+      const float wa = ra * rho * sb, wb = rb * rho;
+      const float wspeed = std::sqrt(wa * wa + wb * wb + rr * rr);
+      const float cap = config_.joystick_wrist_speed_fraction * workspace_.v_max_mm_s;
+      if (wspeed > cap) {
+        const float k = cap / wspeed;
+        ra *= k;
+        rb *= k;
+        rr *= k;
+      }
+      s.axis[kAlpha].joystick_rate = ra;
+      s.axis[kBeta].joystick_rate = rb;
+      s.axis[kRho].joystick_rate = rr;
+      return;
+    }
+  }
+}
+
+void ErmController::AdvanceDesired(float dt) {
+  ErmControllerState& s = state_;
+  if (s.mode == ErmMode::kProfile) {
+    s.profile_time_s += dt;
+    const float u = Trapezoid(s.profile_time_s, s.profile_duration_s,
+                              config_.profile_accel_fraction * s.profile_duration_s);
+    for (AxisState& a : s.axis) a.desired = a.profile_start + (a.target - a.profile_start) * u;
+    if (s.profile_time_s >= s.profile_duration_s) s.mode = ErmMode::kHold;
+  } else if (s.mode == ErmMode::kJoystick) {
+    s.joystick_idle_s += dt;
+    if (s.joystick_idle_s > config_.joystick_timeout_s) {
+      // The stream stopped: dead-man.  Stop where the reference is, count the reason.
+      Reject(fw::Fault::kJoystickDeadman);
+      StopMotion();
+      return;
+    }
+    const ErmTaskLimits& l = config_.limits;
+    const float lo[kAxes] = {l.alpha_min_rad, l.beta_min_rad,
+                             std::fmax(l.rho_min_mm, config_.robot.optic_length_mm - config_.robot.max_insertion_mm)};
+    const float hi[kAxes] = {l.alpha_max_rad, l.beta_max_rad, l.rho_max_mm};
+    for (int i = 0; i < kAxes; ++i) {
+      AxisState& a = s.axis[i];
+      const float next = a.desired + a.joystick_rate * dt;
+      const float held = Clamp(next, lo[i], hi[i]);
+      if (held != next && !a.clamped) {
+        const bool insertion = i == kRho && next < lo[i] && lo[i] > l.rho_min_mm;
+        Reject(insertion ? fw::Fault::kInsertionLimit : fw::Fault::kSetpointOutOfRange);
+      }
+      a.clamped = held != next;
+      a.desired = a.target = a.profile_start = held;
+    }
+  }
+}
+
+void ErmController::PiSample(const ErmInputs& in) {
+  ErmControllerState& s = state_;
+  ++s.pi_samples;
+  const Vec3<float> w = WristCentre(config_.robot, in.joints);
+  const Vec3<float> n = OpticDirection(s.alpha_measured, s.beta_measured);
+  const RlsResult rr = RhoRlsObserve(config_.rls, &s.rls, w, n);
+  if (rr == RlsResult::kClamped) {
+    Latch(fw::Fault::kRhoEstimateOutOfRange);
+    return;
+  }
+  if (rr == RlsResult::kNotFinite) {
+    Latch(fw::Fault::kRhoCovarianceBlowUp);
+    return;
+  }
+  s.axis[kAlpha].measured = s.alpha_measured;
+  s.axis[kBeta].measured = s.beta_measured;
+  s.axis[kRho].measured = RhoMeasured(w);
+  // Retune (eq. 7): plant gain g = rho' / rho_hat for the angles, 1 for rho.
+  const float g = s.rho_plan_mm / s.rls.rho_mm;
+  s.axis[kAlpha].gains = s.axis[kBeta].gains = DeadbeatPiGains(s.a_pi, g);
+  s.axis[kRho].gains = DeadbeatPiGains(s.a_pi, 1.0F);
+  const fw::Fault track[kAxes] = {fw::Fault::kTrackingErrorAlpha, fw::Fault::kTrackingErrorBeta,
+                                  fw::Fault::kTrackingErrorRho};
+  const float limit[kAxes] = {config_.max_tracking_error_rad, config_.max_tracking_error_rad,
+                              config_.max_tracking_error_rho_mm};
+  for (int i = 0; i < kAxes; ++i) {
+    AxisState& a = s.axis[i];
+    const float e = a.desired - a.measured;
+    if (std::fabs(e) > limit[i]) {
+      Latch(track[i]);
+      return;
+    }
+    const float u = PiStep(a.gains, &a.pi, e);
+    a.arc_requested_mm = a.k_arc * (u - a.origin);  // L_r = K_rho u (Fig. 8)
+  }
+}
+
+ErmOutputs ErmController::HoldOutputs() const {
+  ErmOutputs o;
+  o.position = state_.setpoint;
+  o.hold = true;
+  return o;
+}
+
+ErmOutputs ErmController::PlannerTick(float /*dt*/) {
+  ErmControllerState& s = state_;
+  const float a = s.a_tick;
+  const float inv_tau = 1.0F / s.tau_s;
+  for (AxisState& x : s.axis) {
+    x.arc_mm = StateGeneratorStep(a, 1.0F, x.arc_mm, x.arc_requested_mm);  // ERM eq. 6, at dt
+    x.arc_rate_mm_s = (x.arc_requested_mm - x.arc_mm) * inv_tau;
+    const float inv_k = 1.0F / x.k_arc;
+    x.planned = x.origin + x.arc_mm * inv_k;
+    x.planned_rate = x.arc_rate_mm_s * inv_k;
+  }
+  // Path generator: wrist centre on the sphere about F' and its velocity.
+  const float al = s.axis[kAlpha].planned, be = s.axis[kBeta].planned, r = s.axis[kRho].planned;
+  const float sa = std::sin(al), ca = std::cos(al), sb = std::sin(be), cb = std::cos(be);
+  const Vec3<float> n{sb * ca, sb * sa, cb};
+  const Vec3<float> n_a{-sb * sa, sb * ca, 0.0F};
+  const Vec3<float> n_b{cb * ca, cb * sa, -sb};
+  const Vec3<float> w = Add(s.fulcrum_plan, Scale(n, r));
+  const float ad = s.axis[kAlpha].planned_rate, bd = s.axis[kBeta].planned_rate,
+              rd = s.axis[kRho].planned_rate;
+  const Vec3<float> wd = Add(Scale(n, rd), Scale(Add(Scale(n_a, ad), Scale(n_b, bd)), r));
+  ArmJoints<float> q, qd;
+  if (ArmIkWithRates(config_.robot, w, wd, s.elbow_sign, &q, &qd) != IkStatus::kOk) {
+    Latch(fw::Fault::kIkUnreachable);
+    return HoldOutputs();
+  }
+  // Motor speeds (eq. 16) beyond the limit: the choice of tau should prevent it; count it.
+  const float k = config_.robot.gear_ratio;
+  const float motor_max = config_.robot.motor_max_speed_rad_s;
+  if (std::fabs(qd.theta2_rad) * k > motor_max || std::fabs(qd.theta3_rad) * k > motor_max ||
+      std::fabs(qd.d1_mm) > motor_max * workspace_.psi_z) {
+    ++s.saturation_warnings;
+  }
+  s.wrist_planned = w;
+  s.setpoint = q;
+  s.setpoint_rate = qd;
+  ErmOutputs o;
+  o.position = q;
+  o.velocity = qd;
+  o.hold = false;
+  return o;
+}
+
+ErmOutputs ErmController::Step(const ErmInputs& in, float dt) {
+  ErmControllerState& s = state_;
+  ++s.steps;
+  const bool faulted = faults_ != nullptr && faults_->Any();
+  if (!config_ok_ || faulted || s.mode == ErmMode::kFaulted) {
+    for (uint8_t i = 0; i < in.command_count && in.commands != nullptr; ++i) {
+      if (in.commands[i].type == CommandType::kNone) continue;
+      ++s.rejections.while_faulted;
+      ++s.rejections.total;
+      s.last_command_result = fw::Fault::kEmergencyStop;
+    }
+    if (s.mode != ErmMode::kUninitialised) s.mode = ErmMode::kFaulted;
+    return HoldOutputs();
+  }
+  if (!(dt > 0.0F) || !(dt <= config_.pi_period_fraction * config_.tau_floor_s)) {
+    Latch(fw::Fault::kConfigInvalid);
+    return HoldOutputs();
+  }
+  const ArmJoints<float>& q = in.joints;
+  if (!(Finite(q.d1_mm) && Finite(q.theta2_rad) && Finite(q.theta3_rad) && Finite(in.theta4_rad) &&
+        Finite(in.theta5_rad))) {
+    Latch(fw::Fault::kMeasurementNotFinite);
+    return HoldOutputs();
+  }
+  if (s.mode == ErmMode::kUninitialised) InitialiseFrom(in);
+  if (dt != s.dt_s) SetTau(s.tau_s, dt);
+
+  s.alpha_measured = AlphaFromEncoders(q.theta2_rad, q.theta3_rad, in.theta4_rad);  // ERM eq. 14
+  s.beta_measured = BetaFromEncoders(in.theta5_rad);                              // ERM eq. 14
+
+  for (uint8_t i = 0; i < in.command_count && in.commands != nullptr; ++i) {
+    HandleCommand(in.commands[i], in, dt);
+  }
+  AdvanceDesired(dt);
+  if (s.ticks_to_pi == 0) {
+    PiSample(in);
+    if (s.mode == ErmMode::kFaulted) return HoldOutputs();
+    s.ticks_to_pi = s.pi_ticks;
+  }
+  --s.ticks_to_pi;
+  return PlannerTick(dt);
+}
+
+}  // namespace erm

@@ -1,0 +1,192 @@
+#pragma once
+// The ERM Cartesian controller (ERM paper, sections 3-5): one Step per control period on
+// the master node.
+//
+// Per Step (control period dt, 500 Hz-1 kHz):
+//   measured joints + passive wrist -> alpha, beta (eq. 14)
+//   commands -> validated targets (alpha*, beta*, rho*) -> desired spherical trajectory
+//   (trapezoidal profile lasting profile_duration_tau * tau, or the joystick's rate)
+//   every PI period T (= pi_period_fraction * tau <= tau / 10, a whole number of Steps):
+//     RLS update of rho (erm_rls.hpp), dead-beat PI per variable (erm_pi.hpp) retuned with
+//     the estimate, requested arc L_r = K_rho (u - origin)
+//   every Step: state generator (eq. 6 at the control rate, which after T/dt steps is eq. 6
+//   at period T exactly), path generator on the sphere of radius rho' about the planning
+//   fulcrum F', inverse kinematics -> joint position and velocity setpoints.
+//
+// Planning sphere.  At each new command the controller re-plans: F' = W - rho_hat n from the
+// measured wrist centre and the latest estimate, rho' = rho_hat, and the planner and PI states
+// are re-expressed about F' so the setpoints do not jump.  alpha and beta are absolute
+// (encoder) angles and never change meaning; rho numbers (targets, presets) are relative to
+// the planning fulcrum and are shifted at a re-plan so the *physical* depth of the optic is
+// held: a revision of the estimate never moves the optic along its axis by itself.  The rho
+// loop's feedback is |W - F'| (exact kinematics about F').
+//
+// Faults (fw::FaultLatch, latched until ResetFaults()): non-finite measurement, bad dt,
+// tracking error beyond limits, IK of the planned point unreachable, rho estimate out of
+// range or numerically broken.  While latched: no motion (hold, zero velocity), commands
+// refused.  Bad commands are never faults: each is refused with a reason (a fw::Fault value)
+// and counted per reason; nothing moves.
+//
+// Units: mm, rad, s; joint setpoints d1 in mm, theta2/theta3 in rad; velocities per second.
+#include <cstdint>
+
+#include "firmware/core/fault.hpp"
+#include "firmware/erm/erm_commands.hpp"
+#include "firmware/erm/erm_kinematics.hpp"
+#include "firmware/erm/erm_manipulability.hpp"
+#include "firmware/erm/erm_pi.hpp"
+#include "firmware/erm/erm_rls.hpp"
+#include "firmware/erm/erm_robot.hpp"
+
+namespace erm {
+
+constexpr int kPresetSlots = 10;  // AESOP offered 3
+
+struct ErmControllerConfig {
+  ErmRobot robot;
+  ErmTaskLimits limits;
+  RhoRlsConfig rls;
+  float control_period_s = 0.001F;     // nominal Step period (1 kHz; 0.002 for 500 Hz)
+  float tau_floor_s = 0.6F;            // comfort floor on tau (section 6)
+  float pi_period_fraction = 0.1F;     // T / tau, <= 0.1 (section 3: T <= tau / 10)
+  float profile_duration_tau = 5.0F;   // the desired trapezoid lasts 5 tau (3 s at 0.6 s, Fig. 14)
+  float profile_accel_fraction = 0.2F; // of the duration, accelerating (and as much braking)
+  float voice_step_mm = 10.0F;         // optic-tip displacement of one voice word
+  float min_tip_lever_mm = 20.0F;      // floor on the tip radius when turning mm into rad
+  float joystick_tip_speed_mm_s = 10.0F;  // tip speed at full deflection
+  float joystick_wrist_speed_fraction = 0.8F;  // cap, as a fraction of v_max, on the wrist speed
+  float joystick_timeout_s = 0.15F;    // dead-man: no joystick event for this long = stop
+  float rho_initial_mm = 200.0F;       // estimate before any motion
+  float max_tracking_error_rad = 5.0F * kDegToRad;  // |sigma_d - sigma| at a PI sample
+  float max_tracking_error_rho_mm = 15.0F;
+  uint16_t psi_grid_theta2 = 37;       // workspace sweep at Init (5 deg steps)
+  uint16_t psi_grid_theta3 = 166;      // |theta3| 5..170 deg, 1 deg steps
+};
+
+// One Step's inputs.  Commands are events that arrived since the previous Step.
+struct ErmInputs {
+  ArmJoints<float> joints;    // measured d1 (mm), theta2, theta3 (rad)
+  float theta4_rad = 0.0F;    // passive wrist encoders
+  float theta5_rad = 0.0F;
+  const ErmCommand* commands = nullptr;
+  uint8_t command_count = 0;
+};
+
+struct ErmOutputs {
+  ArmJoints<float> position;  // joint position setpoints: d1 mm, theta2/theta3 rad
+  ArmJoints<float> velocity;  // joint velocity setpoints: mm/s, rad/s
+  bool hold = true;           // true: not running (uninitialised or faulted): hold, velocity 0
+};
+
+enum class ErmMode : uint8_t { kUninitialised = 0, kHold, kProfile, kJoystick, kFaulted };
+enum Axis : uint8_t { kAlpha = 0, kBeta = 1, kRho = 2, kAxes = 3 };
+
+// One spherical variable's loop (units: rad for alpha/beta, mm for rho).
+struct AxisState {
+  float target = 0.0F;        // commanded end point
+  float desired = 0.0F;       // sigma_d, the desired spherical trajectory (Fig. 8)
+  float profile_start = 0.0F;
+  float measured = 0.0F;      // sigma at the last PI sample
+  float joystick_rate = 0.0F; // unit/s
+  bool clamped = false;       // joystick reference held at a limit
+  PiGains gains;
+  PiState pi;                 // u = "referred" trajectory, in planning coordinates
+  float origin = 0.0F;        // planning origin sigma_0
+  float k_arc = 1.0F;         // K_rho: mm of arc per unit (rho', rho' |sin beta|, 1)
+  float arc_mm = 0.0F;        // L (eq. 6)
+  float arc_rate_mm_s = 0.0F; // L dot
+  float arc_requested_mm = 0.0F;  // L_r
+  float planned = 0.0F;       // sigma_0 + L / K_rho
+  float planned_rate = 0.0F;
+};
+
+struct ErmPreset {
+  bool valid = false;
+  float alpha_rad = 0.0F, beta_rad = 0.0F, rho_mm = 0.0F;
+};
+
+// Refused commands, per reason (indexed by fw::Fault number).
+struct ErmRejections {
+  uint32_t by_reason[fw::kMaxFaultNumber + 1] = {};
+  uint32_t total = 0;
+  uint32_t while_faulted = 0;  // refused because a fault is latched (also in total)
+  fw::Fault last = fw::Fault::kNone;
+  uint32_t Of(fw::Fault f) const { return by_reason[static_cast<uint8_t>(f) & fw::kMaxFaultNumber]; }
+};
+
+struct ErmControllerState {
+  ErmMode mode = ErmMode::kUninitialised;
+  AxisState axis[kAxes];
+  RhoRlsState rls;
+  Vec3<float> fulcrum_plan;       // F' (mm, base frame)
+  float rho_plan_mm = 0.0F;       // rho' of the current plan
+  float elbow_sign = 1.0F;
+  float tau_s = 0.0F;             // time constant of the current move
+  float pi_period_s = 0.0F;       // T
+  float dt_s = 0.0F;              // period the constants below were computed for
+  uint16_t pi_ticks = 1;          // T / dt
+  uint16_t ticks_to_pi = 0;
+  float a_pi = 0.0F;              // e^{-T/tau}
+  float a_tick = 0.0F;            // e^{-dt/tau}
+  float profile_time_s = 0.0F;
+  float profile_duration_s = 0.0F;
+  float joystick_idle_s = 0.0F;
+  float alpha_measured = 0.0F;    // eq. 14, this Step
+  float beta_measured = 0.0F;
+  Vec3<float> wrist_planned;      // mm
+  ArmJoints<float> setpoint;
+  ArmJoints<float> setpoint_rate;
+  ErmPreset presets[kPresetSlots];
+  ErmRejections rejections;
+  fw::Fault last_command_result = fw::Fault::kNone;  // kNone = accepted
+  uint32_t steps = 0;
+  uint32_t pi_samples = 0;
+  uint32_t replans = 0;
+  uint32_t saturation_warnings = 0;  // a joint setpoint rate beyond the motor's speed
+};
+
+class ErmController {
+ public:
+  ErmController(const ErmControllerConfig& config, fw::FaultLatch* faults)
+      : config_(config), faults_(faults) {}
+
+  // Validates the configuration (kConfigInvalid latched and false if bad) and sweeps the
+  // workspace for psi (eqs. 17-20) once.  Must precede Step.
+  bool Init();
+
+  // One control period.  dt in s (> 0 and <= tau_floor / 10).
+  ErmOutputs Step(const ErmInputs& in, float dt);
+
+  // Explicit reset: clears the latch; the controller restarts from the next measurement,
+  // holding where the arm is.
+  void ResetFaults();
+
+  const ErmControllerState& state() const { return state_; }
+  const ErmControllerConfig& config() const { return config_; }
+  const WorkspacePsi<float>& workspace() const { return workspace_; }
+
+ private:
+  void Latch(fw::Fault f);
+  void Reject(fw::Fault reason);
+  void InitialiseFrom(const ErmInputs& in);
+  void SetTau(float tau, float dt);
+  void Replan(const ErmInputs& in);
+  void HandleCommand(const ErmCommand& c, const ErmInputs& in, float dt);
+  bool TryMove(float alpha, float beta, float rho, float dt);
+  fw::Fault CheckTarget(float alpha, float beta, float rho) const;
+  void StopMotion();
+  void AdvanceDesired(float dt);
+  void PiSample(const ErmInputs& in);
+  ErmOutputs PlannerTick(float dt);
+  ErmOutputs HoldOutputs() const;
+  float RhoMeasured(const Vec3<float>& w) const;
+  float TipLeverMm() const;
+
+  ErmControllerConfig config_;
+  fw::FaultLatch* faults_;
+  ErmControllerState state_;
+  WorkspacePsi<float> workspace_;
+  bool config_ok_ = false;
+};
+
+}  // namespace erm

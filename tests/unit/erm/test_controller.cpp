@@ -1,0 +1,370 @@
+// The ERM controller in closed loop with an ideal arm (setpoints reached within one period)
+// and a patient whose true fulcrum the controller does not know.  Simulated time only.
+#include <cmath>
+
+#include "CppUTest/TestHarness.h"
+#include "firmware/erm/erm_controller.hpp"
+
+using erm::ArmJoints;
+using erm::ErmCommand;
+using erm::Vec3;
+
+namespace {
+constexpr float kDegF = 3.14159265358979F / 180.0F;
+constexpr float kDt = 0.001F;
+
+struct IdealPlant {
+  erm::ErmRobot robot;
+  Vec3<double> fulcrum;
+  ArmJoints<float> q;
+  erm::ErmInputs Measure() const {
+    erm::ErmInputs in;
+    in.joints = q;
+    double t4 = 0, t5 = 0;
+    const ArmJoints<double> qd{q.d1_mm, q.theta2_rad, q.theta3_rad};
+    erm::WristFromFulcrum(robot, qd, fulcrum, &t4, &t5);
+    in.theta4_rad = static_cast<float>(t4);
+    in.theta5_rad = static_cast<float>(t5);
+    return in;
+  }
+  double TrueRho() const {
+    const ArmJoints<double> qd{q.d1_mm, q.theta2_rad, q.theta3_rad};
+    return erm::Norm(erm::Sub(erm::WristCentre(robot, qd), fulcrum));
+  }
+};
+
+struct Rig {
+  erm::ErmControllerConfig config;
+  fw::FaultLatch faults;
+  erm::ErmController* ctl = nullptr;
+  IdealPlant plant;
+  erm::ErmOutputs last;
+  alignas(erm::ErmController) unsigned char storage[sizeof(erm::ErmController)];
+
+  // Arm at (250 mm, -0.4, 1.5 rad); optic at alpha 0.2 rad, beta -48.1 deg (Fig. 14); true
+  // rho = rho_true; the controller starts believing rho_initial.
+  void Setup(double rho_true, float rho_initial = 200.0F) {
+    config.rho_initial_mm = rho_initial;
+    ctl = new (storage) erm::ErmController(config, &faults);
+    CHECK(ctl->Init());
+    plant.q = {250.0F, -0.4F, 1.5F};
+    const ArmJoints<double> qd{250.0, -0.4, 1.5};
+    const Vec3<double> w = erm::WristCentre(plant.robot, qd);
+    plant.fulcrum = erm::Sub(w, erm::Scale(erm::OpticDirection(0.2, -48.1 * 3.14159265358979 / 180.0), rho_true));
+    Run(10);
+  }
+  void Run(int steps, const ErmCommand* cmd = nullptr) {
+    for (int i = 0; i < steps; ++i) {
+      erm::ErmInputs in = plant.Measure();
+      if (i == 0 && cmd != nullptr) {
+        in.commands = cmd;
+        in.command_count = 1;
+      }
+      last = ctl->Step(in, kDt);
+      if (!last.hold) plant.q = last.position;
+    }
+  }
+  void Send(const ErmCommand& c) { Run(1, &c); }
+  // Runs until the desired trajectory has ended, then `settle` more periods.
+  void RunUntilHold(int settle = 500, int max_steps = 60000) {
+    for (int i = 0; i < max_steps && ctl->state().mode == erm::ErmMode::kProfile; ++i) Run(1);
+    Run(settle);
+  }
+  float Alpha() const { return ctl->state().alpha_measured; }
+  float Beta() const { return ctl->state().beta_measured; }
+  const erm::AxisState& Axis(int i) const { return ctl->state().axis[i]; }
+  uint32_t Rejected(fw::Fault f) const { return ctl->state().rejections.Of(f); }
+};
+
+// Asserts that `steps` more periods move no joint setpoint.
+void CheckNoMotion(Rig& rig, int steps) {
+  const ArmJoints<float> q0 = rig.plant.q;
+  for (int i = 0; i < steps; ++i) {
+    rig.Run(1);
+    DOUBLES_EQUAL(q0.d1_mm, rig.plant.q.d1_mm, 1e-3);
+    DOUBLES_EQUAL(q0.theta2_rad, rig.plant.q.theta2_rad, 1e-5);
+    DOUBLES_EQUAL(q0.theta3_rad, rig.plant.q.theta3_rad, 1e-5);
+  }
+}
+}  // namespace
+
+TEST_GROUP(ErmController) {
+  Rig rig;
+};
+
+TEST(ErmController, StartsHoldingWhereTheArmIs) {
+  rig.Setup(200.0);
+  CHECK(rig.ctl->state().mode == erm::ErmMode::kHold);
+  CHECK(!rig.last.hold);
+  DOUBLES_EQUAL(-48.1F * kDegF, rig.Beta(), 1e-5);
+  DOUBLES_EQUAL(0.2F, rig.Alpha(), 1e-5);
+  CheckNoMotion(rig, 2000);
+  CHECK(!rig.faults.Any());
+  // Workspace study at init: the paper's numbers.
+  DOUBLES_EQUAL(0.17F, rig.ctl->workspace().psi_xy_min, 0.005F);
+  DOUBLES_EQUAL(0.0287F, rig.ctl->workspace().psi_z, 0.0005F);
+}
+
+TEST(ErmController, Fig14AltitudeMoveWithRhoOff50mm) {
+  for (double rho_true : {250.0, 150.0}) {  // estimate 200: error +50 and -50 mm
+    Rig r;
+    r.Setup(rho_true);
+    const float alpha0 = r.Alpha();
+    const float rho_meas0 = r.Axis(erm::kRho).measured;
+    r.Send(ErmCommand::Absolute(alpha0, -43.1F * kDegF, r.Axis(erm::kRho).target));
+    DOUBLES_EQUAL(0.6, r.ctl->state().tau_s, 1e-6);  // eq. 13 gives < 0.6 s: the floor
+    DOUBLES_EQUAL(0.06, r.ctl->state().pi_period_s, 1e-6);
+    float max_alpha_dev = 0, max_rho_dev = 0;
+    for (int k = 0; k < 4000; ++k) {
+      r.Run(1);
+      max_alpha_dev = std::fmax(max_alpha_dev, std::fabs(r.Alpha() - alpha0));
+      max_rho_dev = std::fmax(max_rho_dev, std::fabs(r.Axis(erm::kRho).measured - rho_meas0));
+    }
+    CHECK(!r.faults.Any());
+    // Target reached (3 s profile + settling) despite the 50 mm error, alpha held (Fig. 15: 0.6 deg).
+    DOUBLES_EQUAL(-43.1F * kDegF, r.Beta(), 0.02F * kDegF);
+    CHECK(max_alpha_dev < 0.6F * kDegF);
+    DOUBLES_EQUAL(alpha0, r.Alpha(), 0.02F * kDegF);
+    CHECK(max_rho_dev < 1.0F);
+    // The estimate found the true outer distance (it changes a little along the move, eq. 4).
+    DOUBLES_EQUAL(r.plant.TrueRho(), r.ctl->state().rls.rho_mm, 1.0);
+    LONGS_EQUAL(0, r.ctl->state().saturation_warnings);
+  }
+}
+
+TEST(ErmController, DeadbeatOnceTheEstimateHasConverged) {
+  // With the RLS converged the angle loops are dead-beat: after a move the PI error is zero
+  // two PI samples after the desired trajectory stops (up to the one-period measurement lag
+  // of the joint loop, which the ideal plant has).
+  rig.Setup(240.0);
+  rig.Send(ErmCommand::Absolute(rig.Alpha(), -44.0F * kDegF, rig.Axis(erm::kRho).target));
+  rig.Run(3500);
+  DOUBLES_EQUAL(240.0, rig.ctl->state().rls.rho_mm, 1.0);
+  const float g = rig.ctl->state().rho_plan_mm / rig.ctl->state().rls.rho_mm;
+  const erm::CharPoly2 p = erm::ClosedLoopCharPoly(rig.ctl->state().a_pi, g, rig.Axis(erm::kBeta).gains);
+  DOUBLES_EQUAL(0.0, p.c1, 1e-4);
+  DOUBLES_EQUAL(0.0, p.c0, 1e-4);
+  DOUBLES_EQUAL(0.0, rig.Axis(erm::kBeta).pi.error, 1e-4 * kDegF);
+}
+
+TEST(ErmController, EachVoiceWordMovesItsVariableOnly) {
+  struct Case {
+    const char* en;
+    const char* es;
+    int axis;
+    float sign;
+  };
+  const Case cases[] = {{"up", "arriba", erm::kBeta, -1}, {"down", "abajo", erm::kBeta, +1},
+                        {"left", "izquierda", erm::kAlpha, +1}, {"right", "derecha", erm::kAlpha, -1},
+                        {"in", "dentro", erm::kRho, -1}, {"out", "fuera", erm::kRho, +1}};
+  for (const Case& c : cases) {
+    for (const char* word : {c.en, c.es}) {
+      Rig r;
+      r.Setup(200.0);
+      const float v0[3] = {r.Alpha(), r.Beta(), r.Axis(erm::kRho).measured};
+      const float lever = 400.0F - v0[2];  // tip past the fulcrum, estimated
+      const float expect[3] = {10.0F / (lever * std::fabs(std::sin(v0[1]))), 10.0F / lever, 10.0F};
+      r.Send(ErmCommand::Voice(word));
+      CHECK(r.ctl->state().last_command_result == fw::Fault::kNone);
+      r.Run(4000);
+      const float v1[3] = {r.Alpha(), r.Beta(), r.Axis(erm::kRho).measured};
+      for (int i = 0; i < 3; ++i) {
+        const float want = i == c.axis ? c.sign * expect[i] : 0.0F;
+        DOUBLES_EQUAL(want, v1[i] - v0[i], i == erm::kRho ? 0.05F : 0.02F * kDegF);
+      }
+      CHECK(!r.faults.Any());
+    }
+  }
+}
+
+TEST(ErmController, VoiceWordTipDisplacementIsTheStep) {
+  // With the estimate right, "up" moves the optic tip 10 mm (on its circle about the fulcrum).
+  rig.Setup(200.0);
+  auto tip = [&]() {
+    const Vec3<double> n = erm::OpticDirection<double>(rig.Alpha(), rig.Beta());
+    return erm::Sub(rig.plant.fulcrum, erm::Scale(n, 400.0 - rig.plant.TrueRho()));
+  };
+  const Vec3<double> t0 = tip();
+  rig.Send(ErmCommand::Voice("up"));
+  rig.Run(4000);
+  const Vec3<double> t1 = tip();
+  const double chord = erm::Norm(erm::Sub(t1, t0));
+  const double lever = 400.0 - 200.0, angle = 10.0 / lever;
+  DOUBLES_EQUAL(2 * lever * std::sin(angle / 2), chord, 0.05);
+  CHECK(t1.z > t0.z);  // "up" raises the tip
+}
+
+TEST(ErmController, BadCommandsAreRefusedCountedAndDoNotMove) {
+  rig.Setup(200.0);
+  const erm::AxisState& rho = rig.Axis(erm::kRho);
+  const float a = rig.Alpha(), b = rig.Beta();
+  struct Bad {
+    ErmCommand cmd;
+    fw::Fault reason;
+  };
+  const Bad bad[] = {
+      {ErmCommand::Voice("zoom"), fw::Fault::kErmUnknownWord},
+      {ErmCommand::Voice(""), fw::Fault::kErmUnknownWord},
+      {ErmCommand::Absolute(NAN, b, 200.0F), fw::Fault::kSetpointNotFinite},
+      {ErmCommand::Absolute(a, INFINITY, 200.0F), fw::Fault::kSetpointNotFinite},
+      {ErmCommand::Absolute(a, -80.0F * kDegF, 200.0F), fw::Fault::kSetpointOutOfRange},
+      {ErmCommand::Absolute(a, b, 290.0F), fw::Fault::kSetpointOutOfRange},
+      {ErmCommand::Absolute(2.5F, b, 200.0F), fw::Fault::kSetpointOutOfRange},
+      {ErmCommand::Absolute(a, b, 132.0F), fw::Fault::kInsertionLimit},  // tip 268 mm deep > 265
+      {ErmCommand::Absolute(-120.0F * kDegF, -75.0F * kDegF, 280.0F), fw::Fault::kIkUnreachable},
+      {ErmCommand::PresetRecall(3), fw::Fault::kErmPresetInvalid},  // empty
+      {ErmCommand::PresetRecall(200), fw::Fault::kErmPresetInvalid},
+      {ErmCommand::PresetSave(erm::kPresetSlots), fw::Fault::kErmPresetInvalid},
+      {ErmCommand::Joystick(NAN, 0, 0, true), fw::Fault::kSetpointNotFinite},
+      {ErmCommand::Joystick(0, 1.5F, 0, true), fw::Fault::kSetpointOutOfRange},
+  };
+  uint32_t total = 0;
+  for (const Bad& x : bad) {
+    const uint32_t before = rig.Rejected(x.reason);
+    rig.Send(x.cmd);
+    LONGS_EQUAL(before + 1, rig.Rejected(x.reason));
+    CHECK(rig.ctl->state().last_command_result == x.reason);
+    LONGS_EQUAL(++total, rig.ctl->state().rejections.total);
+    CheckNoMotion(rig, 300);
+  }
+  CHECK(!rig.faults.Any());  // refusals are not faults
+  (void)rho;
+  // Voice words that would cross a limit are refused as well: walk "in" to the insertion limit.
+  for (int k = 0; k < 10; ++k) {
+    rig.Send(ErmCommand::Voice("dentro"));
+    rig.Run(3500);
+  }
+  CHECK(rig.Rejected(fw::Fault::kInsertionLimit) >= 2);
+  CHECK(400.0F - rig.Axis(erm::kRho).measured <= 265.0F + 0.1F);
+  CheckNoMotion(rig, 200);
+}
+
+TEST(ErmController, JoystickMovesContinuouslyAndDeadmanStops) {
+  rig.Setup(200.0);
+  const float b0 = rig.Beta();
+  const ErmCommand up = ErmCommand::Joystick(0.0F, 1.0F, 0.0F, true);
+  for (int k = 0; k < 50; ++k) rig.Run(20, &up);  // 1 s of events every 20 ms
+  CHECK(rig.ctl->state().mode == erm::ErmMode::kJoystick);
+  const float moved = b0 - rig.Beta();
+  // Full deflection: 10 mm/s at the tip, 200 mm lever: 0.05 rad/s, less the loop's lag.
+  CHECK(moved > 0.035F && moved < 0.05F);
+  // The stream stops: dead-man after 150 ms, stop, counted.
+  rig.Run(120);  // 139 ms since the last event
+  LONGS_EQUAL(0, rig.Rejected(fw::Fault::kJoystickDeadman));
+  rig.Run(40);
+  LONGS_EQUAL(1, rig.Rejected(fw::Fault::kJoystickDeadman));
+  CHECK(rig.ctl->state().mode == erm::ErmMode::kHold);
+  rig.Run(1000);  // the loop settles on the frozen reference
+  CheckNoMotion(rig, 500);
+  DOUBLES_EQUAL(rig.Axis(erm::kBeta).desired, rig.Beta(), 0.01F * kDegF);
+  // Releasing the switch is an ordinary stop, not a refusal.
+  for (int k = 0; k < 10; ++k) rig.Run(20, &up);
+  const ErmCommand release = ErmCommand::Joystick(0.0F, 1.0F, 0.0F, false);
+  rig.Send(release);
+  CHECK(rig.ctl->state().mode == erm::ErmMode::kHold);
+  LONGS_EQUAL(1, rig.Rejected(fw::Fault::kJoystickDeadman));
+  CHECK(!rig.faults.Any());
+}
+
+TEST(ErmController, JoystickHeldAtTheInsertionLimit) {
+  rig.Setup(200.0);
+  const ErmCommand in = ErmCommand::Joystick(0.0F, 0.0F, 1.0F, true);
+  for (int k = 0; k < 400; ++k) rig.Run(20, &in);  // 8 s at 10 mm/s would go 80 mm deeper
+  CHECK(400.0F - rig.Axis(erm::kRho).desired <= 265.0F + 1e-3F);
+  LONGS_EQUAL(1, rig.Rejected(fw::Fault::kInsertionLimit));
+  CHECK(!rig.faults.Any());
+}
+
+TEST(ErmController, PresetsSaveAndRecallAtLeastEight) {
+  rig.Setup(220.0);
+  float beta_at[erm::kPresetSlots];
+  for (uint8_t slot = 0; slot < erm::kPresetSlots; ++slot) {
+    rig.Send(ErmCommand::PresetSave(slot));
+    CHECK(rig.ctl->state().last_command_result == fw::Fault::kNone);
+    beta_at[slot] = rig.Beta();
+    rig.Send(ErmCommand::Voice(slot % 2 == 0 ? "down" : "left"));
+    rig.Run(3500);
+  }
+  CHECK(erm::kPresetSlots >= 8);
+  for (uint8_t slot : {uint8_t{0}, uint8_t{5}, uint8_t{9}}) {
+    rig.Send(ErmCommand::PresetRecall(slot));
+    CHECK(rig.ctl->state().last_command_result == fw::Fault::kNone);
+    rig.RunUntilHold();
+    DOUBLES_EQUAL(rig.ctl->state().presets[slot].alpha_rad, rig.Alpha(), 0.02F * kDegF);
+    DOUBLES_EQUAL(beta_at[slot], rig.Beta(), 0.02F * kDegF);
+    DOUBLES_EQUAL(rig.ctl->state().presets[slot].rho_mm, rig.Axis(erm::kRho).measured, 0.1F);
+  }
+  CHECK(!rig.faults.Any());
+}
+
+TEST(ErmController, StopFreezesTheMoveWhereItIs) {
+  rig.Setup(200.0);
+  const float b0 = rig.Beta();
+  rig.Send(ErmCommand::Absolute(rig.Alpha(), b0 + 5.0F * kDegF, rig.Axis(erm::kRho).target));
+  rig.Run(1200);
+  rig.Send(ErmCommand::Stop());
+  rig.Run(1000);
+  CheckNoMotion(rig, 300);
+  CHECK(rig.Beta() > b0 + 0.5F * kDegF && rig.Beta() < b0 + 4.5F * kDegF);
+}
+
+TEST(ErmController, NonFiniteMeasurementLatchesAndHoldsUntilReset) {
+  rig.Setup(200.0);
+  rig.Send(ErmCommand::Voice("up"));
+  rig.Run(500);
+  erm::ErmInputs in = rig.plant.Measure();
+  in.theta5_rad = NAN;
+  const erm::ErmOutputs o = rig.ctl->Step(in, kDt);
+  CHECK(o.hold);
+  CHECK(rig.faults.Active(fw::Fault::kMeasurementNotFinite));
+  CheckNoMotion(rig, 500);  // still holding on good data: the fault is latched
+  rig.Send(ErmCommand::Voice("down"));
+  LONGS_EQUAL(1, rig.ctl->state().rejections.while_faulted);
+  CheckNoMotion(rig, 100);
+  rig.ctl->ResetFaults();
+  CHECK(!rig.faults.Any());
+  CheckNoMotion(rig, 500);  // resumes holding where it stopped, no jump
+  CHECK(!rig.last.hold);
+  rig.Send(ErmCommand::Voice("down"));
+  rig.Run(10);
+  CHECK(rig.ctl->state().mode == erm::ErmMode::kProfile);
+}
+
+TEST(ErmController, BadPeriodLatchesConfigFault) {
+  rig.Setup(200.0);
+  const erm::ErmOutputs o = rig.ctl->Step(rig.plant.Measure(), 0.5F);  // > tau / 10
+  CHECK(o.hold);
+  CHECK(rig.faults.Active(fw::Fault::kConfigInvalid));
+}
+
+TEST(ErmController, InvalidConfigIsRefusedAtInit) {
+  erm::ErmControllerConfig c;
+  c.pi_period_fraction = 0.2F;  // T <= tau / 10 violated
+  fw::FaultLatch f;
+  erm::ErmController bad(c, &f);
+  CHECK(!bad.Init());
+  CHECK(f.Active(fw::Fault::kConfigInvalid));
+  CHECK(bad.Step(erm::ErmInputs{}, kDt).hold);
+  erm::ErmControllerConfig c2;
+  c2.control_period_s = 0.1F;  // slower than tau_floor / 10
+  erm::ErmController bad2(c2, &f);
+  CHECK(!bad2.Init());
+}
+
+TEST(ErmController, RunsAt500HzToo) {
+  rig.config.control_period_s = 0.002F;
+  rig.Setup(230.0);
+  const float b0 = rig.Beta();
+  const ErmCommand c = ErmCommand::Voice("down");
+  erm::ErmInputs in = rig.plant.Measure();
+  in.commands = &c;
+  in.command_count = 1;
+  rig.ctl->Step(in, 0.002F);
+  for (int k = 0; k < 2000; ++k) {
+    const erm::ErmOutputs o = rig.ctl->Step(rig.plant.Measure(), 0.002F);
+    rig.plant.q = o.position;
+  }
+  LONGS_EQUAL(30, rig.ctl->state().pi_ticks);
+  DOUBLES_EQUAL(b0 + 10.0F / (400.0F - 200.0F), rig.Beta(), 0.02F * kDegF);
+  CHECK(!rig.faults.Any());
+}
