@@ -1,0 +1,40 @@
+// The expedited SDO server over the drive's and the master's object dictionaries.
+#include <cstring>
+
+#include "firmware/canopen/drive_od.hpp"
+#include "firmware/canopen/master_od.hpp"
+#include "firmware/canopen/sdo_server.hpp"
+#include "tests/fuzz/fuzz_support.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  fuzz::Reader r{data, size};
+  constexpr uint8_t kNode = 2;
+  canopen::DriveObjects drive{};
+  canopen::MasterObjects master{};
+  canopen::OdApplyDefaults(canopen::kDriveOd, &drive, kNode, false);
+  canopen::OdApplyDefaults(canopen::kMasterOd, &master, kNode, false);
+  canopen::SdoServer ds(&canopen::kDriveOd, &drive, nullptr);
+  canopen::SdoServer ms(&canopen::kMasterOd, &master, nullptr);
+  while (!r.Empty()) {
+    const bool to_drive = (r.U8() & 1) != 0;
+    const hal::CanFrame q = fuzz::ReadFrame(&r, r.U8() & 3 ? 0x602 : 0xFFFF);
+    hal::CanFrame resp;
+    const canopen::SdoResult res = (to_drive ? ds : ms).Handle(q, kNode, &resp);
+    if (res != canopen::SdoResult::kReplied) continue;
+    fuzz::Require(q.id == 0x602 && q.dlc == 8 && !q.rtr);
+    fuzz::Require(resp.id == 0x582 && resp.dlc == 8);
+    const uint8_t c = resp.data[0];
+    fuzz::Require(c == 0x60 || c == 0x80 || c == 0x43 || c == 0x47 || c == 0x4B || c == 0x4F);
+    fuzz::Require(std::memcmp(&resp.data[1], &q.data[1], 3) == 0);  // echoes index/sub
+    const canopen::SdoReply rep = canopen::ParseSdoReply(resp, kNode);
+    fuzz::Require(rep.kind != canopen::SdoReply::kInvalid);
+  }
+  // Whatever was written, every REAL32 object is still finite and within its limits.
+  for (size_t i = 0; i < canopen::kDriveOd.count; ++i) {
+    const canopen::OdEntry& e = canopen::kDriveOd.entries[i];
+    if (e.type != canopen::OdType::kReal32) continue;
+    const uint32_t raw = canopen::OdReadRaw(e, &drive);
+    fuzz::Require(canopen::OdCheckValue(e, raw) == 0);
+  }
+  return 0;
+}
