@@ -71,8 +71,8 @@ void CtcStep(const CtcConfig& c, CtcState* s, const Dynamics<float>& model, cons
   if (!s->initialised) CtcInit(s, in.q_rad);
 
   for (int j = 0; j < kDof; ++j) {
-    const float lo = static_cast<float>(kJointMin[j] - kHardLimitMargin);
-    const float hi = static_cast<float>(kJointMax[j] + kHardLimitMargin);
+    const float lo = Tables<float>::hard_min[j];
+    const float hi = Tables<float>::hard_max[j];
     if (in.q_rad[j] < lo || in.q_rad[j] > hi) {
       s->faults.Raise(fw::Fault::kGiruJointLimit);
       s->safe_hold = true;
@@ -112,7 +112,7 @@ void CtcStep(const CtcConfig& c, CtcState* s, const Dynamics<float>& model, cons
       s->faults.Raise(fw::Fault::kGiruJointLimit);
       out->setpoint_held = true;
     }
-    if (q4_cmd < static_cast<float>(kJointMin[3]) || q4_cmd > static_cast<float>(kJointMax[3])) {
+    if (q4_cmd < Tables<float>::joint_min[3] || q4_cmd > Tables<float>::joint_max[3]) {
       s->faults.Raise(fw::Fault::kGiruJointLimit);
       out->setpoint_held = true;
     } else {

@@ -27,84 +27,88 @@ class Dynamics {
   void InverseDynamics(const JointTrig<T>& t, const T qd[kDof], const T qdd[kDof],
                        T tau[kDof], bool with_gravity = true) const {
     T w[kDof][3];
-    T dw[kDof][3];
     T F[kDof][3];
     T N[kDof][3];
-    T R[kDof][3][3];
-    T P[kDof][3];
     T wp[3] = {T(0), T(0), T(0)};
     T dwp[3] = {T(0), T(0), T(0)};
     T dvp[3] = {T(0), T(0), with_gravity ? gravity : T(0)};
     for (int j = 0; j < kDof; ++j) {
-      DhLink(j, t.s[j], t.c[j], R[j], P[j]);
-      // Acceleration of origin j, still in frame j-1: dv + dw x P + w x (w x P).
-      T a[3];
-      T wxp[3];
-      Cross(wp, P[j], wxp);
-      T tmp[3];
-      Cross(dwp, P[j], tmp);
-      T tmp2[3];
-      Cross(wp, wxp, tmp2);
-      for (int k = 0; k < 3; ++k) a[k] = dvp[k] + tmp[k] + tmp2[k];
+      const T s = t.s[j];
+      const T c = t.c[j];
+      // Acceleration of origin j, still in frame j-1: dv + dw x P + w x (w x P).  Only
+      // link 2 has an offset, P = (0, R2, 0) (Table 1: d = 0, r2 = R2, alpha2 = -90).
+      T a[3] = {dvp[0], dvp[1], dvp[2]};
+      if (Tables<T>::r[j] != T(0)) {
+        const T P[3] = {T(0), -Tables<T>::r[j] * Tables<T>::sin_alpha[j],
+                        Tables<T>::r[j] * Tables<T>::cos_alpha[j]};
+        T wxp[3];
+        T tmp[3];
+        T tmp2[3];
+        Cross(wp, P, wxp);
+        Cross(dwp, P, tmp);
+        Cross(wp, wxp, tmp2);
+        for (int k = 0; k < 3; ++k) a[k] += tmp[k] + tmp2[k];
+      }
       T wr[3];
       T dwr[3];
       T dv[3];
-      MulTransposed(R[j], wp, wr);
-      MulTransposed(R[j], dwp, dwr);
-      MulTransposed(R[j], a, dv);
+      RotT(j, s, c, wp, wr);
+      RotT(j, s, c, dwp, dwr);
+      RotT(j, s, c, a, dv);
       w[j][0] = wr[0];
       w[j][1] = wr[1];
       w[j][2] = wr[2] + qd[j];
       // wr x (qd z) = (wr_y qd, -wr_x qd, 0)
-      dw[j][0] = dwr[0] + wr[1] * qd[j];
-      dw[j][1] = dwr[1] - wr[0] * qd[j];
-      dw[j][2] = dwr[2] + qdd[j];
+      T dw[3];
+      dw[0] = dwr[0] + wr[1] * qd[j];
+      dw[1] = dwr[1] - wr[0] * qd[j];
+      dw[2] = dwr[2] + qdd[j];
       // COM acceleration and the body's resultant force and moment about its COM.
       T dwxc[3];
       T wxc[3];
       T wxwxc[3];
-      Cross(dw[j], com_[j], dwxc);
+      Cross(dw, com_[j], dwxc);
       Cross(w[j], com_[j], wxc);
       Cross(w[j], wxc, wxwxc);
       for (int k = 0; k < 3; ++k) F[j][k] = mass_[j] * (dv[k] + dwxc[k] + wxwxc[k]);
       T Iw[3];
       T Idw[3];
       MulInertia(inertia_[j], w[j], Iw);
-      MulInertia(inertia_[j], dw[j], Idw);
+      MulInertia(inertia_[j], dw, Idw);
       T wxIw[3];
       Cross(w[j], Iw, wxIw);
       for (int k = 0; k < 3; ++k) N[j][k] = Idw[k] + wxIw[k];
       for (int k = 0; k < 3; ++k) {
         wp[k] = w[j][k];
-        dwp[k] = dw[j][k];
+        dwp[k] = dw[k];
         dvp[k] = dv[k];
       }
     }
     // Backward recursion: force f and moment n exerted on body j by body j-1, at origin j.
-    T f[3] = {T(0), T(0), T(0)};
-    T n[3] = {T(0), T(0), T(0)};
-    for (int j = kDof - 1; j >= 0; --j) {
+    T f[3] = {F[kDof - 1][0], F[kDof - 1][1], F[kDof - 1][2]};
+    T n[3];
+    {
+      T cxF[3];
+      Cross(com_[kDof - 1], F[kDof - 1], cxF);
+      for (int k = 0; k < 3; ++k) n[k] = N[kDof - 1][k] + cxF[k];
+      tau[kDof - 1] = n[2] + armature_[kDof - 1] * qdd[kDof - 1];
+    }
+    for (int j = kDof - 2; j >= 0; --j) {
       T fn[3];
       T nn[3];
-      if (j == kDof - 1) {
-        for (int k = 0; k < 3; ++k) {
-          fn[k] = T(0);
-          nn[k] = T(0);
-        }
-      } else {
-        Mul(R[j + 1], f, fn);  // child's force into frame j
-        Mul(R[j + 1], n, nn);
+      Rot(j + 1, t.s[j + 1], t.c[j + 1], f, fn);  // child's force into frame j
+      Rot(j + 1, t.s[j + 1], t.c[j + 1], n, nn);
+      if (Tables<T>::r[j + 1] != T(0)) {
+        const T P[3] = {T(0), -Tables<T>::r[j + 1] * Tables<T>::sin_alpha[j + 1],
+                        Tables<T>::r[j + 1] * Tables<T>::cos_alpha[j + 1]};
+        T pxf[3];
+        Cross(P, fn, pxf);
+        for (int k = 0; k < 3; ++k) nn[k] += pxf[k];
       }
-      T pxf[3];
       T cxF[3];
-      if (j == kDof - 1) {
-        for (int k = 0; k < 3; ++k) pxf[k] = T(0);
-      } else {
-        Cross(P[j + 1], fn, pxf);
-      }
       Cross(com_[j], F[j], cxF);
       for (int k = 0; k < 3; ++k) {
-        n[k] = N[j][k] + nn[k] + pxf[k] + cxF[k];
+        n[k] = N[j][k] + nn[k] + cxF[k];
         f[k] = F[j][k] + fn[k];
       }
       tau[j] = n[2] + armature_[j] * qdd[j];
@@ -211,11 +215,28 @@ class Dynamics {
     out[1] = a[2] * b[0] - a[0] * b[2];
     out[2] = a[0] * b[1] - a[1] * b[0];
   }
-  static void Mul(const T R[3][3], const T v[3], T out[3]) {
-    for (int i = 0; i < 3; ++i) out[i] = R[i][0] * v[0] + R[i][1] * v[1] + R[i][2] * v[2];
+  // out = (j-1)R(j) v and its transpose, with R = RotX(alpha_j) RotZ(q_j) (eq. 1) written
+  // out for the three twists of Table 1 (checked against the full matrix in the tests).
+  static void Rot(int j, T s, T c, const T v[3], T out[3]) {
+    out[0] = c * v[0] - s * v[1];
+    const T y = s * v[0] + c * v[1];
+    switch (kTwist[j]) {
+      case Twist::kZero: out[1] = y; out[2] = v[2]; break;
+      case Twist::kMinus90: out[1] = v[2]; out[2] = -y; break;
+      case Twist::kPlus90: out[1] = -v[2]; out[2] = y; break;
+    }
   }
-  static void MulTransposed(const T R[3][3], const T v[3], T out[3]) {
-    for (int i = 0; i < 3; ++i) out[i] = R[0][i] * v[0] + R[1][i] * v[1] + R[2][i] * v[2];
+  static void RotT(int j, T s, T c, const T v[3], T out[3]) {
+    T v1 = v[1];
+    T v2 = v[2];
+    switch (kTwist[j]) {
+      case Twist::kZero: break;
+      case Twist::kMinus90: v1 = -v[2]; v2 = v[1]; break;   // RotX(-90)' v = (v0, -v2, v1)
+      case Twist::kPlus90: v1 = v[2]; v2 = -v[1]; break;    // RotX(+90)' v = (v0, v2, -v1)
+    }
+    out[0] = c * v[0] + s * v1;
+    out[1] = -s * v[0] + c * v1;
+    out[2] = v2;
   }
   // I = [xx xy xz; xy yy yz; xz yz zz] stored as xx yy zz xy xz yz.
   static void MulInertia(const T I[6], const T v[3], T out[3]) {

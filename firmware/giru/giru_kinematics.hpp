@@ -33,9 +33,9 @@ inline void ComputeTrig(const T q[kDof], JointTrig<T>* t) {
 // T = RotX(alpha) TransX(d) RotZ(theta) TransZ(r), all d_j = 0.
 template <typename T>
 inline void DhLink(int j, T s_theta, T c_theta, T R[3][3], T p[3]) {
-  const T sa = static_cast<T>(kSinAlpha[j]);
-  const T ca = static_cast<T>(kCosAlpha[j]);
-  const T r = static_cast<T>(kRj[j]);
+  const T sa = Tables<T>::sin_alpha[j];
+  const T ca = Tables<T>::cos_alpha[j];
+  const T r = Tables<T>::r[j];
   R[0][0] = c_theta;      R[0][1] = -s_theta;     R[0][2] = T(0);
   R[1][0] = ca * s_theta; R[1][1] = ca * c_theta; R[1][2] = -sa;
   R[2][0] = sa * s_theta; R[2][1] = sa * c_theta; R[2][2] = ca;
@@ -169,14 +169,17 @@ inline IkStatus InverseGeometric(const T p[3], IkSolutions<T>* out) {
   T c3 = (w - R2) / R5;
   if (c3 > T(1)) c3 = T(1);
   if (c3 < T(-1)) c3 = T(-1);
+  // S3 R5 = sqrt(u^2 + pz^2) = sqrt(|p|^2 - w^2), the same for both q1 branches.
+  T s3sq = norm2 - w * w;
+  if (s3sq < T(0)) s3sq = T(0);
+  const T s3r5 = std::sqrt(s3sq);
+  const T q3 = std::atan2(s3r5 / R5, c3);
   for (int e = 0; e < 2; ++e) {
     const T sign_e = (e == 0) ? T(1) : T(-1);
     const T s1 = (X * Z + sign_e * Y * root) / xy2;
     const T c1 = (Y * Z - sign_e * X * root) / xy2;
     const T q1 = std::atan2(s1, c1);
     const T u = c1 * px + s1 * py;
-    const T s3r5 = std::sqrt(u * u + pz * pz);
-    const T q3 = std::atan2(s3r5 / R5, c3);
     T q2 = T(0);
     if (s3r5 > T(64) * std::numeric_limits<T>::epsilon() * R5) {
       q2 = std::atan2(-pz, u);
@@ -225,8 +228,8 @@ inline int NearestSolution(const IkSolutions<T>& s, const T q_ref[3], bool respe
       const T delta = WrapAngle(s.q[i][j] - q_ref[j]);
       cand[j] = q_ref[j] + delta;
       d += delta * delta;
-      if (respect_limits && (cand[j] < static_cast<T>(kJointMin[j]) ||
-                             cand[j] > static_cast<T>(kJointMax[j]))) {
+      if (respect_limits &&
+          (cand[j] < Tables<T>::joint_min[j] || cand[j] > Tables<T>::joint_max[j])) {
         ok = false;
       }
     }

@@ -40,6 +40,11 @@ constexpr double kCosAlpha[kDof] = {1.0, 0.0, 0.0, 0.0};
 // r_j of Table 1 (d_j are all zero).
 constexpr double kRj[kDof] = {0.0, kR2, 0.0, 0.0};
 
+// The three twists of Table 1, so the dynamics can rotate with 4 multiplications instead
+// of 9 (and without converting double tables at run time on the target).
+enum class Twist : unsigned char { kZero, kMinus90, kPlus90 };
+constexpr Twist kTwist[kDof] = {Twist::kZero, Twist::kMinus90, Twist::kMinus90, Twist::kPlus90};
+
 constexpr double kGravity = 9.81;  // m/s^2, along -z0
 
 struct BodyParams {
@@ -66,5 +71,26 @@ constexpr double kDeg = kPi / 180.0;
 constexpr double kJointMin[kDof] = {-150.0 * kDeg, -100.0 * kDeg, 20.0 * kDeg, -180.0 * kDeg};
 constexpr double kJointMax[kDof] = {150.0 * kDeg, 100.0 * kDeg, 150.0 * kDeg, 180.0 * kDeg};
 constexpr double kHardLimitMargin = 5.0 * kDeg;
+
+// The tables in the scalar type of the caller, converted at compile time (a double table
+// indexed at run time would cost a software double->float conversion on the Cortex-M4F).
+template <typename T>
+struct Tables {
+  static constexpr T sin_alpha[kDof] = {T(kSinAlpha[0]), T(kSinAlpha[1]), T(kSinAlpha[2]),
+                                        T(kSinAlpha[3])};
+  static constexpr T cos_alpha[kDof] = {T(kCosAlpha[0]), T(kCosAlpha[1]), T(kCosAlpha[2]),
+                                        T(kCosAlpha[3])};
+  static constexpr T r[kDof] = {T(kRj[0]), T(kRj[1]), T(kRj[2]), T(kRj[3])};
+  static constexpr T joint_min[kDof] = {T(kJointMin[0]), T(kJointMin[1]), T(kJointMin[2]),
+                                        T(kJointMin[3])};
+  static constexpr T joint_max[kDof] = {T(kJointMax[0]), T(kJointMax[1]), T(kJointMax[2]),
+                                        T(kJointMax[3])};
+  static constexpr T hard_min[kDof] = {
+      T(kJointMin[0] - kHardLimitMargin), T(kJointMin[1] - kHardLimitMargin),
+      T(kJointMin[2] - kHardLimitMargin), T(kJointMin[3] - kHardLimitMargin)};
+  static constexpr T hard_max[kDof] = {
+      T(kJointMax[0] + kHardLimitMargin), T(kJointMax[1] + kHardLimitMargin),
+      T(kJointMax[2] + kHardLimitMargin), T(kJointMax[3] + kHardLimitMargin)};
+};
 
 }  // namespace giru

@@ -10,3 +10,12 @@ set_tests_properties(sim_giru_bad_scenario_exit2 PROPERTIES LABELS sim)
 add_test(NAME sim_giru_summary_test2
          COMMAND sh -c "$<TARGET_FILE:giru_sim> --scenario ${PROJECT_SOURCE_DIR}/sim_board/scenarios/giru_test2.json --summary | grep -q max_cartesian_error_constrained_m")
 set_tests_properties(sim_giru_summary_test2 PROPERTIES LABELS sim)
+
+# kin giru: the command-line contract other checks rely on.
+if(TARGET kin)
+  add_test(NAME sim_giru_kin_unreachable_exit3
+           COMMAND sh -c "$<TARGET_FILE:kin> giru ik 0.3 0.3 0; test $? -eq 3")
+  add_test(NAME sim_giru_kin_fk_ik
+           COMMAND sh -c "$<TARGET_FILE:kin> giru fk 0.5 0.1 1.8 0.3 | grep -q '\"rotation\"' && $<TARGET_FILE:kin> giru ik 0.115 0.175 0 | grep -q '1.83234571942'")
+  set_tests_properties(sim_giru_kin_unreachable_exit3 sim_giru_kin_fk_ik PROPERTIES LABELS sim)
+endif()
