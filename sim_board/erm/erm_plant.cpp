@@ -43,6 +43,11 @@ bool ConfigValid(const ErmPlantConfig& c) {
   }
   if (c.wrist_counts_per_rev == 0) return false;
   if (!NonNegative(c.saturation_time_s) || !Positive(c.saturation_speed_fraction)) return false;
+  if (!Finite(c.d1_min_mm) || !Finite(c.d1_max_mm) || !(c.d1_min_mm < c.d1_max_mm) ||
+      !NonNegative(c.theta2_abs_max_rad) || !NonNegative(c.theta3_abs_min_rad) ||
+      !(c.theta3_abs_min_rad < c.theta3_abs_max_rad) || !Finite(c.theta3_abs_max_rad)) {
+    return false;
+  }
   return true;
 }
 
@@ -184,6 +189,15 @@ ErmPlant::ErmPlant(const ErmPlantConfig& config)
   const double t23 = initial_arm_.theta2_rad + initial_arm_.theta3_rad;
   wrist_.theta4_rad = ErmWrapPi(config_.alpha0_rad - t23);
   UpdatePassive();
+  joint_range_left_ = OutsideJointRange();
+}
+
+bool ErmPlant::OutsideJointRange() const {
+  const ErmArmPose q = TrueArm();
+  const double a3 = std::fabs(q.theta3_rad);
+  return q.d1_mm < config_.d1_min_mm || q.d1_mm > config_.d1_max_mm ||
+         std::fabs(q.theta2_rad) > config_.theta2_abs_max_rad || a3 < config_.theta3_abs_min_rad ||
+         a3 > config_.theta3_abs_max_rad;
 }
 
 void ErmPlant::Step(double dt_s) {
@@ -206,6 +220,7 @@ void ErmPlant::UpdatePassive() {
 }
 
 void ErmPlant::UpdateMetrics(double dt_s) {
+  if (OutsideJointRange()) joint_range_left_ = true;
   for (size_t i = 0; i < kErmJointCount; ++i) {
     const SimJointHardware& h = *joints_[i];
     const double f = std::fabs(h.motor.state().motor_speed) / config_.motor_speed_limit_rad_s;
@@ -228,6 +243,7 @@ void ErmPlant::ResetMetrics() {
   }
   saturated_ = false;
   optic_left_trocar_ = wrist_.rho_mm > config_.optic_length_mm;
+  joint_range_left_ = OutsideJointRange();
 }
 
 ErmVec3 ErmPlant::FulcrumAt(double t_s) const { return FulcrumOf(config_, breathing_dir_, t_s); }

@@ -84,6 +84,14 @@ struct ErmPlantConfig {
   // StartCounts() gives the count of that pose from the joint zero (the homing result).
   bool zero_motor_encoders_at_start = true;
 
+  // Joint ranges of the robot description (eq. 18 and the d1 stroke): leaving them is
+  // reported (JointRangeLeft), not prevented; the arm has no modelled end stops.
+  double d1_min_mm = 0.0;
+  double d1_max_mm = 500.0;
+  double theta2_abs_max_rad = 90.0 * kErmPi / 180.0;
+  double theta3_abs_min_rad = 5.0 * kErmPi / 180.0;
+  double theta3_abs_max_rad = 170.0 * kErmPi / 180.0;
+
   // Saturation: |duty| >= 1 with the bridge on for longer than saturation_time_s, or
   // |motor speed| >= saturation_speed_fraction * the limit.
   double saturation_time_s = 0.005;
@@ -162,6 +170,7 @@ class ErmPlant {
   double PeakSpeedFraction() const;             // over all joints
   bool Saturated() const { return saturated_; }
   bool OpticLeftTrocar() const { return optic_left_trocar_; }  // rho_true > optic length, ever
+  bool JointRangeLeft() const { return joint_range_left_; }    // any joint outside its range, ever
   void ResetMetrics();
 
   const ErmPlantConfig& config() const { return config_; }
@@ -169,6 +178,7 @@ class ErmPlant {
  private:
   void UpdatePassive();
   void UpdateMetrics(double dt_s);
+  bool OutsideJointRange() const;
 
   ErmPlantConfig config_;
   ErmPlantStatus status_ = ErmPlantStatus::kOk;
@@ -191,6 +201,7 @@ class ErmPlant {
   double duty_limit_time_s_[kErmJointCount] = {0.0, 0.0, 0.0};
   bool saturated_ = false;
   bool optic_left_trocar_ = false;
+  bool joint_range_left_ = false;
 };
 
 }  // namespace sim

@@ -270,6 +270,42 @@ TEST(ErmPlant, BrakesAndOpenBridgesHoldTheArmAtStart) {
   DOUBLES_EQUAL(1.0, p.time_s(), 1e-9);
   CHECK_FALSE(p.Saturated());
   DOUBLES_EQUAL(0.0, p.PeakSpeedFraction(), 0.0);
+  CHECK_FALSE(p.JointRangeLeft());
+  CHECK_FALSE(p.OpticLeftTrocar());
+}
+
+TEST(ErmPlant, ReportsLeavingTheJointRangeAndTheTrocar) {
+  ErmPlantConfig c;
+  c.d1_max_mm = 290.0;  // the default pose has d1 = 283.6 mm
+  ErmPlant p(c);
+  CHECK_FALSE(p.JointRangeLeft());
+  ReleaseAndDrive(&p, ErmJoint::kD1, 0.5F);  // ~15 mm/s up
+  int ticks = 0;
+  while (!p.JointRangeLeft() && ticks < 20000) {
+    p.Step(1e-4);
+    ++ticks;
+  }
+  CHECK_TRUE(p.JointRangeLeft());
+  DOUBLES_EQUAL(290.0, p.JointPosition(ErmJoint::kD1), 0.01);
+  p.Joint(ErmJoint::kD1).pwm.SetDuty(-0.5F);
+  for (int i = 0; i < 10000; ++i) p.Step(1e-4);
+  CHECK_TRUE(p.JointRangeLeft());  // sticky until ResetMetrics
+  p.ResetMetrics();
+  CHECK_FALSE(p.JointRangeLeft());
+
+  ErmPlantConfig far;
+  far.theta2_abs_max_rad = 30.0 * kDeg;  // the default pose has theta2 = -62 deg
+  CHECK_TRUE(ErmPlant(far).JointRangeLeft());
+
+  ErmPlantConfig out;  // a bump that pushes the fulcrum past the optic's reach
+  out.bumps[0] = {0.01, {0.0, 0.0, -250.0}, 0.0};
+  out.bump_count = 1;
+  ErmPlant o(out);
+  CHECK_FALSE(o.OpticLeftTrocar());
+  for (int i = 0; i < 200; ++i) o.Step(1e-4);
+  CHECK_TRUE(o.TrueSpherical().rho_mm > 400.0);
+  CHECK_TRUE(o.InsertionDepthMm() < 0.0);
+  CHECK_TRUE(o.OpticLeftTrocar());
 }
 
 // +-5 mm at 0.25 Hz along a mostly vertical direction: amplitude, period and direction of the
