@@ -395,6 +395,12 @@ TEST(ErmPlant, FullDutySpeedIsTheStatedMotorLimit) {
       DOUBLES_EQUAL(std::fabs(w) / 1060.0, p.SpeedFraction(j), 1e-12);
       CHECK_TRUE(p.PeakSpeedFraction() >= p.SpeedFraction(j));
       CHECK_TRUE(std::isfinite(p.TrueSpherical().rho_mm) && std::isfinite(p.Tip().z));
+      if (j == ErmJoint::kD1) {
+        // ERM eq. 20: v_max = psi_z * theta_a_max = 0.02868 mm/rad * 1060 rad/s = 30.4 mm/s.
+        const double psi_z = 20.0 / (2.0 * kErmPi * 111.0);
+        DOUBLES_EQUAL(psi_z * 1060.0, std::fabs(p.JointVelocity(ErmJoint::kD1)), 0.03 * 30.4);
+        DOUBLES_EQUAL(w * psi_z, p.JointVelocity(ErmJoint::kD1), 1e-9);
+      }
     }
   }
   std::printf("\n");
