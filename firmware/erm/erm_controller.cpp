@@ -126,7 +126,7 @@ void ErmController::InitialiseFrom(const ErmInputs& in) {
   for (int i = 0; i < kAxes; ++i) {
     AxisState& a = s.axis[i];
     a = AxisState{};
-    a.target = a.desired = a.profile_start = a.measured = value[i];
+    a.target = a.desired = a.profile_start = a.measured = a.feedback = value[i];
     a.origin = a.planned = value[i];
     a.k_arc = k_arc[i] > 1e-3F ? k_arc[i] : 1e-3F;
     a.pi.integral = a.pi.output = value[i];  // bumpless: u = planned, nothing requested
@@ -412,6 +412,21 @@ void ErmController::PiSample(const ErmInputs& in) {
   s.axis[kRho].measured = RhoMeasured(w);
   // Retune (eq. 7): plant gain g = rho' / rho_hat for the angles, 1 for rho.
   const float g = s.rho_plan_mm / s.rls.rho_mm;
+  for (AxisState& a : s.axis) a.feedback = a.measured;
+  if (config_.servo_lag_compensation) {
+    // The dead-beat design assumes the arm is where the planner put it at each sample.  The
+    // drives lag (servo, CAN); what is still to come is the gap between the planned point and
+    // the measured wrist centre, both about F'.  Adding it (times the plant gain g) predicts
+    // the angle the optic will reach, so the lag stays out of the loop while the measured
+    // angle still carries the fulcrum error the PI must remove.  With no lag it adds zero.
+    const Spherical<float> at = SphericalFromVector(Sub(w, s.fulcrum_plan));
+    float da = s.axis[kAlpha].planned - at.alpha_rad;
+    if (da > kPi) da -= 2.0F * kPi;
+    if (da < -kPi) da += 2.0F * kPi;
+    s.axis[kAlpha].feedback += g * da;
+    s.axis[kBeta].feedback += g * (s.axis[kBeta].planned - at.beta_rad);
+    s.axis[kRho].feedback += s.axis[kRho].planned - at.rho_mm;
+  }
   s.axis[kAlpha].gains = s.axis[kBeta].gains = DeadbeatPiGains(s.a_pi, g);
   s.axis[kRho].gains = DeadbeatPiGains(s.a_pi, 1.0F);
   const fw::Fault track[kAxes] = {fw::Fault::kTrackingErrorAlpha, fw::Fault::kTrackingErrorBeta,
@@ -420,12 +435,11 @@ void ErmController::PiSample(const ErmInputs& in) {
                               config_.max_tracking_error_rho_mm};
   for (int i = 0; i < kAxes; ++i) {
     AxisState& a = s.axis[i];
-    const float e = a.desired - a.measured;
-    if (std::fabs(e) > limit[i]) {
+    if (std::fabs(a.desired - a.measured) > limit[i]) {
       Latch(track[i]);
       return;
     }
-    const float u = PiStep(a.gains, &a.pi, e);
+    const float u = PiStep(a.gains, &a.pi, a.desired - a.feedback);
     a.arc_requested_mm = a.k_arc * (u - a.origin);  // L_r = K_rho u (Fig. 8)
   }
 }

@@ -59,6 +59,10 @@ struct ErmControllerConfig {
   float rho_initial_mm = 200.0F;       // estimate before any motion
   float max_tracking_error_rad = 5.0F * kDegToRad;  // |sigma_d - sigma| at a PI sample
   float max_tracking_error_rho_mm = 15.0F;
+  // Feed the PIs the angle the optic will have once the joints reach their last setpoint
+  // (measured angle + g * the joints' lag expressed in planning coordinates), so the servo lag
+  // of the drives and the CAN delay do not enter the dead-beat loop (see PiSample).
+  bool servo_lag_compensation = true;
   uint16_t psi_grid_theta2 = 37;       // workspace sweep at Init (5 deg steps)
   uint16_t psi_grid_theta3 = 166;      // |theta3| 5..170 deg, 1 deg steps
 };
@@ -86,7 +90,8 @@ struct AxisState {
   float target = 0.0F;        // commanded end point
   float desired = 0.0F;       // sigma_d, the desired spherical trajectory (Fig. 8)
   float profile_start = 0.0F;
-  float measured = 0.0F;      // sigma at the last PI sample
+  float measured = 0.0F;      // sigma at the last PI sample (rho: |W - F'|)
+  float feedback = 0.0F;      // what the PI compared with sigma_d (measured + lag correction)
   float joystick_rate = 0.0F; // unit/s
   bool clamped = false;       // joystick reference held at a limit
   PiGains gains;

@@ -368,3 +368,41 @@ TEST(ErmController, RunsAt500HzToo) {
   DOUBLES_EQUAL(b0 + 10.0F / (400.0F - 200.0F), rig.Beta(), 0.02F * kDegF);
   CHECK(!rig.faults.Any());
 }
+
+// A less ideal arm: each joint follows its setpoint through a 50 ms first-order servo lag, the
+// measurement is one period old, and the passive wrist encoders are quantised (4096 counts per
+// revolution, 0.088 deg).  The loops and the estimator must still reach the target.
+TEST(ErmController, ToleratesServoLagAndWristQuantisation) {
+  for (double rho_true : {250.0, 160.0}) {
+    Rig r;
+    r.Setup(rho_true);
+    const float lag_s = 0.05F;
+    const double count = 2.0 * 3.14159265358979 / 4096.0;
+    ArmJoints<float> actual = r.plant.q, delayed = r.plant.q;
+    const float a0 = r.Alpha(), b0 = r.Beta();
+    const ErmCommand c = ErmCommand::Absolute(a0, b0 + 5.0F * kDegF, r.Axis(erm::kRho).target);
+    float max_alpha_dev = 0;
+    for (int k = 0; k < 5000; ++k) {
+      r.plant.q = delayed;
+      erm::ErmInputs in = r.plant.Measure();
+      in.theta4_rad = static_cast<float>(std::round(in.theta4_rad / count) * count);
+      in.theta5_rad = static_cast<float>(std::round(in.theta5_rad / count) * count);
+      if (k == 0) {
+        in.commands = &c;
+        in.command_count = 1;
+      }
+      const erm::ErmOutputs o = r.ctl->Step(in, kDt);
+      delayed = actual;
+      const float f = kDt / lag_s;
+      actual.d1_mm += f * (o.position.d1_mm - actual.d1_mm);
+      actual.theta2_rad += f * (o.position.theta2_rad - actual.theta2_rad);
+      actual.theta3_rad += f * (o.position.theta3_rad - actual.theta3_rad);
+      if (k > 0) max_alpha_dev = std::fmax(max_alpha_dev, std::fabs(r.Alpha() - a0));
+    }
+    CHECK(!r.faults.Any());
+    DOUBLES_EQUAL(b0 + 5.0F * kDegF, r.Beta(), 1.5 * count);
+    DOUBLES_EQUAL(a0, r.Alpha(), 1.5 * count);
+    CHECK(max_alpha_dev < 0.6F * kDegF);
+    DOUBLES_EQUAL(r.plant.TrueRho(), r.ctl->state().rls.rho_mm, 5.0);
+  }
+}
