@@ -406,3 +406,63 @@ TEST(ErmController, ToleratesServoLagAndWristQuantisation) {
     DOUBLES_EQUAL(r.plant.TrueRho(), r.ctl->state().rls.rho_mm, 5.0);
   }
 }
+
+TEST(ErmController, LongMoveTauFromManipulabilityKeepsActuatorsUnsaturated) {  // eqs. 13, 20
+  rig.Setup(200.0);
+  const float b0 = rig.Beta(), a0 = rig.Alpha();
+  rig.Send(ErmCommand::Absolute(a0 - 12.0F * kDegF, b0 + 15.0F * kDegF, rig.Axis(erm::kRho).target));
+  const erm::ErmControllerState& s = rig.ctl->state();
+  const float vmax = rig.ctl->workspace().v_max_mm_s;
+  CHECK(s.tau_s > 0.6F);                              // a long arc: eq. 13 above the floor
+  CHECK(s.pi_period_s <= s.tau_s / 10.0F + 1e-6F);    // T <= tau / 10
+  CHECK(s.pi_period_s > s.tau_s / 10.0F - 0.0011F);   // as long as the control rate allows
+  // The wrist-centre setpoint never moves faster than v_max, and no motor exceeds its speed.
+  Vec3<float> prev = s.wrist_planned;
+  float peak = 0;
+  for (int k = 0; k < 60000 && s.mode == erm::ErmMode::kProfile; ++k) {
+    rig.Run(1);
+    peak = std::fmax(peak, erm::Norm(erm::Sub(s.wrist_planned, prev)) / kDt);
+    prev = s.wrist_planned;
+  }
+  rig.Run(1000);
+  CHECK(peak < vmax);
+  LONGS_EQUAL(0, s.saturation_warnings);
+  DOUBLES_EQUAL(b0 + 15.0F * kDegF, rig.Beta(), 0.02F * kDegF);
+  DOUBLES_EQUAL(a0 - 12.0F * kDegF, rig.Alpha(), 0.02F * kDegF);
+  CHECK(!rig.faults.Any());
+}
+
+TEST(ErmController, BlockedArmLatchesTrackingError) {
+  rig.Setup(200.0);
+  const ErmCommand c = ErmCommand::Absolute(rig.Alpha(), rig.Beta() + 10.0F * kDegF, rig.Axis(erm::kRho).target);
+  erm::ErmInputs in = rig.plant.Measure();  // the arm never moves again
+  in.commands = &c;
+  in.command_count = 1;
+  rig.ctl->Step(in, kDt);
+  in.command_count = 0;
+  erm::ErmOutputs o;
+  for (int k = 0; k < 5000 && !rig.faults.Any(); ++k) o = rig.ctl->Step(in, kDt);
+  CHECK(rig.faults.Active(fw::Fault::kTrackingErrorBeta));
+  CHECK(o.hold);
+  CHECK(rig.ctl->state().mode == erm::ErmMode::kFaulted);
+}
+
+TEST(ErmController, HoldsTheViewWhileThePatientBreathes) {
+  // The trocar rises and falls 3 mm at 0.25 Hz; the optic's angles are held by the loops
+  // (section 6: "perturbaciones como la respiracion del paciente").
+  rig.Setup(220.0);
+  const Vec3<double> f0 = rig.plant.fulcrum;
+  const float a0 = rig.Alpha(), b0 = rig.Beta();
+  float worst_b = 0, worst_a = 0;
+  for (int k = 0; k < 12000; ++k) {
+    rig.plant.fulcrum.z = f0.z + 3.0 * std::sin(2 * 3.14159265358979 * 0.25 * k * 1e-3);
+    rig.Run(1);
+    if (k > 4000) {
+      worst_b = std::fmax(worst_b, std::fabs(rig.Beta() - b0));
+      worst_a = std::fmax(worst_a, std::fabs(rig.Alpha() - a0));
+    }
+  }
+  CHECK(!rig.faults.Any());
+  CHECK(worst_b < 0.1F * kDegF);
+  CHECK(worst_a < 0.1F * kDegF);
+}
