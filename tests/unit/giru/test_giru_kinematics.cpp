@@ -57,6 +57,17 @@ TEST(GiruKinematics, PositionMatchesPrintedClosedForm) {
     DOUBLES_EQUAL(py, p[1], 1e-15);
     DOUBLES_EQUAL(pz, p[2], 1e-15);
     const giru::Frame<double> f = giru::ForwardGeometric(q);
+    // Eq. 2 rotation with its typos corrected: (1,2), (2,2) read -C2C3S4 (printed -C2C3C4),
+    // (1,3) reads C1C2S3 (printed C1C2C3), (3,1) reads -S2C3C4 (printed -S2C3C3).
+    const double C4 = std::cos(q[3]), S4 = std::sin(q[3]);
+    const double R_eq2[3][3] = {
+        {C1 * (C2 * C3 * C4 - S2 * S4) + S1 * S3 * C4, C1 * (-C2 * C3 * S4 - S2 * C4) - S1 * S3 * S4,
+         C1 * C2 * S3 - S1 * C3},
+        {S1 * (C2 * C3 * C4 - S2 * S4) - C1 * S3 * C4, S1 * (-C2 * C3 * S4 - S2 * C4) + C1 * S3 * S4,
+         S1 * C2 * S3 + C1 * C3},
+        {-S2 * C3 * C4 - C2 * S4, S2 * C3 * S4 - C2 * C4, -S2 * S3}};
+    for (int i = 0; i < 3; ++i)
+      for (int k = 0; k < 3; ++k) DOUBLES_EQUAL(R_eq2[i][k], f.R[i][k], 1e-14);
     DOUBLES_EQUAL(C1 * C2 * S3 - S1 * C3, f.R[0][2], 1e-14);
     DOUBLES_EQUAL(S1 * C2 * S3 + C1 * C3, f.R[1][2], 1e-14);
     DOUBLES_EQUAL(-S2 * S3, f.R[2][2], 1e-14);
