@@ -79,7 +79,11 @@ void ErmController::ResetFaults() {
   for (int i = 0; i < kPresetSlots; ++i) presets[i] = state_.presets[i];
   const float rho = state_.rls.rho_mm;
   const uint32_t steps = state_.steps;
+  const bool had_plan = state_.mode != ErmMode::kUninitialised;
+  const Vec3<float> old_fulcrum = state_.fulcrum_plan;
   state_ = ErmControllerState{};
+  state_.relabel_presets = had_plan;
+  state_.fulcrum_plan = old_fulcrum;  // InitialiseFrom relabels the presets' rho against it
   state_.rejections = rej;
   for (int i = 0; i < kPresetSlots; ++i) state_.presets[i] = presets[i];
   state_.steps = steps;
@@ -88,7 +92,7 @@ void ErmController::ResetFaults() {
   }
 }
 
-void ErmController::SetTau(float tau, float dt) {
+void ErmController::SetTau(float tau, float dt, bool sample_now) {
   ErmControllerState& s = state_;
   s.tau_s = tau;
   s.dt_s = dt;
@@ -99,7 +103,7 @@ void ErmController::SetTau(float tau, float dt) {
   s.pi_period_s = n * dt;  // T <= tau / 10 by construction
   s.a_pi = std::exp(-s.pi_period_s / tau);
   s.a_tick = std::exp(-dt / tau);
-  s.ticks_to_pi = 0;  // sample the loop at once with the new constants
+  if (sample_now || s.ticks_to_pi > s.pi_ticks) s.ticks_to_pi = 0;  // a new move samples at once
 }
 
 float ErmController::RhoMeasured(const Vec3<float>& w) const { return Norm(Sub(w, state_.fulcrum_plan)); }
@@ -119,6 +123,13 @@ void ErmController::InitialiseFrom(const ErmInputs& in) {
   const float alpha = AlphaFromEncoders(in.joints.theta2_rad, in.joints.theta3_rad, in.theta4_rad);
   const float beta = BetaFromEncoders(in.theta5_rad);
   const Vec3<float> n = OpticDirection(alpha, beta);
+  if (s.relabel_presets) {  // after a fault reset: keep the presets' physical depth
+    const float relabel = rho0 - RhoMeasured(w);
+    for (ErmPreset& pr : s.presets) {
+      if (pr.valid) pr.rho_mm += relabel;
+    }
+    s.relabel_presets = false;
+  }
   s.fulcrum_plan = FulcrumFromRho(w, n, rho0);
   s.rho_plan_mm = rho0;
   const float value[kAxes] = {alpha, beta, rho0};
@@ -135,7 +146,7 @@ void ErmController::InitialiseFrom(const ErmInputs& in) {
   s.setpoint = in.joints;
   s.setpoint_rate = ArmJoints<float>{};
   s.mode = ErmMode::kHold;
-  SetTau(config_.tau_floor_s, config_.control_period_s);
+  SetTau(config_.tau_floor_s, config_.control_period_s, true);
 }
 
 // Re-plan about the latest fulcrum estimate without moving the setpoints (see header).
@@ -225,7 +236,7 @@ bool ErmController::TryMove(float alpha, float beta, float rho, float dt) {
     arc2 += d * d;
   }
   const float tau = TauForArc(std::sqrt(arc2), workspace_.v_max_mm_s, config_.tau_floor_s);  // ERM eq. 13
-  SetTau(tau, dt);
+  SetTau(tau, dt, true);
   s.profile_time_s = 0.0F;
   s.profile_duration_s = config_.profile_duration_tau * tau;
   s.mode = ErmMode::kProfile;
@@ -328,7 +339,7 @@ void ErmController::HandleCommand(const ErmCommand& c, const ErmInputs& in, floa
       if (s.mode != ErmMode::kJoystick) {
         Replan(in);
         StopMotion();  // targets := desired; any profile in progress ends here
-        SetTau(config_.tau_floor_s, dt);
+        SetTau(config_.tau_floor_s, dt, true);
         s.mode = ErmMode::kJoystick;
       }
       s.joystick_idle_s = 0.0F;
@@ -503,7 +514,8 @@ ErmOutputs ErmController::Step(const ErmInputs& in, float dt) {
       if (in.commands[i].type == CommandType::kNone) continue;
       ++s.rejections.while_faulted;
       ++s.rejections.total;
-      s.last_command_result = fw::Fault::kEmergencyStop;
+      // The reason is what is latched (what must be reset before anything moves).
+      s.last_command_result = faults_ != nullptr && faults_->Any() ? faults_->First() : fw::Fault::kConfigInvalid;
     }
     if (s.mode != ErmMode::kUninitialised) s.mode = ErmMode::kFaulted;
     return HoldOutputs();
@@ -519,7 +531,9 @@ ErmOutputs ErmController::Step(const ErmInputs& in, float dt) {
     return HoldOutputs();
   }
   if (s.mode == ErmMode::kUninitialised) InitialiseFrom(in);
-  if (dt != s.dt_s) SetTau(s.tau_s, dt);
+  // A period that differs by more than 1 % from the one the constants were made for (a
+  // different SYNC rate) gets new constants; jitter below that is absorbed.
+  if (std::fabs(dt - s.dt_s) > 0.01F * s.dt_s) SetTau(s.tau_s, dt, false);
 
   s.alpha_measured = AlphaFromEncoders(q.theta2_rad, q.theta3_rad, in.theta4_rad);  // ERM eq. 14
   s.beta_measured = BetaFromEncoders(in.theta5_rad);                              // ERM eq. 14

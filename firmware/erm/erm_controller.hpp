@@ -148,6 +148,7 @@ struct ErmControllerState {
   uint32_t pi_samples = 0;
   uint32_t replans = 0;
   uint32_t saturation_warnings = 0;  // a joint setpoint rate beyond the motor's speed
+  bool relabel_presets = false;      // set by ResetFaults, consumed by the re-initialisation
 };
 
 class ErmController {
@@ -174,7 +175,7 @@ class ErmController {
   void Latch(fw::Fault f);
   void Reject(fw::Fault reason);
   void InitialiseFrom(const ErmInputs& in);
-  void SetTau(float tau, float dt);
+  void SetTau(float tau, float dt, bool sample_now);
   void Replan(const ErmInputs& in);
   void HandleCommand(const ErmCommand& c, const ErmInputs& in, float dt);
   bool TryMove(float alpha, float beta, float rho, float dt);

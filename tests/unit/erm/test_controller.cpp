@@ -466,3 +466,25 @@ TEST(ErmController, HoldsTheViewWhileThePatientBreathes) {
   CHECK(worst_b < 0.1F * kDegF);
   CHECK(worst_a < 0.1F * kDegF);
 }
+
+TEST(ErmController, PeriodJitterIsAbsorbed) {
+  rig.Setup(230.0);
+  const float b0 = rig.Beta();
+  const ErmCommand c = ErmCommand::Voice("down");
+  const uint32_t samples0 = rig.ctl->state().pi_samples;
+  for (int k = 0; k < 4000; ++k) {
+    erm::ErmInputs in = rig.plant.Measure();
+    if (k == 0) {
+      in.commands = &c;
+      in.command_count = 1;
+    }
+    const float dt = kDt * (1.0F + 0.005F * ((k % 3) - 1.0F));  // +-0.5 %
+    const erm::ErmOutputs o = rig.ctl->Step(in, dt);
+    rig.plant.q = o.position;
+  }
+  // One PI sample per 60 periods, not one per period.
+  const uint32_t samples = rig.ctl->state().pi_samples - samples0;
+  CHECK(samples >= 4000 / 60 && samples <= 4000 / 60 + 2);
+  DOUBLES_EQUAL(b0 + 10.0F / (400.0F - 200.0F), rig.Beta(), 0.02F * kDegF);
+  CHECK(!rig.faults.Any());
+}
