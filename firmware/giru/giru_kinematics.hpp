@@ -127,6 +127,10 @@ inline void Position(const T q[3], T p[3]) {
 //   S3 R5 = s sqrt(u^2 + pz^2), s = +-1;  q3 = atan2(S3, C3);  q2 = atan2(-s pz, s u).
 // Four solutions in general (e, s); S3 = 0 (arm stretched or folded) leaves q2 free.
 // q4 does not move the end-effector point (it lies on the z4 axis).
+// Against the printed eq. 3: its q1 is garbled (the type-2 solution above is what it
+// tries to say, with a = 2 px R2, b = -2 py R2, c = R5^2 - |p|^2 - R2^2); its q2 and q3
+// agree with ours on the s = +1 branch; its q4 (orientation, not used here) lacks the '+'
+// in C1 px + S1 py.
 // ---------------------------------------------------------------------------------------
 enum class IkStatus : unsigned char {
   kOk = 0,
