@@ -76,11 +76,15 @@ bool SocketCanPort::Open(const char* ifname, std::string* error) {
 
   // All error classes: bus-off, controller state and counters are what BusState() reports.
   can_err_mask_t err_mask = CAN_ERR_MASK;
+  int one = 1;
   if (setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &err_mask, sizeof(err_mask)) != 0) {
     return fail("CAN_RAW_ERR_FILTER");
   }
+  // Arrival time stamps, so a node stepping in bursts can apply each frame at the right tick.
+  if (setsockopt(fd_, SOL_SOCKET, SO_TIMESTAMPNS, &one, sizeof(one)) != 0) {
+    return fail("SO_TIMESTAMPNS");
+  }
   // Count what the kernel drops when we read too slowly.
-  int one = 1;
   if (setsockopt(fd_, SOL_SOCKET, SO_RXQ_OVFL, &one, sizeof(one)) != 0) {
     return fail("SO_RXQ_OVFL");
   }
@@ -153,12 +157,19 @@ bool SocketCanPort::SendRaw(const can_frame& f) {
   return false;
 }
 
-bool SocketCanPort::Receive(hal::CanFrame* frame) {
+bool SocketCanPort::Receive(hal::CanFrame* frame) { return ReceiveImpl(frame, nullptr); }
+
+bool SocketCanPort::ReceiveTimed(hal::CanFrame* frame, int64_t* arrival_mono_us) {
+  *arrival_mono_us = 0;  // stays 0 only if the kernel gave no time stamp
+  return ReceiveImpl(frame, arrival_mono_us);
+}
+
+bool SocketCanPort::ReceiveImpl(hal::CanFrame* frame, int64_t* arrival_mono_us) {
   if (fd_ < 0) return false;
   for (;;) {
     can_frame f{};
     iovec iov{&f, sizeof(f)};
-    alignas(cmsghdr) char control[CMSG_SPACE(sizeof(uint32_t))];
+    alignas(cmsghdr) char control[CMSG_SPACE(sizeof(uint32_t)) + CMSG_SPACE(sizeof(timespec))];
     msghdr msg{};
     msg.msg_iov = &iov;
     msg.msg_iovlen = 1;
@@ -174,6 +185,17 @@ bool SocketCanPort::Receive(hal::CanFrame* frame) {
         uint32_t drops = 0;
         std::memcpy(&drops, CMSG_DATA(c), sizeof(drops));
         stats_.kernel_drops = drops;  // the kernel reports a running total
+      } else if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SCM_TIMESTAMPNS &&
+                 arrival_mono_us != nullptr) {
+        timespec stamp{};
+        std::memcpy(&stamp, CMSG_DATA(c), sizeof(stamp));
+        timespec rt{};
+        timespec mono{};
+        clock_gettime(CLOCK_REALTIME, &rt);
+        clock_gettime(CLOCK_MONOTONIC, &mono);
+        const int64_t age_us = (static_cast<int64_t>(rt.tv_sec) - stamp.tv_sec) * 1000000 +
+                               (rt.tv_nsec - stamp.tv_nsec) / 1000;
+        *arrival_mono_us = static_cast<int64_t>(mono.tv_sec) * 1000000 + mono.tv_nsec / 1000 - age_us;
       }
     }
     if (n != static_cast<ssize_t>(sizeof(can_frame))) {
@@ -189,6 +211,7 @@ bool SocketCanPort::Receive(hal::CanFrame* frame) {
       ++stats_.rx_eff_dropped;
       continue;
     }
+    if (arrival_mono_us != nullptr && *arrival_mono_us == 0) *arrival_mono_us = MonotonicMicros();
     const bool rtr = (f.can_id & CAN_RTR_FLAG) != 0;
     const uint8_t len = f.len > 8 ? 8 : f.len;
     *frame = hal::CanFrame{};

@@ -68,6 +68,9 @@ class SocketCanPort final : public hal::CanPort {
 
   bool Send(const hal::CanFrame& frame) override;
   bool Receive(hal::CanFrame* frame) override;
+  // Receive() that also gives the kernel's arrival time of the frame on CLOCK_MONOTONIC's
+  // scale, microseconds (taken from SO_TIMESTAMPNS, converted from CLOCK_REALTIME).
+  bool ReceiveTimed(hal::CanFrame* frame, int64_t* arrival_mono_us);
   hal::CanBusState BusState() const override { return err_.state; }
   hal::CanErrorCounters ErrorCounters() const override;
 
@@ -87,6 +90,8 @@ class SocketCanPort final : public hal::CanPort {
   const CanErrorState& error_state() const { return err_; }
 
  private:
+  bool ReceiveImpl(hal::CanFrame* frame, int64_t* arrival_mono_us);
+
   int fd_ = -1;
   std::string ifname_;
   SocketCanStats stats_;

@@ -2,13 +2,14 @@
 # executable is registered through tools/vcan-run, which runs it directly where the host
 # kernel has vcan and inside User-Mode Linux where it has none (this machine).
 #   ctest -L hil            (from any build directory of the host preset)
+find_package(Threads REQUIRED)
 set(HIL_RUNNER ${PROJECT_SOURCE_DIR}/tools/vcan-run)
 
 # hil_test(NAME SOURCES ... [LIBS ...] [DEPENDS executables...])
 function(hil_test name)
   cmake_parse_arguments(T "" "TIMEOUT" "SOURCES;LIBS;DEPENDS" ${ARGN})
   add_executable(${name} ${T_SOURCES} hil_support.cpp $<TARGET_OBJECTS:test_main>)
-  target_link_libraries(${name} PRIVATE cpputest sim_can ${T_LIBS})
+  target_link_libraries(${name} PRIVATE cpputest sim_can Threads::Threads ${T_LIBS})
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
   target_compile_options(${name} PRIVATE -Wall -Wextra -Werror)
   # Where the node executables are: the same bin/ as the test.
@@ -31,7 +32,7 @@ endfunction()
 
 hil_test(hil_can_transport SOURCES test_transport.cpp)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_drive_node.cpp AND TARGET drive_node)
-  hil_test(hil_drive_node SOURCES test_drive_node.cpp LIBS ${HIL_CANOPEN_LIBS} DEPENDS drive_node)
+  hil_test(hil_drive_node SOURCES test_drive_node.cpp DEPENDS drive_node)
 endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_wrist_node.cpp AND TARGET wrist_node)
   hil_test(hil_wrist_node SOURCES test_wrist_node.cpp DEPENDS wrist_node)

@@ -1,6 +1,8 @@
 #include "tests/hil/hil_support.hpp"
 
 #include <fcntl.h>
+#include <pthread.h>
+#include <sched.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <time.h>
@@ -114,6 +116,61 @@ hal::CanFrame Frame(uint16_t id, std::initializer_list<uint8_t> bytes) {
   }
   f.dlc = n;
   return f;
+}
+
+}  // namespace hil
+
+// ---- CyclicMaster ---------------------------------------------------------------------------
+#include "tests/hil/canopen_client.hpp"
+
+namespace hil {
+
+bool CyclicMaster::Start() {
+  if (!port_.IsOpen() && !port_.Open(Interface())) return false;
+  run_ = true;
+  max_gap_us_ = 0;
+  last_sync_us_ = 0;
+  thread_ = std::thread([this] { Run(); });
+  return true;
+}
+
+void CyclicMaster::Stop() {
+  run_ = false;
+  if (thread_.joinable()) thread_.join();
+}
+
+void CyclicMaster::Run() {
+  // A master's SYNC must be punctual: real-time priority where allowed (always inside UML,
+  // where the test runs as root); plain scheduling otherwise.
+  sched_param sp{};
+  sp.sched_priority = 50;
+  pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
+  CanopenClient c(&port_);
+  timespec next{};
+  clock_gettime(CLOCK_MONOTONIC, &next);
+  while (run_) {
+    c.Rpdo1(node_, cw_, target_);
+    c.Sync();
+    const int64_t t = sim::MonotonicMicros();
+    if (last_sync_us_ != 0 && t - last_sync_us_ > max_gap_us_) max_gap_us_ = t - last_sync_us_;
+    last_sync_us_ = t;
+    ++syncs_;
+    Drain(&port_);  // this socket only sends
+    next.tv_nsec += static_cast<long>(period_us_) * 1000;
+    while (next.tv_nsec >= 1000000000) {
+      next.tv_nsec -= 1000000000;
+      ++next.tv_sec;
+    }
+    // After a stall, restart the grid from now instead of sending a catch-up burst (which,
+    // at real-time priority, would also starve everything else in a one-CPU guest).
+    timespec now{};
+    clock_gettime(CLOCK_MONOTONIC, &now);
+    if (now.tv_sec > next.tv_sec || (now.tv_sec == next.tv_sec && now.tv_nsec > next.tv_nsec)) {
+      next = now;
+      continue;
+    }
+    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
+  }
 }
 
 }  // namespace hil

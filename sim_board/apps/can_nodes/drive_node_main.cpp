@@ -9,7 +9,7 @@
 
 #include "firmware/canopen/drive_node.hpp"
 #include "sim_board/apps/can_nodes/node_runtime.hpp"
-#include "sim_board/can/buffered_port.hpp"
+#include "sim_board/apps/can_nodes/paced_port.hpp"
 #include "sim_board/can/socket_can_port.hpp"
 #include "sim_board/hal_sim/sim_hal.hpp"
 
@@ -59,7 +59,9 @@ sim::DcMotorParams MotorFor(bool linear) {
 }
 
 struct App {
-  sim::BufferedCanPort<256>* port;
+  can_nodes::PacedSocketPort* port;
+  const can_nodes::LoopClock* clock;
+  bool free_run;
   canopen::DriveNode* node;
   sim::SimJointHardware* hw;
   double tick_s;
@@ -67,10 +69,15 @@ struct App {
   uint64_t next_report_us = 1000000;
 };
 
-void Wake(void* ctx) { static_cast<App*>(ctx)->port->Refill(); }
+void Wake(void* ctx) {
+  auto* a = static_cast<App*>(ctx);
+  a->port->SetTimeBase(a->clock->origin_mono_us(), a->free_run);
+  a->port->Refill();
+}
 
 bool Step(uint64_t now_us, void* ctx) {
   auto* a = static_cast<App*>(ctx);
+  a->port->SetNodeTime(now_us);
   a->hw->pwm.InjectDriverFault(g_driver_fault != 0);
   a->node->Step(now_us);
   a->hw->StepPlant(a->tick_s);
@@ -115,12 +122,12 @@ int main(int argc, char** argv) {
   cfg.hw.encoder.gear_ratio = static_cast<float>(hw.motor.params().gear_ratio);
   cfg.hw.encoder.units_per_output_rev = linear ? static_cast<float>(hw.motor.params().lead_m_per_rev)
                                                : 6.2831853F;
-  // Frames are taken from the socket once per wake-up, not once per 100 us tick.
-  sim::BufferedCanPort<256> buffered(&port);
+  // Frames are taken from the socket once per wake-up and released at their arrival tick.
+  can_nodes::LoopClock clock;
+  can_nodes::PacedSocketPort buffered(&port);
   canopen::DriveNode node(cfg, &buffered, &hw.encoder, &hw.pwm, &hw.brake);
 
-  App app{&buffered, &node, &hw, static_cast<double>(o.tick_us) * 1e-6, o.verbose};
-  can_nodes::LoopClock clock;
+  App app{&buffered, &clock, o.free_run, &node, &hw, static_cast<double>(o.tick_us) * 1e-6, o.verbose};
   node.Boot(0);
   if (o.verbose) {
     std::printf("drive_node %d on %s: %s joint, tick %u us, %s\n", o.node, o.bus.c_str(),

@@ -107,6 +107,8 @@ LoopStats RunLoop(const NodeOptions& o, LoopClock* clock, bool (*step)(uint64_t,
   const uint64_t end_us =
       o.duration_s > 0.0 ? static_cast<uint64_t>(o.duration_s * 1e6) : UINT64_MAX;
   const int64_t t0 = MonoNs();
+  clock->SetOrigin(t0 / 1000);
+  if (wake_fn != nullptr) wake_fn(ctx);  // lets the caller pick up the time base
   uint64_t node_us = 0;  // time of the next tick
   const uint64_t wake = o.wake_us == 0 ? tick : (o.wake_us < tick ? tick : o.wake_us);
   uint64_t next_free_wake = 0;

@@ -44,9 +44,13 @@ class LoopClock final : public hal::Clock {
  public:
   uint64_t NowMicros() const override { return now_us_; }
   void Set(uint64_t us) { now_us_ = us; }
+  // CLOCK_MONOTONIC microseconds at node time 0 (set by RunLoop before the first tick).
+  int64_t origin_mono_us() const { return origin_mono_us_; }
+  void SetOrigin(int64_t mono_us) { origin_mono_us_ = mono_us; }
 
  private:
   uint64_t now_us_ = 0;
+  int64_t origin_mono_us_ = 0;
 };
 
 struct LoopStats {

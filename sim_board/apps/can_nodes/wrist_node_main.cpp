@@ -8,7 +8,7 @@
 
 #include "sim_board/apps/can_nodes/node_runtime.hpp"
 #include "sim_board/apps/can_nodes/wrist_encoder_node.hpp"
-#include "sim_board/can/buffered_port.hpp"
+#include "sim_board/apps/can_nodes/paced_port.hpp"
 #include "sim_board/can/socket_can_port.hpp"
 
 namespace {
@@ -35,17 +35,24 @@ bool ParseExtra(const std::string& name, const char* v, void* ctx) {
 }
 
 struct App {
-  sim::BufferedCanPort<256>* port;
+  can_nodes::PacedSocketPort* port;
+  const can_nodes::LoopClock* clock;
+  bool free_run;
   can_nodes::WristEncoderNode* node;
   Extra extra;
   bool verbose;
   uint64_t next_report_us = 1000000;
 };
 
-void Wake(void* ctx) { static_cast<App*>(ctx)->port->Refill(); }
+void Wake(void* ctx) {
+  auto* a = static_cast<App*>(ctx);
+  a->port->SetTimeBase(a->clock->origin_mono_us(), a->free_run);
+  a->port->Refill();
+}
 
 bool Step(uint64_t now_us, void* ctx) {
   auto* a = static_cast<App*>(ctx);
+  a->port->SetNodeTime(now_us);
   const double t = static_cast<double>(now_us) * 1e-6;
   const double sway = a->extra.sway_hz > 0.0 ? 0.1 * std::sin(2.0 * M_PI * a->extra.sway_hz * t) : 0.0;
   a->node->SetAngles(static_cast<float>(a->extra.theta4 + sway),
@@ -77,10 +84,10 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "wrist_node: %s\n", err.c_str());
     return 1;
   }
-  sim::BufferedCanPort<256> buffered(&port);
-  can_nodes::WristEncoderNode node(static_cast<uint8_t>(o.node), &buffered);
-  App app{&buffered, &node, extra, o.verbose};
   can_nodes::LoopClock clock;
+  can_nodes::PacedSocketPort buffered(&port);
+  can_nodes::WristEncoderNode node(static_cast<uint8_t>(o.node), &buffered);
+  App app{&buffered, &clock, o.free_run, &node, extra, o.verbose};
   node.SetAngles(static_cast<float>(extra.theta4), static_cast<float>(extra.theta5));
   node.Boot(0);
   const can_nodes::LoopStats st = can_nodes::RunLoop(o, &clock, Step, &app, Wake);

@@ -1,0 +1,59 @@
+#pragma once
+#include <cstdint>
+
+#include "firmware/core/ring_buffer.hpp"
+#include "hal/can_port.hpp"
+#include "sim_board/can/socket_can_port.hpp"
+
+namespace can_nodes {
+
+// The CAN port a node process gives its node: frames are read from the socket once per
+// wake-up (Refill), with their kernel arrival times, and handed to the node only at the first
+// tick whose node time has reached their arrival.  So a node that catches up a burst of
+// ticks after a late wake-up still sees each SYNC and RPDO at (about) the tick it arrived
+// in, not all at the first tick of the burst: its command watchdog judges the bus, not the
+// host's scheduling.  In free-run mode (no relation to wall time) frames are released at once.
+class PacedSocketPort final : public hal::CanPort {
+ public:
+  explicit PacedSocketPort(sim::SocketCanPort* socket) : socket_(socket) {}
+
+  // origin_mono_us: CLOCK_MONOTONIC time of node time 0; release_all: free-run.
+  void SetTimeBase(int64_t origin_mono_us, bool release_all) {
+    origin_us_ = origin_mono_us;
+    release_all_ = release_all;
+  }
+  void SetNodeTime(uint64_t node_us) { node_us_ = node_us; }
+  void Refill() {
+    Item it;
+    int64_t arrival = 0;
+    while (!rx_.Full() && socket_->ReceiveTimed(&it.frame, &arrival)) {
+      it.node_us = arrival > origin_us_ ? static_cast<uint64_t>(arrival - origin_us_) : 0;
+      rx_.Push(it);
+    }
+  }
+
+  bool Send(const hal::CanFrame& frame) override { return socket_->Send(frame); }
+  bool Receive(hal::CanFrame* frame) override {
+    const Item* next = rx_.Peek();
+    if (next == nullptr || (!release_all_ && next->node_us > node_us_)) return false;
+    Item it;
+    rx_.Pop(&it);
+    *frame = it.frame;
+    return true;
+  }
+  hal::CanBusState BusState() const override { return socket_->BusState(); }
+  hal::CanErrorCounters ErrorCounters() const override { return socket_->ErrorCounters(); }
+
+ private:
+  struct Item {
+    hal::CanFrame frame;
+    uint64_t node_us = 0;
+  };
+  sim::SocketCanPort* socket_;
+  fw::RingBuffer<Item, 512> rx_;
+  int64_t origin_us_ = 0;
+  uint64_t node_us_ = 0;
+  bool release_all_ = false;
+};
+
+}  // namespace can_nodes

@@ -1,0 +1,129 @@
+#pragma once
+// A minimal CANopen client for the HIL tests, with its own frame encoding (independent of
+// firmware/canopen, so the tests check the node's bytes, not the codec against itself).
+#include <atomic>
+#include <cstdint>
+#include <thread>
+
+#include "tests/hil/hil_support.hpp"
+
+namespace hil {
+
+constexpr int64_t kReplyUs = 2000000;  // UML is slow and shared: generous, never asserted on
+
+struct SdoResult {
+  bool replied = false;
+  bool aborted = false;
+  uint32_t value = 0;  // uploaded value or abort code
+};
+
+class CanopenClient {
+ public:
+  explicit CanopenClient(sim::SocketCanPort* port) : port_(port) {}
+
+  bool Nmt(uint8_t command, uint8_t node) { return port_->Send(Frame(0x000, {command, node})); }
+  bool Sync() { return port_->Send(Frame(0x080, {})); }
+  bool Rpdo1(uint8_t node, uint16_t cw, int32_t target) {
+    const auto t = static_cast<uint32_t>(target);
+    return port_->Send(Frame(static_cast<uint16_t>(0x200 + node),
+                             {Lo(cw), Hi(cw), B(t, 0), B(t, 1), B(t, 2), B(t, 3)}));
+  }
+
+  SdoResult SdoRead(uint8_t node, uint16_t index, uint8_t sub) {
+    return Transfer(node, Frame(static_cast<uint16_t>(0x600 + node),
+                                {0x40, Lo(index), Hi(index), sub, 0, 0, 0, 0}), index, sub);
+  }
+  // size: 1, 2 or 4 bytes, expedited with size indicated.
+  SdoResult SdoWrite(uint8_t node, uint16_t index, uint8_t sub, uint32_t v, int size) {
+    const uint8_t cs = static_cast<uint8_t>(0x23 | ((4 - size) << 2));
+    return Transfer(node, Frame(static_cast<uint16_t>(0x600 + node),
+                                {cs, Lo(index), Hi(index), sub, B(v, 0), B(v, 1), B(v, 2), B(v, 3)}),
+                    index, sub);
+  }
+
+  // Heartbeat byte of `node`: the next one received (after discarding what was queued).
+  bool NextHeartbeat(uint8_t node, uint8_t* state, int64_t timeout_us = kReplyUs) {
+    hal::CanFrame f;
+    if (!WaitFor(port_, static_cast<uint16_t>(0x700 + node), &f, timeout_us) || f.dlc != 1) return false;
+    *state = f.data[0];
+    return true;
+  }
+  // Waits until a heartbeat of `node` carries `state` (a few heartbeats may be in flight).
+  bool HeartbeatBecomes(uint8_t node, uint8_t state, int tries = 4) {
+    uint8_t s = 0xFF;
+    for (int i = 0; i < tries; ++i) {
+      if (!NextHeartbeat(node, &s)) return false;
+      if (s == state) return true;
+    }
+    return false;
+  }
+
+  static uint8_t Lo(uint16_t v) { return static_cast<uint8_t>(v & 0xFF); }
+  static uint8_t Hi(uint16_t v) { return static_cast<uint8_t>(v >> 8); }
+  static uint8_t B(uint32_t v, int i) { return static_cast<uint8_t>((v >> (8 * i)) & 0xFF); }
+
+ private:
+  SdoResult Transfer(uint8_t node, const hal::CanFrame& req, uint16_t index, uint8_t sub) {
+    SdoResult r;
+    Drain(port_);
+    if (!port_->Send(req)) return r;
+    hal::CanFrame f;
+    const int64_t deadline = sim::MonotonicMicros() + kReplyUs;
+    while (sim::MonotonicMicros() < deadline) {
+      if (!WaitFor(port_, static_cast<uint16_t>(0x580 + node), &f, deadline - sim::MonotonicMicros())) break;
+      if (f.dlc != 8 || (f.data[1] | (f.data[2] << 8)) != index || f.data[3] != sub) continue;
+      r.replied = true;
+      r.value = static_cast<uint32_t>(f.data[4]) | (static_cast<uint32_t>(f.data[5]) << 8) |
+                (static_cast<uint32_t>(f.data[6]) << 16) | (static_cast<uint32_t>(f.data[7]) << 24);
+      const uint8_t cs = f.data[0];
+      if (cs == 0x80) {
+        r.aborted = true;
+      } else if ((cs & 0xE3) == 0x43) {  // expedited upload, size indicated: mask unused bytes
+        const int n = 4 - ((cs >> 2) & 3);
+        if (n < 4) r.value &= (1u << (8 * n)) - 1u;
+      } else if (cs != 0x60) {
+        r.replied = false;  // not a reply we understand
+      }
+      return r;
+    }
+    return r;
+  }
+
+  sim::SocketCanPort* port_;
+};
+
+// A master's cyclic traffic on its own socket: RPDO1 (controlword, target) then SYNC, every
+// period, from a thread, so the drive's command watchdog (<= 10 ms) stays fed while the test
+// thread waits on replies.  Stop() makes the master go silent.
+class CyclicMaster {
+ public:
+  CyclicMaster(uint8_t node, uint32_t period_us) : node_(node), period_us_(period_us) {}
+  ~CyclicMaster() { Stop(); }
+  bool Start();
+  void Stop();
+  void Set(uint16_t cw, int32_t target) {
+    cw_ = cw;
+    target_ = target;
+  }
+  // CLOCK_MONOTONIC time (us) of the last SYNC sent.
+  int64_t last_sync_us() const { return last_sync_us_; }
+  uint32_t syncs() const { return syncs_; }
+  // Longest interval between two SYNCs actually sent since Start(): when the host starved
+  // this thread beyond the drive's watchdog, the master *was* silent and a trip is right.
+  int64_t max_gap_us() const { return max_gap_us_; }
+
+ private:
+  void Run();
+  uint8_t node_;
+  uint32_t period_us_;
+  sim::SocketCanPort port_;
+  std::thread thread_;
+  std::atomic<bool> run_{false};
+  std::atomic<uint16_t> cw_{0};
+  std::atomic<int32_t> target_{0};
+  std::atomic<int64_t> last_sync_us_{0};
+  std::atomic<uint32_t> syncs_{0};
+  std::atomic<int64_t> max_gap_us_{0};
+};
+
+}  // namespace hil
