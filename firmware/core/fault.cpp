@@ -39,6 +39,8 @@ const char* FaultName(Fault f) {
     case Fault::kActuatorSaturation: return "actuator_saturation";
     case Fault::kErmUnknownWord: return "erm_unknown_word";
     case Fault::kErmPresetInvalid: return "erm_preset_invalid";
+    case Fault::kHostCommandInvalid: return "host_command_invalid";
+    case Fault::kErmNotRunning: return "erm_not_running";
     case Fault::kPa10WrenchInvalid: return "pa10_wrench_invalid";
     case Fault::kPa10WrenchSaturated: return "pa10_wrench_saturated";
     case Fault::kPa10PoseUnreachable: return "pa10_pose_unreachable";

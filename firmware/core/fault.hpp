@@ -47,6 +47,8 @@ enum class Fault : uint8_t {
   kActuatorSaturation = 64,
   kErmUnknownWord = 65,        // a voice word the interpreter does not know
   kErmPresetInvalid = 66,      // preset slot out of range, or recalled while empty
+  kHostCommandInvalid = 67,    // master: malformed host command (bad DLC, type or field)
+  kErmNotRunning = 68,         // master: motion command while the drives are not enabled
   // PA10
   kPa10WrenchInvalid = 80,
   kPa10WrenchSaturated = 81,

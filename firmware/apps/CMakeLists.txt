@@ -1,0 +1,5 @@
+# Node applications: the ERM master (NMT master, SYNC producer, ERM controller over CANopen)
+# and its host command / telemetry protocol.
+fw_library(fw_erm_master SOURCES erm_host_protocol.cpp erm_master.cpp
+           DEPS fw_canopen fw_erm fw_core hal)
+fw_header_check(fw_erm_master erm_host_protocol.hpp erm_master.hpp)

@@ -1,0 +1,677 @@
+#include "firmware/apps/erm_master.hpp"
+
+#include "firmware/canopen/sdo_abort.hpp"
+#include "firmware/erm/erm_kinematics.hpp"
+
+namespace erm_master {
+
+namespace {
+
+using canopen::Cia402State;
+namespace cw = canopen::controlword;
+
+ErmMasterConfig Adjusted(const ErmMasterConfig& c) {
+  ErmMasterConfig a = c;
+  // The controller's nominal period is the SYNC period: one Step per SYNC.
+  a.controller.control_period_s = static_cast<float>(c.sync_period_us) * 1.0e-6F;
+  return a;
+}
+
+// The controlword that moves a drive one state towards Operation enabled (CiA 402: one
+// transition per word, which our drives insist on).  In Fault bit 7 must rise: 0x00 first if
+// the previous word already had it.
+uint16_t EnableStep(Cia402State s, uint16_t previous) {
+  switch (s) {
+    case Cia402State::kFault:
+      return (previous & cw::kFaultResetBit) != 0 ? cw::kDisableVoltage : cw::kFaultReset;
+    case Cia402State::kSwitchOnDisabled: return cw::kShutdown;
+    case Cia402State::kReadyToSwitchOn: return cw::kSwitchOn;
+    case Cia402State::kSwitchedOn:
+    case Cia402State::kOperationEnabled:
+    case Cia402State::kQuickStopActive: return cw::kEnableOperation;
+    default: return cw::kDisableVoltage;
+  }
+}
+
+// Holding while faulted: an enabled drive stays enabled (it holds its frozen target), a
+// drive in quick stop stays there, every other one is taken to Switch on disabled.
+uint16_t FaultHoldWord(Cia402State s) {
+  switch (s) {
+    case Cia402State::kOperationEnabled: return cw::kEnableOperation;
+    case Cia402State::kQuickStopActive: return cw::kQuickStop;
+    default: return cw::kDisableVoltage;
+  }
+}
+
+int32_t GetI32(const uint8_t* p) { return canopen::GetI32(p); }
+
+}  // namespace
+
+const char* MasterStateName(MasterState s) {
+  switch (s) {
+    case MasterState::kOff: return "off";
+    case MasterState::kWaitBoot: return "wait_boot";
+    case MasterState::kConfigure: return "configure";
+    case MasterState::kStart: return "start";
+    case MasterState::kEnable: return "enable";
+    case MasterState::kRun: return "run";
+    case MasterState::kFault: return "fault";
+    case MasterState::kDisabled: return "disabled";
+  }
+  return "?";
+}
+
+ErmMasterNode::ErmMasterNode(const ErmMasterConfig& config, hal::CanPort* can, const hal::DigitalInput* estop)
+    : config_(Adjusted(config)),
+      can_(can),
+      estop_(estop),
+      controller_(config_.controller, &faults_),
+      sync_(config_.sync_period_us, 0),
+      sdo_(&canopen::kMasterOd, &od_, this) {}
+
+uint32_t ErmMasterNode::BeforeWrite(const canopen::OdEntry& e, uint32_t raw) {
+  (void)e;
+  (void)raw;
+  return canopen::sdo_abort::kDeviceState;
+}
+
+bool ErmMasterNode::Boot(uint64_t now_us) {
+  now_us_ = now_us;
+  faults_ = fw::FaultLatch{};
+  counters_ = MasterCounters{};
+  canopen::OdApplyDefaults(canopen::kMasterOd, &od_, config_.node_id, false);
+  od_.cycle_period_us = config_.sync_period_us;
+  od_.hb_producer_ms = config_.heartbeat_ms;
+  for (int k = 0; k < kNodes; ++k) {
+    NodeView& n = nodes_[k];
+    n = NodeView{};
+    n.node_id = k < kDriveCount ? config_.drives[k].node_id : config_.wrist_id;
+    const uint32_t entry = (uint32_t{n.node_id} << 16) | config_.node_heartbeat_timeout_ms;
+    od_.hb_consumer[k] = entry;
+    hb_consumers_[k].Configure(entry);
+  }
+  pending_count_ = 0;
+  last_seq_ = 0;
+  last_result_ = last_rejection_ = fw::Fault::kNone;
+  rejections_wire_ = 0;
+  wrist_seen_ = false;
+  sdo_job_ = SdoJob{};
+  period_count_ = 0;
+  outputs_ = erm::ErmOutputs{};
+
+  bool ok = canopen::ValidNodeId(config_.node_id) && config_.sync_period_us >= 250 &&
+            config_.sync_period_us <= 10000 && config_.telemetry_divider >= 1 &&
+            config_.telemetry_divider <= 240 && config_.stale_tpdo_periods >= 1;
+  for (int k = 0; k < kNodes; ++k) {
+    ok = ok && canopen::ValidNodeId(nodes_[k].node_id) && nodes_[k].node_id != config_.node_id;
+    for (int j = 0; j < k; ++j) ok = ok && nodes_[j].node_id != nodes_[k].node_id;
+    if (k < kDriveCount) ok = ok && config_.drives[k].extra_count <= kMaxExtraSdo;
+  }
+  ok = controller_.Init() && ok;  // Init always runs (workspace sweep once)
+
+  Send(canopen::EncodeBootup(config_.node_id));
+  hb_producer_.Restart(now_us, config_.heartbeat_ms);
+  sync_.Restart(now_us);
+  if (!ok) {
+    faults_.Raise(fw::Fault::kConfigInvalid);
+    EnterState(MasterState::kFault, now_us);
+    return false;
+  }
+  EnterState(MasterState::kWaitBoot, now_us);
+  return true;
+}
+
+int ErmMasterNode::NodeIndex(uint8_t node_id) const {
+  for (int k = 0; k < kNodes; ++k) {
+    if (nodes_[k].node_id == node_id) return k;
+  }
+  return -1;
+}
+
+void ErmMasterNode::Send(const hal::CanFrame& f) {
+  if (!can_->Send(f)) ++counters_.tx_failed;
+}
+
+void ErmMasterNode::Latch(fw::Fault f) { faults_.Raise(f); }
+
+void ErmMasterNode::EnterState(MasterState s, uint64_t now_us) {
+  state_ = s;
+  state_since_us_ = now_us;
+  switch (s) {
+    case MasterState::kConfigure:
+      sdo_job_ = SdoJob{};
+      break;
+    case MasterState::kStart:
+      wrist_seen_ = false;
+      for (NodeView& n : nodes_) {
+        n.pdo_seen = false;
+        Send(canopen::EncodeNmt(canopen::NmtCommand::kStart, n.node_id));
+      }
+      break;
+    case MasterState::kRun:
+      // A fresh start of the controller from the present measurement (after a disable or a
+      // reset it may hold an old plan).
+      if (controller_.state().mode != erm::ErmMode::kUninitialised) controller_.ResetFaults();
+      break;
+    default:
+      break;
+  }
+}
+
+// ---------------------------------------------------------------- receive
+
+void ErmMasterNode::PollCan(uint64_t now_us) {
+  now_us_ = now_us;
+  hal::CanFrame f;
+  for (int i = 0; i < kMaxFramesPerPoll && can_->Receive(&f); ++i) HandleFrame(f, now_us);
+}
+
+void ErmMasterNode::HandleFrame(const hal::CanFrame& f, uint64_t now_us) {
+  now_us_ = now_us;
+  ++counters_.frames_received;
+  if (f.dlc > 8) {  // outside the hal contract: never index past data[7]
+    ++counters_.bad_dlc;
+    return;
+  }
+  const uint8_t self = config_.node_id;
+  if (f.id == kHostCommandCobBase + self) {
+    OnHostFrame(f);
+    return;
+  }
+  if (f.id > canopen::kCobHeartbeatBase && f.id <= canopen::kCobHeartbeatBase + canopen::kMaxNodeId) {
+    OnHeartbeat(f, now_us);
+    return;
+  }
+  if (f.id == canopen::kCobSdoRxBase + self) {
+    hal::CanFrame resp;
+    if (sdo_.Handle(f, self, &resp) == canopen::SdoResult::kReplied) {
+      Send(resp);
+    } else {
+      ++counters_.bad_dlc;
+    }
+    return;
+  }
+  const int low = f.id & 0x7F;
+  const int k = NodeIndex(static_cast<uint8_t>(low));
+  if (k < 0 || state_ == MasterState::kOff) {
+    ++counters_.unknown_cob_id;
+    return;
+  }
+  NodeView& n = nodes_[k];
+  const uint16_t fn = static_cast<uint16_t>(f.id & 0x780);
+  if (fn == canopen::kCobSdoTxBase) {
+    OnSdoReply(f, k, now_us);
+  } else if (fn == canopen::kCobEmcyBase) {
+    canopen::Emcy e;
+    if (canopen::DecodeEmcy(f, &e) != canopen::EmcyDecode::kOk) {
+      ++counters_.bad_dlc;
+      return;
+    }
+    ++counters_.emcy_received;
+    n.last_emcy_code = e.code;
+    n.last_emcy_fault = e.fault_number;
+    if (e.code != canopen::emcy::kNoError) Latch(fw::Fault::kDriveFault);
+  } else if (fn == canopen::kCobTpdo1Base) {
+    if (k < kDriveCount) {
+      canopen::Tpdo1 t;
+      if (canopen::DecodeTpdo1(f, n.node_id, &t) != canopen::PdoDecode::kOk) {
+        ++counters_.pdo_bad_length;
+        return;
+      }
+      n.statusword = t.statusword;
+      n.drive_state = canopen::Cia402FromStatusword(t.statusword);
+      n.position_wire = t.position_actual;
+    } else {
+      // Wrist TPDO1 (sim_board/apps/can_nodes/wrist_encoder_node.hpp): DLC 8, theta4 and theta5
+      // as INTEGER32 micro-radians.
+      if (f.rtr || f.dlc != 8) {
+        ++counters_.pdo_bad_length;
+        return;
+      }
+      theta4_rad_ = static_cast<float>(GetI32(f.data)) * 1.0e-6F;
+      theta5_rad_ = static_cast<float>(GetI32(f.data + 4)) * 1.0e-6F;
+      wrist_seen_ = true;
+    }
+    n.pdo_seen = true;
+    ++n.tpdo_count;
+    n.syncs_since_tpdo = 0;
+  } else {
+    ++counters_.unknown_cob_id;
+  }
+}
+
+void ErmMasterNode::OnHeartbeat(const hal::CanFrame& f, uint64_t now_us) {
+  canopen::Heartbeat hb;
+  if (canopen::DecodeHeartbeat(f, &hb) != canopen::HeartbeatDecode::kOk) {
+    ++counters_.bad_dlc;
+    return;
+  }
+  const int k = NodeIndex(hb.node_id);
+  if (k < 0 || state_ == MasterState::kOff) {
+    ++counters_.unknown_cob_id;
+    return;
+  }
+  NodeView& n = nodes_[k];
+  if (hb.state == canopen::NmtState::kInitialising && n.booted && state_ != MasterState::kWaitBoot) {
+    // A node that booted again lost its configuration (and its drive state): it must be
+    // configured again, and that is the operator's decision (fault reset).
+    ++counters_.unexpected_bootups;
+    n.configured = false;
+    n.pdo_seen = false;
+    Latch(fw::Fault::kDriveHeartbeatLost);
+  }
+  n.booted = true;
+  n.nmt = hb.state == canopen::NmtState::kInitialising ? canopen::NmtState::kPreOperational : hb.state;
+  hb_consumers_[k].OnHeartbeat(hb, now_us);
+}
+
+void ErmMasterNode::OnSdoReply(const hal::CanFrame& f, int node, uint64_t now_us) {
+  (void)now_us;
+  const canopen::SdoReply r = canopen::ParseSdoReply(f, nodes_[node].node_id);
+  if (!sdo_job_.busy || sdo_job_.node != node || r.index != sdo_job_.write.index || r.sub != sdo_job_.write.sub) {
+    ++counters_.unknown_cob_id;  // a reply nobody asked for (another client's, or late)
+    return;
+  }
+  sdo_job_.busy = false;
+  if (r.kind == canopen::SdoReply::kDownloadOk) {
+    ++counters_.sdo_transfers;
+    ++sdo_job_.step;
+  } else {
+    ++counters_.sdo_aborts;
+    Latch(fw::Fault::kSdoConfigFailed);
+  }
+}
+
+void ErmMasterNode::OnHostFrame(const hal::CanFrame& f) {
+  ++counters_.host_frames;
+  HostCommand c;
+  const HostDecode r = DecodeHostCommand(f, config_.node_id, &c);
+  if (r != HostDecode::kOk) {
+    ++counters_.host_bad_frames;
+    ++counters_.host_rejected;
+    ++rejections_wire_;
+    last_rejection_ = fw::Fault::kHostCommandInvalid;
+    return;
+  }
+  QueueHost(c);
+}
+
+void ErmMasterNode::SubmitHostCommand(const HostCommand& c) { QueueHost(c); }
+
+void ErmMasterNode::QueueHost(const HostCommand& c) {
+  if (pending_count_ >= kMaxCommandsPerPeriod) {
+    ++counters_.host_overflow;
+    RejectHost(c.seq, fw::Fault::kCanRxOverrun);
+    return;
+  }
+  pending_[pending_count_++] = c;
+}
+
+void ErmMasterNode::RejectHost(uint8_t seq, fw::Fault reason) {
+  ++counters_.host_rejected;
+  ++rejections_wire_;
+  last_rejection_ = reason;
+  last_seq_ = seq;
+  last_result_ = reason;
+}
+
+// ---------------------------------------------------------------- configuration
+
+int ErmMasterNode::ConfigWrites(int node, SdoWrite* out) const {
+  int n = 0;
+  auto add = [&](uint16_t index, uint8_t sub, uint8_t size, uint32_t value) {
+    out[n].index = index;
+    out[n].sub = sub;
+    out[n].size = size;
+    out[n].value = value;
+    ++n;
+  };
+  add(0x1017, 0, 2, config_.node_heartbeat_ms);
+  if (node >= kDriveCount) return n;  // the wrist: heartbeat only
+  const erm::ErmRobot& r = config_.controller.robot;
+  int32_t lo = 0, hi = 0;
+  uint32_t window = config_.following_window_theta_urad;
+  switch (node) {
+    case kDriveD1:  // wire um; the robot description is in mm
+      lo = canopen::ToWirePosition(r.d1_min_mm * 1.0e-3F);
+      hi = canopen::ToWirePosition(r.d1_max_mm * 1.0e-3F);
+      window = config_.following_window_d1_um;
+      break;
+    case kDriveTheta2:
+      lo = canopen::ToWirePosition(r.theta2_min_rad);
+      hi = canopen::ToWirePosition(r.theta2_max_rad);
+      break;
+    default:  // theta3: either elbow; the controller keeps |theta3| >= its minimum
+      lo = canopen::ToWirePosition(-r.theta3_abs_max_rad);
+      hi = canopen::ToWirePosition(r.theta3_abs_max_rad);
+      break;
+  }
+  add(0x1016, 1, 4, (uint32_t{config_.node_id} << 16) | config_.drive_master_timeout_ms);
+  add(0x1006, 0, 4, config_.sync_period_us);
+  add(0x6060, 0, 1, static_cast<uint32_t>(canopen::kModeCyclicSyncPosition));
+  add(0x6065, 0, 4, window);
+  // Minimum first: the drive checks min < max against the other, present, value.
+  add(0x607D, 1, 4, static_cast<uint32_t>(lo));
+  add(0x607D, 2, 4, static_cast<uint32_t>(hi));
+  const DriveSetup& d = config_.drives[node];
+  for (int i = 0; i < d.extra_count && i < kMaxExtraSdo; ++i) out[n++] = d.extra[i];
+  return n;
+}
+
+void ErmMasterNode::ConfigureTick(uint64_t now_us) {
+  if (sdo_job_.busy) {
+    if (now_us - sdo_job_.sent_us > config_.sdo_timeout_us) {
+      ++counters_.sdo_timeouts;
+      sdo_job_.busy = false;
+      Latch(fw::Fault::kSdoConfigFailed);
+    }
+    return;
+  }
+  for (int k = 0; k < kNodes; ++k) {
+    NodeView& n = nodes_[k];
+    if (n.configured) continue;
+    if (sdo_job_.node != k) {
+      sdo_job_.node = static_cast<uint8_t>(k);
+      sdo_job_.step = 0;
+    }
+    SdoWrite writes[kMaxConfigWrites];
+    const int count = ConfigWrites(k, writes);
+    if (sdo_job_.step < count) {
+      sdo_job_.write = writes[sdo_job_.step];
+      sdo_job_.busy = true;
+      sdo_job_.sent_us = now_us;
+      Send(canopen::SdoDownloadRequest(n.node_id, sdo_job_.write.index, sdo_job_.write.sub, sdo_job_.write.value,
+                                       sdo_job_.write.size));
+      return;
+    }
+    n.configured = true;
+    sdo_job_.step = 0;
+  }
+  EnterState(MasterState::kStart, now_us);
+}
+
+// ---------------------------------------------------------------- periodic
+
+void ErmMasterNode::Tick(uint64_t now_us) {
+  now_us_ = now_us;
+  if (state_ == MasterState::kOff) return;
+  if (estop_ != nullptr && estop_->Read() && !faults_.Active(fw::Fault::kEmergencyStop)) {
+    Latch(fw::Fault::kEmergencyStop);
+  }
+  if (can_->BusState() == hal::CanBusState::kBusOff && !faults_.Active(fw::Fault::kCanBusOff)) {
+    Latch(fw::Fault::kCanBusOff);
+  }
+  if (hb_producer_.Due(now_us)) {
+    Send(canopen::EncodeHeartbeat(config_.node_id, canopen::NmtState::kOperational));
+  }
+  for (canopen::HeartbeatConsumer& c : hb_consumers_) {
+    if (c.TimedOut(now_us)) Latch(fw::Fault::kDriveHeartbeatLost);
+  }
+  const uint64_t in_state = now_us - state_since_us_;
+  switch (state_) {
+    case MasterState::kWaitBoot: {
+      bool all = true;
+      for (const NodeView& n : nodes_) all = all && n.booted;
+      if (all) {
+        EnterState(MasterState::kConfigure, now_us);
+      } else if (in_state > config_.boot_timeout_us) {
+        Latch(fw::Fault::kBootTimeout);
+      }
+      break;
+    }
+    case MasterState::kConfigure:
+      ConfigureTick(now_us);
+      break;
+    case MasterState::kStart: {
+      bool all = wrist_seen_;
+      for (const NodeView& n : nodes_) all = all && n.pdo_seen;
+      if (all) {
+        EnterState(MasterState::kEnable, now_us);
+      } else if (in_state > config_.start_timeout_us) {
+        Latch(fw::Fault::kBootTimeout);
+      }
+      break;
+    }
+    default:
+      break;
+  }
+  if (faults_.Any() && state_ != MasterState::kFault) {
+    FreezeHold();
+    EnterState(MasterState::kFault, now_us);
+  }
+  hal::CanFrame sync;
+  if (sync_.Poll(now_us, &sync)) {
+    Period(now_us);
+    Send(sync);
+    ++counters_.syncs_sent;
+  }
+}
+
+void ErmMasterNode::FreezeHold() {
+  for (int i = 0; i < kDriveCount; ++i) hold_wire_[i] = nodes_[i].position_wire;
+}
+
+void ErmMasterNode::UpdateMeasurements() {
+  measured_.d1_mm = static_cast<float>(nodes_[kDriveD1].position_wire) * 1.0e-3F;  // um -> mm
+  measured_.theta2_rad = canopen::FromWirePosition(nodes_[kDriveTheta2].position_wire);
+  measured_.theta3_rad = canopen::FromWirePosition(nodes_[kDriveTheta3].position_wire);
+}
+
+void ErmMasterNode::HandleMasterCommands(uint64_t now_us) {
+  // Master-level commands act here; motion commands go to the controller (kRun) or are
+  // refused.  Order is kept: a reset followed by a word in the same period refuses the word
+  // (the drives are not enabled yet).
+  uint8_t n = 0;
+  for (uint8_t i = 0; i < pending_count_; ++i) {
+    const HostCommand& c = pending_[i];
+    switch (c.type) {
+      case HostCommandType::kFaultReset:
+        if (estop_ != nullptr && estop_->Read()) {
+          ++counters_.fault_resets_refused;
+          RejectHost(c.seq, fw::Fault::kEmergencyStop);
+          break;
+        }
+        ++counters_.host_accepted;
+        last_seq_ = c.seq;
+        last_result_ = fw::Fault::kNone;
+        if (state_ == MasterState::kFault) {
+          ++counters_.fault_resets;
+          controller_.ResetFaults();  // clears the shared latch; re-initialises the controller
+          bool all_booted = true;
+          for (const NodeView& v : nodes_) all_booted = all_booted && v.booted;
+          EnterState(all_booted ? MasterState::kConfigure : MasterState::kWaitBoot, now_us);
+        }
+        break;
+      case HostCommandType::kEnable:
+        if (state_ == MasterState::kDisabled) {
+          EnterState(MasterState::kEnable, now_us);
+        } else if (state_ != MasterState::kRun && state_ != MasterState::kEnable) {
+          RejectHost(c.seq, fw::Fault::kErmNotRunning);
+          break;
+        }
+        ++counters_.host_accepted;
+        last_seq_ = c.seq;
+        last_result_ = fw::Fault::kNone;
+        break;
+      case HostCommandType::kDisable:
+        if (state_ != MasterState::kRun && state_ != MasterState::kEnable && state_ != MasterState::kDisabled) {
+          RejectHost(c.seq, fw::Fault::kErmNotRunning);
+          break;
+        }
+        EnterState(MasterState::kDisabled, now_us);
+        ++counters_.host_accepted;
+        last_seq_ = c.seq;
+        last_result_ = fw::Fault::kNone;
+        break;
+      default: {
+        if (state_ != MasterState::kRun) {
+          RejectHost(c.seq, fw::Fault::kErmNotRunning);
+          break;
+        }
+        const fw::Fault why = ToErmCommand(c, &commands_[n]);
+        if (why != fw::Fault::kNone) {
+          RejectHost(c.seq, why);
+          break;
+        }
+        command_seq_[n] = c.seq;
+        ++n;
+        break;
+      }
+    }
+  }
+  pending_count_ = 0;
+  // The controller commands are handed over in RunController (same period).
+  for (uint8_t i = n; i < kMaxCommandsPerPeriod; ++i) commands_[i] = erm::ErmCommand{};
+  command_count_ = n;
+}
+
+void ErmMasterNode::RunController() {
+  const erm::ErmControllerState& st = controller_.state();
+  const uint32_t rejected_before = st.rejections.total;
+  erm::ErmInputs in;
+  in.joints = measured_;
+  in.theta4_rad = theta4_rad_;
+  in.theta5_rad = theta5_rad_;
+  in.commands = commands_;
+  in.command_count = command_count_;
+  outputs_ = controller_.Step(in, controller_.config().control_period_s);
+  ++counters_.periods_run;
+  const uint32_t rejected = st.rejections.total - rejected_before;
+  if (rejected != 0) {
+    counters_.host_rejected += rejected;
+    rejections_wire_ = static_cast<uint16_t>(rejections_wire_ + rejected);
+    last_rejection_ = st.rejections.last;
+  }
+  if (command_count_ != 0) {
+    const uint32_t accepted = rejected < command_count_ ? command_count_ - rejected : 0;
+    counters_.host_accepted += accepted;
+    last_seq_ = command_seq_[command_count_ - 1];
+    last_result_ = st.last_command_result;
+  }
+  command_count_ = 0;
+  // Master-side insertion check on the measured depth (targets are checked by the controller).
+  if (st.mode != erm::ErmMode::kUninitialised) {
+    const float depth = config_.controller.robot.optic_length_mm - st.axis[erm::kRho].measured;
+    if (depth > config_.controller.robot.max_insertion_mm + config_.insertion_margin_mm) {
+      Latch(fw::Fault::kInsertionLimit);
+    }
+  }
+}
+
+void ErmMasterNode::Period(uint64_t now_us) {
+  ++period_count_;
+  const bool pdo_flow = state_ == MasterState::kEnable || state_ == MasterState::kRun ||
+                        state_ == MasterState::kFault || state_ == MasterState::kDisabled;
+  for (int i = 0; i < kDriveCount; ++i) {
+    NodeView& n = nodes_[i];
+    if (n.syncs_since_tpdo < 0xFFFFFFFFu) ++n.syncs_since_tpdo;
+    if (state_ == MasterState::kRun && n.syncs_since_tpdo > config_.stale_tpdo_periods) {
+      Latch(fw::Fault::kCommandTimeout);
+    }
+  }
+  UpdateMeasurements();
+  HandleMasterCommands(now_us);
+
+  if (state_ == MasterState::kEnable) {
+    bool all = true;
+    for (int i = 0; i < kDriveCount; ++i) all = all && nodes_[i].drive_state == Cia402State::kOperationEnabled;
+    if (all) {
+      EnterState(MasterState::kRun, now_us);
+    } else if (now_us - state_since_us_ > config_.enable_timeout_us) {
+      bool silent = false;
+      for (const canopen::HeartbeatConsumer& c : hb_consumers_) silent = silent || !c.Active();
+      Latch(silent ? fw::Fault::kDriveHeartbeatLost : fw::Fault::kDriveFault);
+    }
+  }
+  if (state_ == MasterState::kRun) {
+    for (int i = 0; i < kDriveCount; ++i) {
+      if (nodes_[i].drive_state == Cia402State::kFault) Latch(fw::Fault::kDriveFault);
+    }
+    if (!faults_.Any()) RunController();
+  }
+  if (faults_.Any() && state_ != MasterState::kFault) {
+    FreezeHold();
+    EnterState(MasterState::kFault, now_us);
+  }
+  if (pdo_flow) SendDriveRpdos();
+  if (period_count_ % config_.telemetry_divider == 0) SendTelemetry();
+}
+
+void ErmMasterNode::SendDriveRpdos() {
+  int32_t target[kDriveCount];
+  uint16_t word[kDriveCount];
+  for (int i = 0; i < kDriveCount; ++i) {
+    const NodeView& n = nodes_[i];
+    target[i] = n.position_wire;  // default: where the drive is, so nothing moves
+    switch (state_) {
+      case MasterState::kEnable: word[i] = EnableStep(n.drive_state, n.last_controlword); break;
+      case MasterState::kRun: word[i] = cw::kEnableOperation; break;
+      case MasterState::kFault:
+        word[i] = FaultHoldWord(n.drive_state);
+        target[i] = hold_wire_[i];
+        break;
+      default: word[i] = cw::kShutdown; break;  // kDisabled
+    }
+  }
+  if (state_ == MasterState::kRun && !outputs_.hold) {
+    target[kDriveD1] = canopen::ToWirePosition(outputs_.position.d1_mm * 1.0e-3F);  // mm -> m -> um
+    target[kDriveTheta2] = canopen::ToWirePosition(outputs_.position.theta2_rad);
+    target[kDriveTheta3] = canopen::ToWirePosition(outputs_.position.theta3_rad);
+  } else if (state_ == MasterState::kRun) {
+    const erm::ArmJoints<float>& p = outputs_.position;  // the controller's held setpoint
+    target[kDriveD1] = canopen::ToWirePosition(p.d1_mm * 1.0e-3F);
+    target[kDriveTheta2] = canopen::ToWirePosition(p.theta2_rad);
+    target[kDriveTheta3] = canopen::ToWirePosition(p.theta3_rad);
+  }
+  for (int i = 0; i < kDriveCount; ++i) {
+    NodeView& n = nodes_[i];
+    canopen::Rpdo1 p;
+    p.controlword = word[i];
+    p.target_position = target[i];
+    n.last_controlword = word[i];
+    n.last_target_wire = target[i];
+    Send(canopen::EncodeRpdo1(n.node_id, p));
+  }
+}
+
+TelemetryPose ErmMasterNode::PoseTelemetry() const {
+  TelemetryPose t;
+  const erm::ErmControllerState& st = controller_.state();
+  float alpha = erm::AlphaFromEncoders(measured_.theta2_rad, measured_.theta3_rad, theta4_rad_);  // ERM eq. 14
+  float beta = erm::BetaFromEncoders(theta5_rad_);                                               // ERM eq. 14
+  float rho = config_.controller.rho_initial_mm;
+  if (st.mode != erm::ErmMode::kUninitialised) {
+    alpha = st.alpha_measured;
+    beta = st.beta_measured;
+    rho = st.rls.rho_mm;
+  }
+  t.alpha_cdeg = DegToCdeg(alpha / erm::kDegToRad);
+  t.beta_cdeg = DegToCdeg(beta / erm::kDegToRad);
+  t.rho_estimate_cmm = MmToCmm(rho);
+  t.controller_mode = static_cast<uint8_t>(st.mode);
+  t.master_state = static_cast<uint8_t>(state_);
+  return t;
+}
+
+TelemetryStatus ErmMasterNode::StatusTelemetry() const {
+  TelemetryStatus t;
+  t.first_fault = static_cast<uint8_t>(faults_.First());
+  int active = 0;
+  for (int w = 0; w < 2; ++w) active += __builtin_popcountll(faults_.ActiveMask(w));
+  t.active_faults = static_cast<uint8_t>(active);
+  t.rejections = rejections_wire_;
+  t.last_rejection = static_cast<uint8_t>(last_rejection_);
+  t.last_seq = last_seq_;
+  t.last_result = static_cast<uint8_t>(last_result_);
+  t.bad_frames = static_cast<uint8_t>(counters_.host_bad_frames & 0xFFu);
+  return t;
+}
+
+void ErmMasterNode::SendTelemetry() {
+  Send(EncodeTelemetryStatus(config_.node_id, StatusTelemetry()));
+  Send(EncodeTelemetryPose(config_.node_id, PoseTelemetry()));
+  od_.error_register = faults_.Any() ? canopen::error_register::kGeneric : 0;
+  counters_.telemetry_sent += 2;
+}
+
+}  // namespace erm_master

@@ -1,0 +1,299 @@
+#pragma once
+// The ERM master node (CANopen node 1): NMT master of the three joint drives (d1, theta2,
+// theta3: nodes 2, 3, 4) and the passive-wrist encoder node (5), SYNC producer at the control
+// rate, and the ERM Cartesian controller (erm::ErmController) closing the loop over the bus.
+//
+// Time is the caller's (microseconds from its hal::Clock), exactly as canopen::DriveNode: the
+// node never reads a clock, never blocks, never allocates.  Call Step(now_us) at a fixed rate
+// well above the SYNC rate (every 100 us in the lockstep simulation and the Linux process; a
+// timer interrupt on target).  PollCan and Tick share state without locks: one context.
+//
+// Sequence (MasterState):
+//   kWaitBoot   wait for the boot-up (or a heartbeat) of every node: 2, 3, 4 and 5.  SYNC is
+//               produced from Boot() on.  None within boot_timeout_us -> fw::Fault::kBootTimeout.
+//   kConfigure  expedited SDO downloads to each node, one at a time (SDO client with
+//               sdo_timeout_us; an abort or a timeout -> kSdoConfigFailed):
+//                 drives: 0x1016/1 consumer of the master's heartbeat (master id,
+//                 drive_master_timeout_ms), 0x1017 producer heartbeat (node_heartbeat_ms),
+//                 0x1006 cycle period (= SYNC period), 0x6060 = 8 (CSP), 0x6065 following
+//                 error window, 0x607D/1, /2 joint limits from the robot description
+//                 (erm::ErmRobot: d1 stroke in um, theta2 range, theta3 +-|theta3|max in
+//                 urad), then the drive's extra writes (gains 0x2000 ... from the config);
+//                 wrist: 0x1017.
+//   kStart      NMT start of each node; wait until every drive's TPDO1 and the wrist TPDO
+//               arrived after a SYNC (start_timeout_us, else kBootTimeout).
+//   kEnable     at each SYNC, RPDO1 to each drive with the controlword that moves it one
+//               step towards Operation enabled (Fault -> 0x80 edge, Switch on disabled -> 0x06
+//               shutdown, Ready -> 0x07 switch on, Switched on -> 0x0F enable operation), read
+//               back in the drive's TPDO1 statusword; the target is always the drive's own
+//               actual position, so nothing moves.  Not all enabled within enable_timeout_us
+//               -> kDriveFault (kDriveHeartbeatLost if a node is silent).
+//   kRun        per SYNC period (see Tick): latest drive TPDO1 positions (um -> mm for d1,
+//               urad -> rad) and the wrist TPDO (theta4, theta5) -> ErmController::Step with the
+//               host commands received since the previous period -> RPDO1 to each drive
+//               (controlword 0x0F, target in wire units) -> SYNC.
+//   kFault      something latched (below): hold.  Drives that are enabled stay enabled with
+//               their target frozen at the position measured when the fault latched (d1
+//               keeps carrying gravity under servo; no drop onto the brake mid-motion), and the
+//               controller holds.  Faulted drives stay in Fault (the drive itself has already
+//               cut its PWM and engaged its brake).  Host fault reset: refused while the e-stop
+//               input is active; otherwise the latch (shared with the controller) is cleared,
+//               nodes that rebooted are reconfigured, then kEnable resets faulted drives (bit-7
+//               edge) and re-enables them; the controller re-initialises from the measurement.
+//   kDisabled   after a host disable: controlword 0x06 (Ready to switch on: power stage off,
+//               brakes engaged) with targets = actual positions; host enable -> kEnable.
+//
+// Faults (one fw::FaultLatch, shared with the controller; latched until a host fault reset;
+// first fault and count in telemetry TPDO2):
+//   kBootTimeout, kSdoConfigFailed        as above
+//   kDriveHeartbeatLost                   a node's heartbeat consumer timed out (a drive or the
+//                                         wrist, once heard), or a node booted again unasked
+//   kDriveFault                           a drive's statusword shows Fault outside kEnable, or
+//                                         an EMCY other than "error reset" from any node
+//   kEmergencyStop                        the e-stop input (hal::DigitalInput, true = pressed)
+//   kInsertionLimit                       measured insertion depth (optic length - rho about
+//                                         the planning fulcrum) beyond max_insertion_mm +
+//                                         insertion_margin_mm (targets beyond the limit are
+//                                         already refused by the controller)
+//   kTrackingErrorAlpha/Beta/Rho,         latched by the controller itself (|desired -
+//   kRhoEstimateOutOfRange,               measured| at each PI sample; RLS estimate outside
+//   kRhoCovarianceBlowUp, kIkUnreachable, its range or numerically broken): not duplicated
+//   kMeasurementNotFinite                 here, surfaced through the shared latch
+//   kCommandTimeout                       no TPDO1 from a drive for stale_tpdo_periods SYNCs
+//                                         while running (the drive's data is too old to close
+//                                         the loop on)
+// Bad input, counted and never acted on (MasterCounters): host frames with DLC != 8 / RTR /
+// unknown type; host commands the master or the controller refuses (reason in telemetry);
+// drive or wrist PDOs of the wrong length; frames with unknown COB-IDs.
+#include <cstdint>
+
+#include "firmware/apps/erm_host_protocol.hpp"
+#include "firmware/canopen/canopen.hpp"
+#include "firmware/canopen/cia402.hpp"
+#include "firmware/canopen/emcy.hpp"
+#include "firmware/canopen/master_od.hpp"
+#include "firmware/canopen/nmt.hpp"
+#include "firmware/canopen/pdo.hpp"
+#include "firmware/canopen/sdo_server.hpp"
+#include "firmware/canopen/sync.hpp"
+#include "firmware/core/fault.hpp"
+#include "firmware/erm/erm_controller.hpp"
+#include "hal/can_port.hpp"
+#include "hal/digital_io.hpp"
+
+namespace erm_master {
+
+enum class MasterState : uint8_t {
+  kOff = 0,  // before Boot()
+  kWaitBoot = 1,
+  kConfigure = 2,
+  kStart = 3,
+  kEnable = 4,
+  kRun = 5,
+  kFault = 6,
+  kDisabled = 7,
+};
+const char* MasterStateName(MasterState s);
+
+// Joint order of the drives (the controller's ArmJoints order).
+enum DriveIndex : uint8_t { kDriveD1 = 0, kDriveTheta2 = 1, kDriveTheta3 = 2, kDriveCount = 3 };
+
+constexpr int kMaxExtraSdo = 8;
+constexpr int kMaxCommandsPerPeriod = 8;
+constexpr int kMaxFramesPerPoll = 32;
+
+// One expedited SDO download (size 1, 2 or 4 bytes).
+struct SdoWrite {
+  uint16_t index = 0;
+  uint8_t sub = 0;
+  uint8_t size = 4;
+  uint32_t value = 0;
+};
+
+struct DriveSetup {
+  uint8_t node_id = 0;
+  // Written after the standard objects (e.g. PID gains 0x2000/1..4 as REAL32 bit patterns).
+  SdoWrite extra[kMaxExtraSdo];
+  uint8_t extra_count = 0;
+};
+
+struct ErmMasterConfig {
+  uint8_t node_id = kDefaultMasterId;
+  DriveSetup drives[kDriveCount] = {{2, {}, 0}, {3, {}, 0}, {4, {}, 0}};  // d1, theta2, theta3
+  uint8_t wrist_id = 5;
+  uint32_t sync_period_us = 2000;      // 500 Hz; 1000 for 1 kHz.  Also the controller's dt.
+  uint8_t telemetry_divider = 10;      // telemetry every n-th SYNC (1..240)
+  uint16_t heartbeat_ms = 50;          // master producer (0x1017)
+  uint16_t node_heartbeat_ms = 50;     // written to each node's 0x1017
+  uint16_t node_heartbeat_timeout_ms = 250;  // master's consumer time for each node (0x1016)
+  uint16_t drive_master_timeout_ms = 200;    // written to each drive's 0x1016/1
+  uint32_t boot_timeout_us = 5000000;
+  uint32_t sdo_timeout_us = 100000;
+  uint32_t start_timeout_us = 500000;
+  uint32_t enable_timeout_us = 1000000;
+  uint32_t following_window_d1_um = 5000;       // 0x6065 of the d1 drive (5 mm)
+  uint32_t following_window_theta_urad = 50000;  // 0x6065 of theta2/theta3 (50 mrad)
+  uint16_t stale_tpdo_periods = 5;     // a drive silent for this many SYNCs while running
+  float insertion_margin_mm = 5.0F;
+  // Controller; control_period_s is overwritten with sync_period_us by Boot().
+  erm::ErmControllerConfig controller;
+};
+
+struct MasterCounters {
+  uint32_t frames_received = 0;
+  uint32_t syncs_sent = 0;
+  uint32_t periods_run = 0;          // controller Steps
+  uint32_t host_frames = 0;          // frames on the host COB-ID
+  uint32_t host_bad_frames = 0;      // DLC / RTR / unknown type (also in rejections)
+  uint32_t host_accepted = 0;        // handed to the controller or acted on
+  uint32_t host_rejected = 0;        // every refusal: decode, master and controller
+  uint32_t host_overflow = 0;        // more than kMaxCommandsPerPeriod in one period (refused)
+  uint32_t pdo_bad_length = 0;       // drive TPDO1 / wrist TPDO of the wrong length
+  uint32_t unknown_cob_id = 0;
+  uint32_t bad_dlc = 0;              // heartbeat / EMCY / SDO frames of the wrong length
+  uint32_t emcy_received = 0;
+  uint32_t sdo_transfers = 0;
+  uint32_t sdo_aborts = 0;
+  uint32_t sdo_timeouts = 0;
+  uint32_t tx_failed = 0;
+  uint32_t telemetry_sent = 0;
+  uint32_t fault_resets = 0;
+  uint32_t fault_resets_refused = 0;  // e-stop still active
+  uint32_t unexpected_bootups = 0;
+};
+
+// What the master knows of one node.
+struct NodeView {
+  uint8_t node_id = 0;
+  bool booted = false;           // boot-up or heartbeat seen
+  bool configured = false;       // all SDO writes acknowledged
+  bool pdo_seen = false;         // a TPDO arrived since NMT start
+  canopen::NmtState nmt = canopen::NmtState::kInitialising;  // last heartbeat state
+  uint16_t statusword = 0;       // drives: last TPDO1
+  canopen::Cia402State drive_state = canopen::Cia402State::kNotReadyToSwitchOn;
+  int32_t position_wire = 0;     // drives: last TPDO1 position (um / urad)
+  uint16_t last_controlword = 0; // drives: last RPDO1 sent
+  int32_t last_target_wire = 0;
+  uint32_t tpdo_count = 0;
+  uint32_t syncs_since_tpdo = 0;
+  uint16_t last_emcy_code = 0;
+  uint8_t last_emcy_fault = 0;
+};
+
+// The master's own SDO server (0x600 + id) answers reads of its object dictionary
+// (canopen::kMasterOd, eds/master.eds); writes are refused with 0x08000022 because the
+// configuration is the ErmMasterConfig given at construction.
+class ErmMasterNode : private canopen::OdHooks {
+ public:
+  // estop may be nullptr (no input wired).
+  ErmMasterNode(const ErmMasterConfig& config, hal::CanPort* can, const hal::DigitalInput* estop);
+
+  // Power-on: controller Init (workspace sweep), objects to defaults, boot-up frame, SYNC and
+  // heartbeat production start, kWaitBoot.  False (kConfigInvalid latched, kFault) if the
+  // configuration is invalid.
+  bool Boot(uint64_t now_us);
+  // Drains up to kMaxFramesPerPoll frames (HandleFrame each).
+  void PollCan(uint64_t now_us);
+  // Timeouts, heartbeat, and when a SYNC is due: the period's work, the RPDOs, the SYNC, and
+  // every telemetry_divider-th period the telemetry.
+  void Tick(uint64_t now_us);
+  void Step(uint64_t now_us) {
+    PollCan(now_us);
+    Tick(now_us);
+  }
+  void HandleFrame(const hal::CanFrame& f, uint64_t now_us);
+
+  // The host command path without a bus (a harness may use it instead of sending 0x201):
+  // queued for the next period exactly as a decoded frame.
+  void SubmitHostCommand(const HostCommand& c);
+
+  MasterState state() const { return state_; }
+  const fw::FaultLatch& faults() const { return faults_; }
+  const erm::ErmController& controller() const { return controller_; }
+  const MasterCounters& counters() const { return counters_; }
+  const NodeView& drive(int i) const { return nodes_[i < 0 || i >= kDriveCount ? 0 : i]; }
+  const NodeView& wrist() const { return nodes_[kDriveCount]; }
+  const ErmMasterConfig& config() const { return config_; }
+  // Latest measurements the controller was (or will be) given: d1 mm, theta rad.
+  const erm::ArmJoints<float>& measured_joints() const { return measured_; }
+  float theta4_rad() const { return theta4_rad_; }
+  float theta5_rad() const { return theta5_rad_; }
+  // Last controller output (setpoints sent in kRun).
+  const erm::ErmOutputs& last_outputs() const { return outputs_; }
+  // Telemetry as it would be sent now.
+  TelemetryPose PoseTelemetry() const;
+  TelemetryStatus StatusTelemetry() const;
+  uint8_t last_host_seq() const { return last_seq_; }
+  fw::Fault last_host_result() const { return last_result_; }
+  fw::Fault last_rejection() const { return last_rejection_; }
+
+ private:
+  static constexpr int kNodes = kDriveCount + 1;  // drives, then the wrist
+  static constexpr int kMaxConfigWrites = 8 + kMaxExtraSdo;
+
+  struct SdoJob {
+    bool busy = false;
+    uint8_t node = 0;   // index into nodes_
+    uint8_t step = 0;   // next write of that node
+    SdoWrite write;
+    uint64_t sent_us = 0;
+  };
+
+  uint32_t BeforeWrite(const canopen::OdEntry& e, uint32_t raw) override;
+  int NodeIndex(uint8_t node_id) const;
+  int ConfigWrites(int node, SdoWrite* out) const;
+  void EnterState(MasterState s, uint64_t now_us);
+  void Latch(fw::Fault f);
+  void Send(const hal::CanFrame& f);
+  void OnHeartbeat(const hal::CanFrame& f, uint64_t now_us);
+  void OnHostFrame(const hal::CanFrame& f);
+  void QueueHost(const HostCommand& c);
+  void RejectHost(uint8_t seq, fw::Fault reason);
+  void OnSdoReply(const hal::CanFrame& f, int node, uint64_t now_us);
+  void ConfigureTick(uint64_t now_us);
+  void Period(uint64_t now_us);
+  void HandleMasterCommands(uint64_t now_us);
+  void RunController();
+  void SendDriveRpdos();
+  void SendTelemetry();
+  void FreezeHold();
+  void UpdateMeasurements();
+
+  ErmMasterConfig config_;
+  hal::CanPort* can_;
+  const hal::DigitalInput* estop_;
+  fw::FaultLatch faults_;
+  MasterCounters counters_;
+  erm::ErmController controller_;
+  canopen::SyncProducer sync_;
+  canopen::HeartbeatProducer hb_producer_;
+  canopen::HeartbeatConsumer hb_consumers_[kNodes];
+  canopen::MasterObjects od_{};
+  canopen::SdoServer sdo_;
+
+  MasterState state_ = MasterState::kOff;
+  uint64_t state_since_us_ = 0;
+  uint64_t now_us_ = 0;
+  NodeView nodes_[kNodes];
+  bool wrist_seen_ = false;
+  SdoJob sdo_job_;
+  uint32_t period_count_ = 0;
+
+  HostCommand pending_[kMaxCommandsPerPeriod];
+  uint8_t pending_count_ = 0;
+  erm::ErmCommand commands_[kMaxCommandsPerPeriod];
+  uint8_t command_seq_[kMaxCommandsPerPeriod] = {};
+  uint8_t command_count_ = 0;
+  uint8_t last_seq_ = 0;
+  fw::Fault last_result_ = fw::Fault::kNone;
+  fw::Fault last_rejection_ = fw::Fault::kNone;
+  uint16_t rejections_wire_ = 0;
+
+  erm::ArmJoints<float> measured_;
+  float theta4_rad_ = 0.0F;
+  float theta5_rad_ = 0.0F;
+  erm::ErmOutputs outputs_;
+  int32_t hold_wire_[kDriveCount] = {0, 0, 0};
+};
+
+}  // namespace erm_master
