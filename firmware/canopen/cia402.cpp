@@ -103,6 +103,29 @@ Cia402State Cia402FromStatusword(uint16_t sw) {
   return S::kNotReadyToSwitchOn;
 }
 
+uint16_t Cia402ControlwordToward(Cia402State present, bool goal_enabled, uint16_t previous_cw) {
+  using S = Cia402State;
+  switch (present) {
+    case S::kFault:
+      // Fault reset takes a rising edge: drop bit 7 first if it is still high.
+      return (previous_cw & controlword::kFaultResetBit) != 0 ? controlword::kDisableVoltage
+                                                              : controlword::kFaultReset;
+    case S::kNotReadyToSwitchOn:
+    case S::kFaultReactionActive:
+      return controlword::kDisableVoltage;
+    case S::kSwitchOnDisabled:
+      return goal_enabled ? controlword::kShutdown : controlword::kDisableVoltage;
+    case S::kReadyToSwitchOn:
+      return goal_enabled ? controlword::kSwitchOn : controlword::kDisableVoltage;
+    case S::kSwitchedOn:
+      return goal_enabled ? controlword::kEnableOperation : controlword::kDisableVoltage;
+    case S::kOperationEnabled:
+    case S::kQuickStopActive:
+      return goal_enabled ? controlword::kEnableOperation : controlword::kDisableVoltage;
+  }
+  return controlword::kDisableVoltage;
+}
+
 const char* Cia402StateName(Cia402State s) {
   using S = Cia402State;
   switch (s) {

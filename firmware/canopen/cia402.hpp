@@ -105,6 +105,12 @@ Cia402State Cia402FromStatusword(uint16_t sw);
 
 const char* Cia402StateName(Cia402State s);
 
+// For a master: the controlword that moves a drive reported in `present` one step towards
+// Operation enabled (goal_enabled) or towards Switch on disabled (otherwise), following the
+// one-step rule above.  In Fault it alternates 0x0000 / 0x0080 so that bit 7 rises: pass the
+// previously sent word in `previous_cw`.  In the goal state it returns the word that holds it.
+uint16_t Cia402ControlwordToward(Cia402State present, bool goal_enabled, uint16_t previous_cw);
+
 // Modes of operation (0x6060): the only one we support.
 constexpr int8_t kModeCyclicSyncPosition = 8;
 

@@ -285,9 +285,12 @@ bool DriveNode::ApplyControlword(uint16_t cw, uint64_t now_us) {
       } else {
         joint_.Disable();
       }
+      loop_.ForceSafe();
       break;
     default:
+      // Leaving the power-on states: outputs safe now, not at the next tick.
       joint_.Disable();
+      loop_.ForceSafe();
       break;
   }
   state_ = step.next;

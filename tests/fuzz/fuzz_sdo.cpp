@@ -1,8 +1,10 @@
-// The expedited SDO server over the drive's and the master's object dictionaries.
+// The expedited SDO server over the drive's and the master's object dictionaries, and the
+// master-side SDO client fed the same frames as answers.
 #include <cstring>
 
 #include "firmware/canopen/drive_od.hpp"
 #include "firmware/canopen/master_od.hpp"
+#include "firmware/canopen/sdo_client.hpp"
 #include "firmware/canopen/sdo_server.hpp"
 #include "tests/fuzz/fuzz_support.hpp"
 
@@ -15,9 +17,18 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   canopen::OdApplyDefaults(canopen::kMasterOd, &master, kNode, false);
   canopen::SdoServer ds(&canopen::kDriveOd, &drive, nullptr);
   canopen::SdoServer ms(&canopen::kMasterOd, &master, nullptr);
+  canopen::SdoClient client(1000);
+  uint64_t now = 0;
   while (!r.Empty()) {
     const bool to_drive = (r.U8() & 1) != 0;
     const hal::CanFrame q = fuzz::ReadFrame(&r, r.U8() & 3 ? 0x602 : 0xFFFF);
+    // The client: a request outstanding, any frame offered as its answer.
+    hal::CanFrame req;
+    if (!client.Busy()) (void)client.StartUpload(2, q.data[1], q.data[3], now, &req);
+    hal::CanFrame as_answer = q;
+    as_answer.id = static_cast<uint16_t>(0x580 | (q.id & 0x7F));
+    if (client.OnFrame(as_answer)) fuzz::Require(!client.Busy());
+    (void)client.Poll(now += 100);
     hal::CanFrame resp;
     const canopen::SdoResult res = (to_drive ? ds : ms).Handle(q, kNode, &resp);
     if (res != canopen::SdoResult::kReplied) continue;

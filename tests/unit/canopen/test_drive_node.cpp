@@ -525,3 +525,21 @@ TEST(DriveNode, BusOffFaults) {
   CHECK_TRUE(r.node.faults().Active(fw::Fault::kCanBusOff));
   CHECK_TRUE(r.Safe());
 }
+
+// Found by fuzz_drive_node: leaving Operation enabled must make the outputs safe while the
+// frame is processed, not one joint tick later.
+TEST(DriveNode, LeavingOperationEnabledIsSafeImmediately) {
+  for (uint16_t cw : {uint16_t{0x07}, uint16_t{0x06}, uint16_t{0x00}}) {
+    Rig r;
+    r.Enable();
+    CHECK_FALSE(r.Safe());
+    Rpdo1 p;
+    p.controlword = cw;
+    p.target_position = r.Actual();
+    r.Send(EncodeRpdo1(kId, p));
+    r.Send(Frame(0x080, {}));
+    r.node.PollCan(r.now + kTickUs);  // the frames only: no Tick
+    CHECK_TRUE(r.node.drive_state() != S::kOperationEnabled);
+    CHECK_TRUE(r.Safe());
+  }
+}
