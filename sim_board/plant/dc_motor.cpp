@@ -34,9 +34,12 @@ void DcMotor::SubStep(double v, bool bridge_enabled, bool brake, double h) {
   // Armature: exact solution over h for constant speed (stable for any h, since L/R can be
   // shorter than the step).
   if (bridge_enabled) {
-    const double tau_e = p_.inductance_h / p_.resistance_ohm;
+    if (h != decay_h_) {
+      decay_h_ = h;
+      decay_ = std::exp(-h / (p_.inductance_h / p_.resistance_ohm));
+    }
     const double i_inf = (v - p_.back_emf_constant * s_.motor_speed) / p_.resistance_ohm;
-    s_.current_a = i_inf + (s_.current_a - i_inf) * std::exp(-h / tau_e);
+    s_.current_a = i_inf + (s_.current_a - i_inf) * decay_;
   } else {
     s_.current_a = 0.0;  // open windings: no drive, no dynamic braking
   }

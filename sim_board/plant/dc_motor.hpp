@@ -80,6 +80,10 @@ class DcMotor {
   double inertia_;  // total at the motor
   DcMotorState s_;
   uint32_t encoder_offset_ = 0;
+  // exp(-h R / L) for the last sub-step size: the same h recurs every tick, and the exp is a
+  // third of a sub-step's cost.
+  double decay_h_ = -1.0;
+  double decay_ = 0.0;
 };
 
 }  // namespace sim
