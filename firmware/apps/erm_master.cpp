@@ -407,6 +407,10 @@ void ErmMasterNode::Tick(uint64_t now_us) {
   for (canopen::HeartbeatConsumer& c : hb_consumers_) {
     if (c.TimedOut(now_us)) Latch(fw::Fault::kDriveHeartbeatLost);
   }
+  if (faults_.Any() && state_ != MasterState::kFault) {  // e.g. an SDO abort just received
+    FreezeHold();
+    EnterState(MasterState::kFault, now_us);
+  }
   const uint64_t in_state = now_us - state_since_us_;
   switch (state_) {
     case MasterState::kWaitBoot: {

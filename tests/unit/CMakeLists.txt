@@ -4,7 +4,7 @@ if(NOT FW_SANITIZE)
   # Interposes malloc; cannot coexist with the sanitizer's allocator.
   add_subdirectory(alloc)
 endif()
-foreach(module erm canopen giru pa10 board can)
+foreach(module erm canopen giru pa10 board can erm_master)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

@@ -1,0 +1,156 @@
+#pragma once
+// The whole ERM on one in-process CAN bus, in lockstep at 100 us: the master under test, three
+// real canopen::DriveNodes on the ERM plant's joints, the wrist encoder node fed by the plant's
+// passive wrist, and a port for the test playing the host.
+#include <cstdint>
+#include <cstring>
+#include <vector>
+
+#include "firmware/apps/erm_master.hpp"
+#include "firmware/canopen/drive_node.hpp"
+#include "sim_board/apps/can_nodes/wrist_encoder_node.hpp"
+#include "sim_board/can/in_process_bus.hpp"
+#include "sim_board/erm/erm_plant.hpp"
+#include "sim_board/hal_sim/sim_hal.hpp"
+
+namespace erm_test {
+
+constexpr uint64_t kTickUs = 100;
+
+inline uint32_t FloatBits(float v) {
+  uint32_t u = 0;
+  std::memcpy(&u, &v, sizeof u);
+  return u;
+}
+
+// The drive setup that matches the plant: encoder scaling, and the gain set verified on the
+// plant (tests/sim/erm_plant), in the drive's units (m for d1, rad for theta) through the
+// master's extra SDO writes.
+inline canopen::DriveNodeConfig DriveConfig(const sim::ErmPlant& p, sim::ErmJoint j, uint8_t id) {
+  canopen::DriveNodeConfig c;
+  c.node_id = id;
+  c.serial = id;
+  c.hw.loop_hz = 10000.0F;
+  c.hw.encoder.counts_per_motor_rev = 2000;
+  c.hw.encoder.gear_ratio = 111.0F;
+  c.hw.encoder.max_delta_counts = 150;
+  c.hw.encoder.offset_counts = -p.StartCounts(j);
+  if (j == sim::ErmJoint::kD1) {
+    c.hw.encoder.units_per_output_rev = 0.020F;  // m
+    c.hw.hard_limit_margin = 0.005F;
+  } else {
+    c.hw.encoder.units_per_output_rev = 6.2831853F;
+    c.hw.hard_limit_margin = 0.05F;
+  }
+  return c;
+}
+
+inline void AddGains(erm_master::DriveSetup* d, float kp, float ki, float kd, float kff) {
+  const float g[4] = {kp, ki, kd, kff};
+  for (uint8_t i = 0; i < 4; ++i) {
+    erm_master::SdoWrite& w = d->extra[d->extra_count++];
+    w.index = 0x2000;
+    w.sub = static_cast<uint8_t>(i + 1);
+    w.size = 4;
+    w.value = FloatBits(g[i]);
+  }
+}
+
+inline erm_master::ErmMasterConfig MasterConfig() {
+  erm_master::ErmMasterConfig c;
+  // d1 in m: 3 duty/mm = 3000 duty/m, 30 duty/(mm s), feed-forward 1/30.7 duty per mm/s.
+  AddGains(&c.drives[0], 3000.0F, 30000.0F, 0.0F, 1000.0F / 30.7F);
+  for (int i = 1; i < 3; ++i) AddGains(&c.drives[i], 60.0F, 600.0F, 1.5F, 1.0F / 9.65F + 1.5F);
+  return c;
+}
+
+struct Rig {
+  explicit Rig(const erm_master::ErmMasterConfig& mc = MasterConfig(), bool with_wrist = true)
+      : plant(sim::ErmPlantConfig{}),
+        d1(DriveConfig(plant, sim::ErmJoint::kD1, 2), &p_d1, &plant.Joint(sim::ErmJoint::kD1).encoder,
+           &plant.Joint(sim::ErmJoint::kD1).pwm, &plant.Joint(sim::ErmJoint::kD1).brake),
+        t2(DriveConfig(plant, sim::ErmJoint::kTheta2, 3), &p_t2, &plant.Joint(sim::ErmJoint::kTheta2).encoder,
+           &plant.Joint(sim::ErmJoint::kTheta2).pwm, &plant.Joint(sim::ErmJoint::kTheta2).brake),
+        t3(DriveConfig(plant, sim::ErmJoint::kTheta3, 4), &p_t3, &plant.Joint(sim::ErmJoint::kTheta3).encoder,
+           &plant.Joint(sim::ErmJoint::kTheta3).pwm, &plant.Joint(sim::ErmJoint::kTheta3).brake),
+        wrist(5, &p_wrist),
+        master(mc, &p_master, &estop),
+        wrist_present(with_wrist) {
+    bus.Attach(&p_master);
+    bus.Attach(&p_d1);
+    bus.Attach(&p_t2);
+    bus.Attach(&p_t3);
+    if (with_wrist) bus.Attach(&p_wrist);
+    bus.Attach(&p_host);
+    FeedWrist();
+    master.Boot(now);
+    d1.Boot(now);
+    t2.Boot(now);
+    t3.Boot(now);
+    if (with_wrist) wrist.Boot(now);
+  }
+
+  void FeedWrist() {
+    wrist.SetAngles(static_cast<float>(plant.WristEncoderAngle(sim::ErmWristJoint::kTheta4)),
+                    static_cast<float>(plant.WristEncoderAngle(sim::ErmWristJoint::kTheta5)));
+  }
+
+  void Ticks(int n) {
+    for (int i = 0; i < n; ++i) {
+      now += kTickUs;
+      master.Step(now);
+      if (run_d1) d1.Step(now);
+      if (run_t2) t2.Step(now);
+      if (run_t3) t3.Step(now);
+      if (wrist_present) wrist.Step(now);
+      plant.Step(1e-4);
+      FeedWrist();
+      hal::CanFrame f;
+      while (p_host.Receive(&f)) host_rx.push_back(f);
+    }
+  }
+  void Seconds(double s) { Ticks(static_cast<int>(s * 1e4 + 0.5)); }
+
+  // Runs until the master is in `s` (true) or `max_s` passed (false).
+  bool RunUntil(erm_master::MasterState s, double max_s) {
+    const int limit = static_cast<int>(max_s * 1e4);
+    for (int i = 0; i < limit; ++i) {
+      if (master.state() == s) return true;
+      Ticks(1);
+    }
+    return master.state() == s;
+  }
+
+  void Host(const erm_master::HostCommand& c) { p_host.Send(erm_master::EncodeHostCommand(1, c)); }
+  void HostRaw(const hal::CanFrame& f) { p_host.Send(f); }
+
+  // Last telemetry frames the host received.
+  bool LastPose(erm_master::TelemetryPose* t) const {
+    for (auto it = host_rx.rbegin(); it != host_rx.rend(); ++it) {
+      if (erm_master::DecodeTelemetryPose(*it, 1, t) == erm_master::TelemetryDecode::kOk) return true;
+    }
+    return false;
+  }
+  bool LastStatus(erm_master::TelemetryStatus* t) const {
+    for (auto it = host_rx.rbegin(); it != host_rx.rend(); ++it) {
+      if (erm_master::DecodeTelemetryStatus(*it, 1, t) == erm_master::TelemetryDecode::kOk) return true;
+    }
+    return false;
+  }
+
+  double Joint(sim::ErmJoint j) const { return plant.JointPosition(j); }
+
+  uint64_t now = 0;
+  sim::InProcessCanBus bus;
+  sim::InProcessCanPort<128> p_master, p_d1, p_t2, p_t3, p_wrist, p_host;
+  sim::SimDigitalInput estop;
+  sim::ErmPlant plant;
+  canopen::DriveNode d1, t2, t3;
+  can_nodes::WristEncoderNode wrist;
+  erm_master::ErmMasterNode master;
+  bool wrist_present;
+  bool run_d1 = true, run_t2 = true, run_t3 = true;
+  std::vector<hal::CanFrame> host_rx;
+};
+
+}  // namespace erm_test

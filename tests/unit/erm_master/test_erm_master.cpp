@@ -1,0 +1,346 @@
+// ErmMasterNode against real drive nodes, the ERM plant and the wrist node on one in-process
+// bus, in lockstep (100 us steps, simulated time only).
+#include <cmath>
+
+#include "CppUTest/TestHarness.h"
+#include "tests/unit/erm_master/erm_rig.hpp"
+
+using erm_master::HostCommand;
+using erm_master::HostCommandType;
+using erm_master::MasterState;
+using erm_test::Rig;
+using S = canopen::Cia402State;
+using J = sim::ErmJoint;
+
+namespace {
+constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
+
+bool AllEnabled(const Rig& r) {
+  return r.d1.drive_state() == S::kOperationEnabled && r.t2.drive_state() == S::kOperationEnabled &&
+         r.t3.drive_state() == S::kOperationEnabled;
+}
+
+double TrueAlphaDeg(const Rig& r) { return r.plant.TrueSpherical().alpha_rad * kRadToDeg; }
+double TrueBetaDeg(const Rig& r) { return r.plant.TrueSpherical().beta_rad * kRadToDeg; }
+}  // namespace
+
+TEST_GROUP(ErmMaster){};
+
+// Boot-ups -> SDO configuration -> NMT start -> controlword sequence -> run, with nothing moving.
+TEST(ErmMaster, BootConfigureStartEnableCompletes) {
+  Rig r;
+  const double d1_0 = r.Joint(J::kD1), t2_0 = r.Joint(J::kTheta2), t3_0 = r.Joint(J::kTheta3);
+  CHECK_TRUE(r.master.state() == MasterState::kWaitBoot);
+  CHECK_TRUE(r.RunUntil(MasterState::kRun, 1.0));
+  CHECK_FALSE(r.master.faults().Any());
+  CHECK_TRUE(AllEnabled(r));
+  CHECK_TRUE(r.wrist.nmt_state() == canopen::NmtState::kOperational);
+  // 7 standard writes + 4 gains per drive, 1 for the wrist; no aborts, no timeouts.
+  LONGS_EQUAL(3 * 11 + 1, r.master.counters().sdo_transfers);
+  LONGS_EQUAL(0, r.master.counters().sdo_aborts);
+  // What the drives now hold.
+  const canopen::DriveObjects& o = r.d1.objects();
+  LONGS_EQUAL(50, o.hb_producer_ms);
+  LONGS_EQUAL(0x000100C8, o.hb_consumer);  // master 1, 200 ms
+  LONGS_EQUAL(2000, o.cycle_period_us);
+  LONGS_EQUAL(0, o.limit_min);
+  LONGS_EQUAL(500000, o.limit_max);       // 500 mm stroke in um
+  LONGS_EQUAL(5000, o.following_error_window);
+  DOUBLES_EQUAL(3000.0, o.kp, 1e-3);
+  LONGS_EQUAL(-1570796, r.t2.objects().limit_min);
+  LONGS_EQUAL(2967060, r.t3.objects().limit_max);  // 170 deg
+  DOUBLES_EQUAL(60.0, r.t3.objects().kp, 1e-6);
+  // Enabled at their own positions: nothing moved.
+  r.Seconds(0.5);
+  CHECK_FALSE(r.master.faults().Any());
+  DOUBLES_EQUAL(d1_0, r.Joint(J::kD1), 0.05);
+  DOUBLES_EQUAL(t2_0, r.Joint(J::kTheta2), 2e-4);
+  DOUBLES_EQUAL(t3_0, r.Joint(J::kTheta3), 2e-4);
+  // The master heard every node's heartbeat and saw a TPDO from each.
+  for (int i = 0; i < 3; ++i) CHECK_TRUE(r.master.drive(i).tpdo_count > 100);
+  CHECK_TRUE(r.master.wrist().tpdo_count > 100);
+  // SYNC at 500 Hz, telemetry every 10th SYNC.
+  const uint32_t syncs = r.master.counters().syncs_sent;
+  r.Seconds(1.0);
+  LONGS_EQUAL(500, r.master.counters().syncs_sent - syncs);
+  erm_master::TelemetryPose pose;
+  CHECK_TRUE(r.LastPose(&pose));
+  LONGS_EQUAL(static_cast<int>(MasterState::kRun), pose.master_state);
+  DOUBLES_EQUAL(TrueBetaDeg(r), erm_master::CdegToDeg(pose.beta_cdeg), 0.05);
+  DOUBLES_EQUAL(200.0, erm_master::CmmToMm(pose.rho_estimate_cmm), 0.01);
+}
+
+// "left" moves alpha by the voice step through theta2/theta3 only (d1 keeps the height);
+// "in" changes the depth; each acknowledged in telemetry.
+TEST(ErmMaster, VoiceWordMovesTheRightJoints) {
+  Rig r;
+  CHECK_TRUE(r.RunUntil(MasterState::kRun, 1.0));
+  r.Seconds(0.1);
+  const double a0 = TrueAlphaDeg(r), b0 = TrueBetaDeg(r);
+  const double d1_0 = r.Joint(J::kD1), t2_0 = r.Joint(J::kTheta2);
+  r.Host(HostCommand::Voice(17, erm::VoiceWord::kLeft));
+  r.Seconds(4.0);
+  CHECK_FALSE(r.master.faults().Any());
+  // Voice step 10 mm of the tip at lever 200 mm and |sin beta| = sin 48.1 deg.
+  const double expected = 10.0 / (200.0 * std::sin(48.1 / kRadToDeg)) * kRadToDeg;
+  DOUBLES_EQUAL(a0 + expected, TrueAlphaDeg(r), 0.3);
+  DOUBLES_EQUAL(b0, TrueBetaDeg(r), 0.3);
+  DOUBLES_EQUAL(d1_0, r.Joint(J::kD1), 0.5);
+  CHECK_TRUE(std::fabs(r.Joint(J::kTheta2) - t2_0) > 0.01);
+  erm_master::TelemetryStatus st;
+  CHECK_TRUE(r.LastStatus(&st));
+  LONGS_EQUAL(17, st.last_seq);
+  LONGS_EQUAL(0, st.last_result);
+  LONGS_EQUAL(0, st.first_fault);
+  erm_master::TelemetryPose pose;
+  CHECK_TRUE(r.LastPose(&pose));
+  DOUBLES_EQUAL(TrueAlphaDeg(r), erm_master::CdegToDeg(pose.alpha_cdeg), 0.1);
+
+  // "in": the depth changes, so d1 moves (the optic axis is inclined).
+  const double d1_1 = r.Joint(J::kD1);
+  const double rho_1 = r.plant.TrueSpherical().rho_mm;
+  r.Host(HostCommand::Voice(18, erm::VoiceWord::kIn));
+  r.Seconds(4.0);
+  CHECK_FALSE(r.master.faults().Any());
+  DOUBLES_EQUAL(rho_1 - 10.0, r.plant.TrueSpherical().rho_mm, 1.0);
+  CHECK_TRUE(std::fabs(r.Joint(J::kD1) - d1_1) > 2.0);
+  LONGS_EQUAL(2, r.master.counters().host_accepted);
+}
+
+// A drive that goes silent: its TPDOs stop (stale data: kCommandTimeout at once), then its
+// heartbeat times out (kDriveHeartbeatLost).  The others hold where they were.
+TEST(ErmMaster, SilentDriveLatchesHeartbeatLossAndHolds) {
+  Rig r;
+  CHECK_TRUE(r.RunUntil(MasterState::kRun, 1.0));
+  r.Seconds(0.1);
+  const double d1_0 = r.Joint(J::kD1), t2_0 = r.Joint(J::kTheta2);
+  r.run_t3 = false;
+  r.Seconds(0.4);
+  CHECK_TRUE(r.master.state() == MasterState::kFault);
+  CHECK_TRUE(r.master.faults().Active(fw::Fault::kDriveHeartbeatLost));
+  CHECK_TRUE(r.master.faults().Active(fw::Fault::kCommandTimeout));
+  CHECK_TRUE(r.d1.drive_state() == S::kOperationEnabled);
+  CHECK_TRUE(r.t2.drive_state() == S::kOperationEnabled);
+  r.Seconds(0.5);
+  DOUBLES_EQUAL(d1_0, r.Joint(J::kD1), 0.05);
+  DOUBLES_EQUAL(t2_0, r.Joint(J::kTheta2), 2e-4);
+  // Motion commands are refused while faulted.
+  r.Host(HostCommand::Voice(3, erm::VoiceWord::kUp));
+  r.Seconds(0.1);
+  LONGS_EQUAL(static_cast<int>(fw::Fault::kErmNotRunning), static_cast<int>(r.master.last_host_result()));
+  erm_master::TelemetryStatus st;
+  CHECK_TRUE(r.LastStatus(&st));
+  LONGS_EQUAL(static_cast<int>(fw::Fault::kCommandTimeout), st.first_fault);
+  CHECK_TRUE(st.active_faults >= 2);
+}
+
+// E-stop: latched, drives hold under servo, reset refused while pressed, accepted after
+// release; motion works again.
+TEST(ErmMaster, EmergencyStopHoldsAndResetsOnlyWhenReleased) {
+  Rig r;
+  CHECK_TRUE(r.RunUntil(MasterState::kRun, 1.0));
+  r.Host(HostCommand::Voice(1, erm::VoiceWord::kLeft));
+  r.Seconds(0.5);  // mid-move
+  r.estop.Drive(true);
+  r.Ticks(1);
+  CHECK_TRUE(r.master.state() == MasterState::kFault);
+  CHECK_TRUE(r.master.faults().Active(fw::Fault::kEmergencyStop));
+  r.Seconds(0.2);  // the joints settle on the frozen targets
+  const double t2_0 = r.Joint(J::kTheta2), t3_0 = r.Joint(J::kTheta3), d1_0 = r.Joint(J::kD1);
+  r.Seconds(1.0);
+  DOUBLES_EQUAL(t2_0, r.Joint(J::kTheta2), 2e-4);
+  DOUBLES_EQUAL(t3_0, r.Joint(J::kTheta3), 2e-4);
+  DOUBLES_EQUAL(d1_0, r.Joint(J::kD1), 0.05);
+  CHECK_TRUE(AllEnabled(r));
+
+  r.Host(HostCommand::Simple(2, HostCommandType::kFaultReset));
+  r.Seconds(0.1);
+  CHECK_TRUE(r.master.state() == MasterState::kFault);
+  LONGS_EQUAL(1, r.master.counters().fault_resets_refused);
+
+  r.estop.Drive(false);
+  r.Host(HostCommand::Simple(3, HostCommandType::kFaultReset));
+  CHECK_TRUE(r.RunUntil(MasterState::kRun, 1.0));
+  CHECK_FALSE(r.master.faults().Any());
+  LONGS_EQUAL(1, r.master.counters().fault_resets);
+  const double a0 = TrueAlphaDeg(r);
+  r.Host(HostCommand::Voice(4, erm::VoiceWord::kRight));
+  r.Seconds(4.0);
+  CHECK_FALSE(r.master.faults().Any());
+  CHECK_TRUE(TrueAlphaDeg(r) < a0 - 3.0);
+}
+
+// A drive fault (gate driver): EMCY and statusword -> kDriveFault; after the cause is gone a
+// host reset clears the drive (bit-7 edge) and re-enables it.
+TEST(ErmMaster, DriveFaultThenFaultReset) {
+  Rig r;
+  CHECK_TRUE(r.RunUntil(MasterState::kRun, 1.0));
+  r.plant.Joint(J::kTheta2).pwm.InjectDriverFault(true);
+  r.Seconds(0.05);
+  CHECK_TRUE(r.t2.drive_state() == S::kFault);
+  CHECK_TRUE(r.master.state() == MasterState::kFault);
+  CHECK_TRUE(r.master.faults().Active(fw::Fault::kDriveFault));
+  CHECK_TRUE(r.master.counters().emcy_received >= 1);
+  CHECK_TRUE(r.d1.drive_state() == S::kOperationEnabled);
+  r.plant.Joint(J::kTheta2).pwm.InjectDriverFault(false);
+  r.Host(HostCommand::Simple(9, HostCommandType::kFaultReset));
+  CHECK_TRUE(r.RunUntil(MasterState::kRun, 1.0));
+  CHECK_TRUE(AllEnabled(r));
+  CHECK_FALSE(r.t2.faults().Any());
+  r.Seconds(0.5);
+  CHECK_FALSE(r.master.faults().Any());
+}
+
+// Bad host frames and refused commands: each counted with its reason; nothing moves.
+TEST(ErmMaster, BadHostFramesAreCountedAndIgnored) {
+  Rig r;
+  CHECK_TRUE(r.RunUntil(MasterState::kRun, 1.0));
+  r.Seconds(0.1);
+  const double d1_0 = r.Joint(J::kD1), t2_0 = r.Joint(J::kTheta2), t3_0 = r.Joint(J::kTheta3);
+
+  hal::CanFrame f = erm_master::EncodeHostCommand(1, HostCommand::Voice(1, erm::VoiceWord::kUp));
+  f.dlc = 7;  // wrong DLC
+  r.HostRaw(f);
+  f = erm_master::EncodeHostCommand(1, HostCommand::Voice(2, erm::VoiceWord::kUp));
+  f.data[0] = 0x42;  // unknown type
+  r.HostRaw(f);
+  f.data[0] = 1;
+  f.rtr = true;
+  r.HostRaw(f);
+  r.Seconds(0.05);
+  LONGS_EQUAL(3, r.master.counters().host_bad_frames);
+
+  struct Case {
+    HostCommand c;
+    fw::Fault reason;
+  };
+  HostCommand unknown_word = HostCommand::Voice(10, erm::VoiceWord::kUnknown);
+  HostCommand word99 = HostCommand::Voice(11, erm::VoiceWord::kUp);
+  word99.voice_code = 99;
+  HostCommand nan_target = HostCommand::Target(12, 0.0F, -40.0F, 200.0F);
+  nan_target.alpha_cdeg = erm_master::kCdegNotANumber;
+  HostCommand bad_deadman = HostCommand::Joystick(15, 10, 0, 0, true);
+  bad_deadman.deadman = 7;
+  const Case cases[] = {
+      {unknown_word, fw::Fault::kErmUnknownWord},
+      {word99, fw::Fault::kErmUnknownWord},
+      {nan_target, fw::Fault::kSetpointNotFinite},
+      {HostCommand::Target(13, 0.0F, 10.0F, 200.0F), fw::Fault::kSetpointOutOfRange},  // beta > -5 deg
+      {HostCommand::Target(14, 0.0F, -40.0F, 100.0F), fw::Fault::kInsertionLimit},     // 300 mm deep
+      {bad_deadman, fw::Fault::kHostCommandInvalid},
+      {HostCommand::Joystick(16, -128, 0, 0, true), fw::Fault::kSetpointOutOfRange},
+      {HostCommand::PresetRecall(17, 3), fw::Fault::kErmPresetInvalid},  // empty slot
+      {HostCommand::PresetSave(18, 200), fw::Fault::kErmPresetInvalid},
+  };
+  uint32_t rejected = r.master.counters().host_rejected;
+  for (const Case& k : cases) {
+    r.Host(k.c);
+    r.Seconds(0.02);
+    LONGS_EQUAL(k.c.seq, r.master.last_host_seq());
+    LONGS_EQUAL(static_cast<int>(k.reason), static_cast<int>(r.master.last_host_result()));
+    LONGS_EQUAL(rejected + 1, r.master.counters().host_rejected);
+    rejected = r.master.counters().host_rejected;
+  }
+  r.Seconds(0.5);
+  CHECK_FALSE(r.master.faults().Any());
+  CHECK_TRUE(r.master.state() == MasterState::kRun);
+  DOUBLES_EQUAL(d1_0, r.Joint(J::kD1), 0.05);
+  DOUBLES_EQUAL(t2_0, r.Joint(J::kTheta2), 2e-4);
+  DOUBLES_EQUAL(t3_0, r.Joint(J::kTheta3), 2e-4);
+  erm_master::TelemetryStatus st;
+  CHECK_TRUE(r.LastStatus(&st));
+  LONGS_EQUAL(3 + 9, st.rejections);
+  LONGS_EQUAL(3, st.bad_frames);
+  LONGS_EQUAL(static_cast<int>(fw::Fault::kErmPresetInvalid), st.last_rejection);
+}
+
+// Presets: save here, move away, recall comes back.
+TEST(ErmMaster, PresetSaveAndRecall) {
+  Rig r;
+  CHECK_TRUE(r.RunUntil(MasterState::kRun, 1.0));
+  r.Seconds(0.1);
+  const double a0 = TrueAlphaDeg(r), b0 = TrueBetaDeg(r);
+  r.Host(HostCommand::PresetSave(1, 2));
+  r.Seconds(0.01);
+  r.Host(HostCommand::Target(2, static_cast<float>(a0 + 5.0), static_cast<float>(b0 + 3.0), 200.0F));
+  r.Seconds(5.0);
+  DOUBLES_EQUAL(a0 + 5.0, TrueAlphaDeg(r), 0.3);
+  DOUBLES_EQUAL(b0 + 3.0, TrueBetaDeg(r), 0.3);
+  r.Host(HostCommand::PresetRecall(3, 2));
+  r.Seconds(5.0);
+  CHECK_FALSE(r.master.faults().Any());
+  DOUBLES_EQUAL(a0, TrueAlphaDeg(r), 0.3);
+  DOUBLES_EQUAL(b0, TrueBetaDeg(r), 0.3);
+}
+
+// Disable takes the drives to Ready to switch on; enable brings them back.
+TEST(ErmMaster, DisableAndEnable) {
+  Rig r;
+  CHECK_TRUE(r.RunUntil(MasterState::kRun, 1.0));
+  r.Host(HostCommand::Simple(1, HostCommandType::kDisable));
+  r.Seconds(0.05);
+  CHECK_TRUE(r.master.state() == MasterState::kDisabled);
+  CHECK_TRUE(r.t2.drive_state() == S::kReadyToSwitchOn);
+  CHECK_TRUE(r.plant.Joint(J::kTheta2).brake.Get());
+  r.Host(HostCommand::Voice(2, erm::VoiceWord::kUp));
+  r.Seconds(0.02);
+  LONGS_EQUAL(static_cast<int>(fw::Fault::kErmNotRunning), static_cast<int>(r.master.last_host_result()));
+  r.Host(HostCommand::Simple(3, HostCommandType::kEnable));
+  CHECK_TRUE(r.RunUntil(MasterState::kRun, 1.0));
+  r.Seconds(0.5);
+  CHECK_TRUE(AllEnabled(r));
+  CHECK_FALSE(r.master.faults().Any());
+}
+
+// No wrist node: boot timeout.
+TEST(ErmMaster, MissingNodeIsABootTimeout) {
+  erm_master::ErmMasterConfig c = erm_test::MasterConfig();
+  c.boot_timeout_us = 300000;
+  Rig r(c, false);
+  r.Seconds(0.29);
+  CHECK_TRUE(r.master.state() == MasterState::kWaitBoot);
+  r.Seconds(0.02);
+  CHECK_TRUE(r.master.state() == MasterState::kFault);
+  CHECK_TRUE(r.master.faults().Active(fw::Fault::kBootTimeout));
+  CHECK_FALSE(r.master.drive(0).configured);
+}
+
+// A configuration write the drive aborts (object missing): kSdoConfigFailed, nothing started.
+TEST(ErmMaster, SdoAbortIsAConfigurationFault) {
+  erm_master::ErmMasterConfig c = erm_test::MasterConfig();
+  erm_master::SdoWrite& w = c.drives[1].extra[c.drives[1].extra_count++];
+  w.index = 0x2FFF;
+  w.sub = 0;
+  w.size = 4;
+  w.value = 1;
+  Rig r(c);
+  r.Seconds(0.5);
+  CHECK_TRUE(r.master.state() == MasterState::kFault);
+  CHECK_TRUE(r.master.faults().Active(fw::Fault::kSdoConfigFailed));
+  LONGS_EQUAL(1, r.master.counters().sdo_aborts);
+  CHECK_TRUE(r.t2.nmt_state() == canopen::NmtState::kPreOperational);
+}
+
+// A node that boots but never answers SDO: timeout.
+TEST(ErmMaster, SdoTimeoutIsAConfigurationFault) {
+  Rig r(erm_test::MasterConfig(), false);
+  r.HostRaw(canopen::EncodeBootup(5));  // the "wrist" boots and then stays mute
+  r.Seconds(0.5);
+  CHECK_TRUE(r.master.faults().Active(fw::Fault::kSdoConfigFailed));
+  LONGS_EQUAL(1, r.master.counters().sdo_timeouts);
+}
+
+// 1 kHz SYNC works the same.
+TEST(ErmMaster, OneKilohertzSync) {
+  erm_master::ErmMasterConfig c = erm_test::MasterConfig();
+  c.sync_period_us = 1000;
+  Rig r(c);
+  CHECK_TRUE(r.RunUntil(MasterState::kRun, 1.0));
+  const uint32_t syncs = r.master.counters().syncs_sent;
+  const double a0 = TrueAlphaDeg(r);
+  r.Host(HostCommand::Voice(1, erm::VoiceWord::kLeft));
+  r.Seconds(4.0);
+  LONGS_EQUAL(4000, r.master.counters().syncs_sent - syncs);
+  CHECK_FALSE(r.master.faults().Any());
+  CHECK_TRUE(TrueAlphaDeg(r) > a0 + 3.0);
+}
