@@ -5,6 +5,10 @@ Every number comes from `kin erm ...` (the firmware templates in double):
   fig3_altitude_error.png    isolines of phi_beta (eq. 3), rho_e = 20 mm solid, 50 mm dashed
   fig4_insertion_error.png   isolines of |e_beta| (eq. 4), same convention
   fig13_psi_xy.png           minor semi-axis psi_xy over the workspace of eq. 18 (eqs. 10, 16)
+  fig14_beta_response.png    section 6 experiment re-run on the controller (beta -48.1 -> -43.1
+                             deg, rho 50 mm off, tau 0.6 s) with an ideal arm: desired, required
+                             and real beta
+  fig15_alpha.png            alpha during that move
 
 usage: tools/plot_erm.py OUT_DIR [--kin build/host/bin/kin]
 """
@@ -75,6 +79,31 @@ def psi_figure(binary, path):
     plt.close(fig)
 
 
+def experiment_figures(binary, path14, path15):
+    d = kin(binary, "fig14", "--rho-true-mm", 250, "--rho-est-mm", 200, "--duration-s", 4, "--every", 5)
+    t = d["t_s"]
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    ax.plot(t, d["beta_desired_deg"], "k--", label="desired spherical trajectory")
+    ax.plot(t, d["beta_required_deg"], "k-.", label="required trajectory (PI output)")
+    ax.plot(t, d["beta_deg"], "k-", label="real beta (wrist encoders)")
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("beta (deg)")
+    ax.set_title(f"Fig. 14: altitude move with a 50 mm error in rho (tau = {d['tau_s']:.2f} s)")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path14, dpi=120)
+    plt.close(fig)
+    fig, ax = plt.subplots(figsize=(7, 4))
+    a0 = d["alpha_deg"][0]
+    ax.plot(t, [a - a0 for a in d["alpha_deg"]], "k-")
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("alpha - alpha(0) (deg)")
+    ax.set_title("Fig. 15: alpha held during the altitude move (ideal arm: rounding only)")
+    fig.tight_layout()
+    fig.savefig(path15, dpi=120)
+    plt.close(fig)
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("out_dir")
@@ -85,12 +114,14 @@ def main():
         return 2
     os.makedirs(a.out_dir, exist_ok=True)
     outputs = [os.path.join(a.out_dir, n) for n in
-               ("fig3_altitude_error.png", "fig4_insertion_error.png", "fig13_psi_xy.png")]
+               ("fig3_altitude_error.png", "fig4_insertion_error.png", "fig13_psi_xy.png",
+                "fig14_beta_response.png", "fig15_alpha.png")]
     isolines(a.kin, "phi_deg", "Fig. 3: altitude error phi_beta, eq. 3", "deg", outputs[0], False,
              [0.5, 1, 2, 3, 4, 6, 8, 10, 12, 15, 20])
     isolines(a.kin, "e_mm", "Fig. 4: insertion error |e_beta|, eq. 4", "mm", outputs[1], True,
              [0.1, 0.25, 0.5, 1, 2, 3, 4, 6, 8, 10])
     psi_figure(a.kin, outputs[2])
+    experiment_figures(a.kin, outputs[3], outputs[4])
     for o in outputs:
         print(o)
     return 0

@@ -30,7 +30,9 @@ const char kUsage[] =
     "  ik X_MM Y_MM Z_MM [--elbow +1|-1]                          PRR inverse kinematics\n"
     "  gains --tau-s TAU --period-s T --rho-plan-mm RP --rho-mm R  eq. 7 (ours and as printed)\n"
     "  error-grid --rho-error-mm E [--n-beta N --n-rho M]         Figs. 3-4 data\n"
-    "  psi-grid [--n2 N --n3 M]                                   Fig. 13 data";
+    "  psi-grid [--n2 N --n3 M]                                   Fig. 13 data\n"
+    "  fig14 [--rho-true-mm R --rho-est-mm E --beta-from-deg B0 --beta-to-deg B1\n"
+    "         --duration-s D --lag-ms L --every N]   controller + ideal arm: Figs. 14-15 data";
 
 // --name value pairs; positional arguments are refused.
 bool ParseFlags(int argc, char** argv, int first, std::map<std::string, double>* out) {
@@ -257,6 +259,82 @@ int KinErm(int argc, char** argv) {
     for (double v : t2s) t2d.push_back(v / kDeg);
     for (double v : t3s) t3d.push_back(v / kDeg);
     Print({{"theta2_deg", t2d}, {"theta3_deg", t3d}, {"psi_xy", psi}, {"psi_z", erm::PsiZ<double>(robot)}});
+    return 0;
+  }
+  if (verb == "fig14") {
+    if (!ParseFlags(argc, argv, 1, &f) ||
+        !OnlyKnown(f, {"rho-true-mm", "rho-est-mm", "beta-from-deg", "beta-to-deg", "duration-s", "lag-ms", "every"})) {
+      return kin::Usage(kUsage);
+    }
+    const double rho_true = Opt(f, "rho-true-mm", 250.0), rho_est = Opt(f, "rho-est-mm", 200.0);
+    const double b0 = Opt(f, "beta-from-deg", -48.1), b1 = Opt(f, "beta-to-deg", -43.1);
+    const double duration = Opt(f, "duration-s", 4.0), lag = Opt(f, "lag-ms", 0.0) * 1e-3;
+    bool ok = true;
+    const unsigned every = GridCount(Opt(f, "every", 10), 1, 100000, &ok);
+    if (!ok || rho_true < 50 || rho_true > 400 || rho_est < 50 || rho_est > 400 || duration <= 0 ||
+        duration > 120 || lag < 0 || lag > 1) {
+      return kin::Usage(kUsage);
+    }
+    // The section-6 experiment: the controller (float, as on target) against an arm that follows
+    // its setpoints through a first-order lag (0 = exactly), a true fulcrum rho_true from the
+    // wrist centre, while the controller starts from rho_est.
+    erm::ErmControllerConfig cfg;
+    cfg.rho_initial_mm = static_cast<float>(rho_est);
+    fw::FaultLatch faults;
+    erm::ErmController ctl(cfg, &faults);
+    if (!ctl.Init()) return kin::Usage(kUsage);
+    const double dt = cfg.control_period_s;
+    erm::ArmJoints<double> q{250.0, -0.4, 1.5};
+    const erm::Vec3<double> w0 = erm::WristCentre(robot, q);
+    const erm::Vec3<double> fulcrum =
+        erm::Sub(w0, erm::Scale(erm::OpticDirection(0.2, b0 * kDeg), rho_true));
+    nlohmann::json t = nlohmann::json::array(), bd = t, br = t, bm = t, am = t, re = t, rt = t;
+    const int steps = static_cast<int>(duration / dt);
+    const erm::ErmCommand* pending = nullptr;
+    erm::ErmCommand cmd;
+    double beta_offset = 0;  // planning -> measured coordinates of beta at the command
+    for (int k = -200; k < steps; ++k) {
+      erm::ErmInputs in;
+      in.joints = {static_cast<float>(q.d1_mm), static_cast<float>(q.theta2_rad), static_cast<float>(q.theta3_rad)};
+      double t4 = 0, t5 = 0;
+      erm::WristFromFulcrum(robot, q, fulcrum, &t4, &t5);
+      in.theta4_rad = static_cast<float>(t4);
+      in.theta5_rad = static_cast<float>(t5);
+      if (k == 0) {
+        cmd = erm::ErmCommand::Absolute(ctl.state().alpha_measured, static_cast<float>(b1 * kDeg),
+                                        ctl.state().axis[erm::kRho].target);
+        pending = &cmd;
+        in.commands = pending;
+        in.command_count = 1;
+      }
+      const erm::ErmOutputs o = ctl.Step(in, static_cast<float>(dt));
+      if (k == 0) beta_offset = ctl.state().axis[erm::kBeta].measured - ctl.state().axis[erm::kBeta].planned;
+      const double g = lag > 0 ? dt / lag : 1.0;
+      if (!o.hold) {
+        q.d1_mm += g * (o.position.d1_mm - q.d1_mm);
+        q.theta2_rad += g * (o.position.theta2_rad - q.theta2_rad);
+        q.theta3_rad += g * (o.position.theta3_rad - q.theta3_rad);
+      }
+      if (k >= 0 && k % static_cast<int>(every) == 0) {
+        const erm::ErmControllerState& s = ctl.state();
+        t.push_back(k * dt);
+        bd.push_back(s.axis[erm::kBeta].desired / kDeg);
+        br.push_back((s.axis[erm::kBeta].pi.output + beta_offset) / kDeg);
+        bm.push_back(s.beta_measured / kDeg);
+        am.push_back(s.alpha_measured / kDeg);
+        re.push_back(s.rls.rho_mm);
+        rt.push_back(erm::Norm(erm::Sub(erm::WristCentre(robot, q), fulcrum)));
+      }
+    }
+    Print({{"t_s", t},
+           {"beta_desired_deg", bd},
+           {"beta_required_deg", br},
+           {"beta_deg", bm},
+           {"alpha_deg", am},
+           {"rho_estimate_mm", re},
+           {"rho_true_mm", rt},
+           {"tau_s", ctl.state().tau_s},
+           {"faults", faults.Any()}});
     return 0;
   }
   std::fprintf(stderr, "kin erm: unknown verb '%s'\n", verb.c_str());
