@@ -1,0 +1,446 @@
+// ermctl --bus IFACE COMMAND [ARGS...]: a command-line client for the ERM's CAN bus, usable
+// next to candump/cansend.  Each command is one row of kCommands (name, usage, function):
+// adding one is adding a function and a row.  Output: one JSON object per line.
+//
+//   monitor [--duration S] [--raw]     decode and print every frame (NMT, SYNC, EMCY,
+//                                      heartbeat, drive TPDO1, wrist TPDO, SDO)
+//   nmt start|stop|preop|reset|resetcomm NODE|all
+//   sdo read NODE INDEX SUB [--real32] expedited upload, e.g. sdo read 3 0x6041 0
+//   sdo write NODE INDEX SUB VALUE SIZE   expedited download of SIZE (1, 2, 4) bytes
+//   sync --hz F [--count N | --duration S]   SYNC producer (stands in for the master)
+//   busload [--duration S] [--bitrate B]     measured load: worst-case stuffed bits of
+//                                            the frames seen, over the capacity
+//   busload --computed [--sync-hz F] [--bitrate B]   worst case of the ERM PDO map
+//   word|joy|target|preset|stop ...    host commands to the ERM master: reserved until the
+//                                      master defines its command object (exit 3)
+#include <sched.h>
+#include <time.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "firmware/canopen/canopen.hpp"
+#include "firmware/canopen/cia402.hpp"
+#include "firmware/canopen/emcy.hpp"
+#include "firmware/canopen/nmt.hpp"
+#include "firmware/canopen/pdo.hpp"
+#include "firmware/canopen/sdo_server.hpp"
+#include "firmware/canopen/sync.hpp"
+#include "sim_board/can/can_bits.hpp"
+#include "sim_board/can/socket_can_port.hpp"
+
+namespace {
+
+using nlohmann::json;
+
+// ERM node ids (issue 4): master 1, drives 2..4 (d1, theta2, theta3), wrist 5.
+constexpr uint8_t kMasterNode = 1;
+constexpr uint8_t kFirstDrive = 2;
+constexpr uint8_t kLastDrive = 4;
+constexpr uint8_t kWristNode = 5;
+
+struct Ctx {
+  sim::SocketCanPort* port;
+  std::vector<std::string> args;  // after the command name
+};
+
+int Usage(const std::string& msg) {
+  std::fprintf(stderr, "ermctl: %s (ermctl --help)\n", msg.c_str());
+  return 2;
+}
+
+void Print(const json& j) {
+  std::printf("%s\n", j.dump().c_str());
+  std::fflush(stdout);
+}
+
+bool ParseNum(const std::string& s, long long* out) {
+  char* end = nullptr;
+  errno = 0;
+  const long long v = std::strtoll(s.c_str(), &end, 0);
+  if (end == s.c_str() || *end != '\0' || errno != 0) return false;
+  *out = v;
+  return true;
+}
+bool ParseDouble(const std::string& s, double* out) {
+  char* end = nullptr;
+  *out = std::strtod(s.c_str(), &end);
+  return end != s.c_str() && *end == '\0' && std::isfinite(*out);
+}
+bool ParseNode(const std::string& s, uint8_t* node, bool allow_all) {
+  if (allow_all && s == "all") {
+    *node = 0;
+    return true;
+  }
+  long long v = 0;
+  if (!ParseNum(s, &v) || v < 1 || v > 127) return false;
+  *node = static_cast<uint8_t>(v);
+  return true;
+}
+// "--name value" option among args; false if absent.
+bool Option(const std::vector<std::string>& a, const char* name, std::string* value) {
+  for (size_t i = 0; i + 1 < a.size(); ++i) {
+    if (a[i] == name) {
+      *value = a[i + 1];
+      return true;
+    }
+  }
+  return false;
+}
+bool Flag(const std::vector<std::string>& a, const char* name) {
+  for (const auto& s : a) {
+    if (s == name) return true;
+  }
+  return false;
+}
+
+std::string Hex(uint32_t v, int digits) {
+  char b[16];
+  std::snprintf(b, sizeof b, "0x%0*X", digits, v);
+  return b;
+}
+
+// ---- decoding for monitor ---------------------------------------------------------------------
+
+json Decode(const hal::CanFrame& f) {
+  json j;
+  j["id"] = Hex(f.id, 3);
+  j["dlc"] = f.dlc;
+  const uint16_t fn = f.id & 0x780;
+  const uint8_t node = static_cast<uint8_t>(f.id & 0x7F);
+  if (f.id == canopen::kCobNmt) {
+    canopen::NmtRequest r;
+    j["type"] = "nmt";
+    if (canopen::DecodeNmt(f, 0, &r) == canopen::NmtDecode::kOk || f.dlc == 2) {
+      j["command"] = Hex(f.data[0], 2);
+      j["node"] = f.data[1];
+    } else {
+      j["malformed"] = true;
+    }
+  } else if (f.id == canopen::kCobSync) {
+    j["type"] = "sync";
+    if (f.dlc == 1) j["counter"] = f.data[0];
+  } else if (fn == canopen::kCobEmcyBase && node != 0) {
+    canopen::Emcy e;
+    j["type"] = "emcy";
+    j["node"] = node;
+    if (canopen::DecodeEmcy(f, &e) == canopen::EmcyDecode::kOk) {
+      j["code"] = Hex(e.code, 4);
+      j["error_register"] = Hex(e.error_register, 2);
+      j["fault"] = e.fault_number;
+      j["fault_name"] = fw::FaultName(static_cast<fw::Fault>(e.fault_number));
+    } else {
+      j["malformed"] = true;
+    }
+  } else if (fn == canopen::kCobHeartbeatBase) {
+    j["type"] = f.dlc == 1 && f.data[0] == 0 ? "bootup" : "heartbeat";
+    j["node"] = node;
+    if (f.dlc == 1) j["state"] = Hex(f.data[0], 2);
+  } else if (fn == canopen::kCobTpdo1Base && node >= kFirstDrive && node <= kLastDrive) {
+    canopen::Tpdo1 t;
+    j["type"] = "drive_tpdo1";
+    j["node"] = node;
+    if (canopen::DecodeTpdo1(f, node, &t) == canopen::PdoDecode::kOk) {
+      j["statusword"] = Hex(t.statusword, 4);
+      j["state"] = canopen::Cia402StateName(canopen::Cia402FromStatusword(t.statusword));
+      j["position"] = static_cast<double>(t.position_actual) * 1e-6;  // rad or m
+    } else {
+      j["malformed"] = true;
+    }
+  } else if (fn == canopen::kCobTpdo1Base && node == kWristNode && f.dlc == 8) {
+    j["type"] = "wrist_tpdo1";
+    j["node"] = node;
+    j["theta4_rad"] = static_cast<double>(canopen::GetI32(&f.data[0])) * 1e-6;
+    j["theta5_rad"] = static_cast<double>(canopen::GetI32(&f.data[4])) * 1e-6;
+  } else if (fn == canopen::kCobRpdo1Base) {
+    canopen::Rpdo1 r;
+    j["type"] = "rpdo1";
+    j["node"] = node;
+    if (canopen::DecodeRpdo1(f, node, &r) == canopen::PdoDecode::kOk) {
+      j["controlword"] = Hex(r.controlword, 4);
+      j["target"] = static_cast<double>(r.target_position) * 1e-6;
+    } else {
+      j["malformed"] = true;
+    }
+  } else if (fn == canopen::kCobSdoTxBase || fn == canopen::kCobSdoRxBase) {
+    j["type"] = fn == canopen::kCobSdoTxBase ? "sdo_reply" : "sdo_request";
+    j["node"] = node;
+    if (f.dlc == 8) {
+      j["cs"] = Hex(f.data[0], 2);
+      j["index"] = Hex(static_cast<uint32_t>(f.data[1] | (f.data[2] << 8)), 4);
+      j["sub"] = f.data[3];
+      j["value"] = Hex(canopen::GetLe(&f.data[4], 4), 8);
+    }
+  } else {
+    j["type"] = "other";
+  }
+  if (f.rtr) j["rtr"] = true;
+  return j;
+}
+
+int CmdMonitor(Ctx& c) {
+  std::string v;
+  double duration = 0.0;
+  if (Option(c.args, "--duration", &v) && !ParseDouble(v, &duration)) return Usage("bad --duration");
+  const bool raw = Flag(c.args, "--raw");
+  const int64_t t0 = sim::MonotonicMicros();
+  const int64_t end = duration > 0 ? t0 + static_cast<int64_t>(duration * 1e6) : INT64_MAX;
+  hal::CanFrame f;
+  while (sim::MonotonicMicros() < end) {
+    if (!c.port->WaitReadable(std::min<int64_t>(end - sim::MonotonicMicros(), 200000))) continue;
+    while (c.port->Receive(&f)) {
+      json j = Decode(f);
+      j["t"] = static_cast<double>(sim::MonotonicMicros() - t0) * 1e-6;
+      if (raw) {
+        std::string d;
+        for (int i = 0; i < f.dlc; ++i) d += Hex(f.data[i], 2).substr(2);
+        j["data"] = d;
+      }
+      Print(j);
+    }
+  }
+  return 0;
+}
+
+// ---- NMT, SDO, SYNC -------------------------------------------------------------------------
+
+int CmdNmt(Ctx& c) {
+  if (c.args.size() != 2) return Usage("nmt start|stop|preop|reset|resetcomm NODE|all");
+  static const struct {
+    const char* name;
+    canopen::NmtCommand cmd;
+  } kNmt[] = {{"start", canopen::NmtCommand::kStart},
+              {"stop", canopen::NmtCommand::kStop},
+              {"preop", canopen::NmtCommand::kEnterPreOperational},
+              {"reset", canopen::NmtCommand::kResetNode},
+              {"resetcomm", canopen::NmtCommand::kResetCommunication}};
+  uint8_t node = 0;
+  if (!ParseNode(c.args[1], &node, true)) return Usage("bad node " + c.args[1]);
+  for (const auto& n : kNmt) {
+    if (c.args[0] == n.name) {
+      const bool ok = c.port->Send(canopen::EncodeNmt(n.cmd, node));
+      Print({{"nmt", n.name}, {"node", node}, {"sent", ok}});
+      return ok ? 0 : 1;
+    }
+  }
+  return Usage("unknown NMT command " + c.args[0]);
+}
+
+int CmdSdo(Ctx& c) {
+  const auto& a = c.args;
+  if (a.size() < 4) return Usage("sdo read NODE INDEX SUB | sdo write NODE INDEX SUB VALUE SIZE");
+  uint8_t node = 0;
+  long long index = 0, sub = 0;
+  if (!ParseNode(a[1], &node, false) || !ParseNum(a[2], &index) || index < 0 || index > 0xFFFF ||
+      !ParseNum(a[3], &sub) || sub < 0 || sub > 0xFF) {
+    return Usage("bad NODE INDEX SUB");
+  }
+  hal::CanFrame req;
+  if (a[0] == "read" && (a.size() == 4 || (a.size() == 5 && a[4] == "--real32"))) {
+    req = canopen::SdoUploadRequest(node, static_cast<uint16_t>(index), static_cast<uint8_t>(sub));
+  } else if (a[0] == "write" && a.size() == 6) {
+    long long value = 0, size = 0;
+    if (!ParseNum(a[4], &value) || !ParseNum(a[5], &size) || (size != 1 && size != 2 && size != 4)) {
+      return Usage("bad VALUE or SIZE (1, 2 or 4)");
+    }
+    req = canopen::SdoDownloadRequest(node, static_cast<uint16_t>(index), static_cast<uint8_t>(sub),
+                                      static_cast<uint32_t>(value), static_cast<int>(size));
+  } else {
+    return Usage("sdo read NODE INDEX SUB | sdo write NODE INDEX SUB VALUE SIZE");
+  }
+  const sim::CanFilter reply_filter{static_cast<uint16_t>(canopen::kCobSdoTxBase + node), 0x7FF};
+  c.port->SetFilters(&reply_filter, 1);
+  if (!c.port->Send(req)) return Usage("send failed");
+  hal::CanFrame f;
+  const int64_t deadline = sim::MonotonicMicros() + 1000000;
+  while (sim::MonotonicMicros() < deadline) {
+    if (!c.port->ReceiveWait(&f, deadline - sim::MonotonicMicros())) break;
+    const canopen::SdoReply r = canopen::ParseSdoReply(f, node);
+    if (r.kind == canopen::SdoReply::kInvalid || r.index != index || r.sub != sub) continue;
+    json j{{"node", node}, {"index", Hex(static_cast<uint32_t>(index), 4)}, {"sub", sub}};
+    if (r.kind == canopen::SdoReply::kAbort) {
+      j["abort"] = Hex(r.value, 8);
+      Print(j);
+      return 1;
+    }
+    if (r.kind == canopen::SdoReply::kUploadOk) {
+      j["value"] = r.value;
+      j["hex"] = Hex(r.value, 2 * (r.size > 0 ? r.size : 4));
+      if (Flag(a, "--real32")) {  // the object is a REAL32 (e.g. 0x2000 gains)
+        float fv = 0.0F;
+        std::memcpy(&fv, &r.value, sizeof fv);
+        j["real32"] = static_cast<double>(fv);
+      }
+    } else {
+      j["written"] = true;
+    }
+    Print(j);
+    return 0;
+  }
+  Print({{"node", node}, {"error", "no SDO reply within 1 s"}});
+  return 1;
+}
+
+int CmdSync(Ctx& c) {
+  std::string v;
+  double hz = 0.0, duration = 0.0;
+  long long count = 0;
+  if (!Option(c.args, "--hz", &v) || !ParseDouble(v, &hz) || hz <= 0.0 || hz > 10000.0) {
+    return Usage("sync --hz F (0 < F <= 10000) [--count N | --duration S]");
+  }
+  if (Option(c.args, "--count", &v) && (!ParseNum(v, &count) || count < 0)) return Usage("bad --count");
+  if (Option(c.args, "--duration", &v) && !ParseDouble(v, &duration)) return Usage("bad --duration");
+  const auto period_ns = static_cast<int64_t>(1e9 / hz);
+  // A SYNC producer must be punctual: real-time priority where permitted (root, UML).
+  sched_param sp{};
+  sp.sched_priority = 50;
+  sched_setscheduler(0, SCHED_FIFO, &sp);
+  timespec next{};
+  clock_gettime(CLOCK_MONOTONIC, &next);
+  const int64_t t_end = duration > 0 ? sim::MonotonicMicros() + static_cast<int64_t>(duration * 1e6) : INT64_MAX;
+  long long sent = 0, failed = 0;
+  while ((count == 0 || sent + failed < count) && sim::MonotonicMicros() < t_end) {
+    if (c.port->Send(canopen::MakeFrame(canopen::kCobSync, 0))) {
+      ++sent;
+    } else {
+      ++failed;
+    }
+    hal::CanFrame sink;
+    while (c.port->Receive(&sink)) {
+    }
+    const int64_t ns = next.tv_nsec + period_ns;
+    next.tv_sec += static_cast<time_t>(ns / 1000000000);
+    next.tv_nsec = static_cast<long>(ns % 1000000000);
+    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
+  }
+  Print({{"syncs_sent", sent}, {"send_failed", failed}, {"hz", hz}});
+  return failed == 0 ? 0 : 1;
+}
+
+// ---- bus load ---------------------------------------------------------------------------------
+
+// The ERM's frames per SYNC period (PDO map of firmware/canopen/pdo.hpp and the wrist node):
+// SYNC, three drive RPDO1 and TPDO1 (6 bytes), the wrist TPDO1 (8 bytes).
+const uint8_t kErmPeriodicDlcs[] = {0, 6, 6, 6, 6, 6, 6, 8};
+
+int CmdBusload(Ctx& c) {
+  std::string v;
+  double bitrate = 1e6, sync_hz = 500.0, duration = 1.0;
+  if (Option(c.args, "--bitrate", &v) && (!ParseDouble(v, &bitrate) || bitrate <= 0)) return Usage("bad --bitrate");
+  if (Flag(c.args, "--computed")) {
+    if (Option(c.args, "--sync-hz", &v) && (!ParseDouble(v, &sync_hz) || sync_hz <= 0)) return Usage("bad --sync-hz");
+    const float periodic = sim::CanPeriodicLoad(kErmPeriodicDlcs, sizeof kErmPeriodicDlcs,
+                                                static_cast<float>(sync_hz), static_cast<uint32_t>(bitrate));
+    // Heartbeats of the five nodes, 1 byte each, every 100 ms.
+    const double hb = 5.0 * sim::CanFrameBitsWorstCase(1) * 10.0 / bitrate;
+    uint32_t bits = 0;
+    for (uint8_t d : kErmPeriodicDlcs) bits += sim::CanFrameBitsWorstCase(d);
+    Print({{"computed_worst_case", static_cast<double>(periodic) + hb},
+           {"sync_hz", sync_hz},
+           {"bits_per_sync_period", bits},
+           {"bitrate", bitrate}});
+    return 0;
+  }
+  if (Option(c.args, "--duration", &v) && (!ParseDouble(v, &duration) || duration <= 0)) return Usage("bad --duration");
+  uint64_t bits = 0, frames = 0, syncs = 0;
+  hal::CanFrame f;
+  const int64_t t0 = sim::MonotonicMicros();
+  const int64_t end = t0 + static_cast<int64_t>(duration * 1e6);
+  while (sim::MonotonicMicros() < end) {
+    c.port->WaitReadable(end - sim::MonotonicMicros());
+    while (c.port->Receive(&f)) {
+      bits += sim::CanFrameBitsWorstCase(f);
+      ++frames;
+      if (f.id == canopen::kCobSync) ++syncs;
+    }
+  }
+  const auto elapsed_us = static_cast<uint64_t>(sim::MonotonicMicros() - t0);
+  Print({{"measured", static_cast<double>(sim::CanBusLoad(bits, elapsed_us, static_cast<uint32_t>(bitrate)))},
+         {"frames", frames},
+         {"bits", bits},
+         {"sync_hz", static_cast<double>(syncs) / (static_cast<double>(elapsed_us) * 1e-6)},
+         {"seconds", static_cast<double>(elapsed_us) * 1e-6},
+         {"bitrate", bitrate}});
+  return 0;
+}
+
+// ---- host commands to the master (reserved) ---------------------------------------------------
+
+int CmdHostPending(Ctx&) {
+  std::fprintf(stderr,
+               "ermctl: host commands go to the ERM master (node %u), whose command object is "
+               "not defined yet\n",
+               kMasterNode);
+  return 3;
+}
+
+struct Command {
+  const char* name;
+  const char* usage;
+  int (*fn)(Ctx&);
+};
+
+const Command kCommands[] = {
+    {"monitor", "monitor [--duration S] [--raw]", CmdMonitor},
+    {"nmt", "nmt start|stop|preop|reset|resetcomm NODE|all", CmdNmt},
+    {"sdo", "sdo read NODE INDEX SUB [--real32] | sdo write NODE INDEX SUB VALUE SIZE", CmdSdo},
+    {"sync", "sync --hz F [--count N | --duration S]", CmdSync},
+    {"busload", "busload [--duration S] [--bitrate B] | busload --computed [--sync-hz F]", CmdBusload},
+    {"word", "word up|down|left|right|in|out (reserved: master command object)", CmdHostPending},
+    {"joy", "joy ALPHA BETA RHO DEADMAN (reserved)", CmdHostPending},
+    {"target", "target ALPHA_RAD BETA_RAD RHO_MM (reserved)", CmdHostPending},
+    {"preset", "preset save|recall SLOT (reserved)", CmdHostPending},
+    {"stop", "stop (reserved)", CmdHostPending},
+};
+
+void PrintHelp() {
+  std::printf("usage: ermctl [--bus IFACE (vcan0)] COMMAND [ARGS...]\ncommands:\n");
+  for (const auto& c : kCommands) std::printf("  %s\n", c.usage);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string bus = "vcan0";
+  int i = 1;
+  for (; i < argc && argv[i][0] == '-'; ++i) {
+    const std::string a = argv[i];
+    if (a == "--help" || a == "-h") {
+      PrintHelp();
+      return 0;
+    }
+    if (a == "--bus" && i + 1 < argc) {
+      bus = argv[++i];
+    } else {
+      return Usage("unknown option " + a);
+    }
+  }
+  if (i >= argc) {
+    PrintHelp();
+    return 2;
+  }
+  const std::string name = argv[i++];
+  for (const auto& cmd : kCommands) {
+    if (name != cmd.name) continue;
+    // Bus load computation needs no bus.
+    sim::SocketCanPort port;
+    const bool offline = cmd.fn == CmdHostPending ||
+                         (name == "busload" && std::find(argv + i, argv + argc, std::string("--computed")) != argv + argc);
+    std::string err;
+    if (!offline && !port.Open(bus.c_str(), &err)) {
+      std::fprintf(stderr, "ermctl: %s\n", err.c_str());
+      return 1;
+    }
+    Ctx c{&port, std::vector<std::string>(argv + i, argv + argc)};
+    return cmd.fn(c);
+  }
+  return Usage("unknown command " + name);
+}
