@@ -9,3 +9,9 @@ if(TARGET alloc_counter)
   fw_test(unit_erm_no_heap LABEL unit SOURCES test_erm_no_heap.cpp $<TARGET_OBJECTS:alloc_counter>
           LIBS fw_erm fw_core)
 endif()
+
+# The `kin erm` command-line interface (verbs and exit status of issue 3).
+if(TARGET kin)
+  add_test(NAME kin_erm_cli COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/kin_erm_cli_test.py $<TARGET_FILE:kin>)
+  set_tests_properties(kin_erm_cli PROPERTIES LABELS unit TIMEOUT 60)
+endif()
