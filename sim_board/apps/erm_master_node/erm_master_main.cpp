@@ -1,0 +1,174 @@
+// erm_master --bus IFACE [--node 1] [--sync-hz 500|1000] [--plant-gains] [--free-run] ...
+// The ERM master node (erm_master::ErmMasterNode) on SocketCAN: NMT master of drives 2, 3, 4
+// and wrist 5, SYNC producer, ERM controller; host commands on 0x201, telemetry on 0x181 and
+// 0x281 (firmware/apps/erm_host_protocol.hpp; tools/ermctl speaks it).
+// Paced like the other node executables (sim_board/apps/can_nodes/node_runtime.hpp): one
+// Step every --tick-us (100 us) of node time, real time or free-running.
+// Signals: SIGTERM/SIGINT stop; SIGUSR1 presses the simulated e-stop, SIGUSR2 releases it.
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+
+#include "firmware/apps/erm_master.hpp"
+#include "sim_board/apps/can_nodes/node_runtime.hpp"
+#include "sim_board/apps/can_nodes/paced_port.hpp"
+#include "sim_board/can/socket_can_port.hpp"
+
+namespace {
+
+const char* kUsage =
+    "usage: erm_master --bus IFACE [--node N (1)] [--sync-hz 500|1000 (500)] [--telemetry-div N (10)]\n"
+    "       [--plant-gains] [--boot-timeout-s S (5)]\n"
+    "       [--tick-us T (100)] [--wake-us W (1000)] [--free-run] [--duration S] [--verbose]\n"
+    "The ERM master: waits for drives 2, 3, 4 and wrist 5, configures them by SDO, starts and\n"
+    "enables them, then runs the ERM controller at each SYNC.  --plant-gains writes the PID gain\n"
+    "set verified on the ERM plant (sim_board/erm) to the drives (0x2000).\n"
+    "SIGUSR1 / SIGUSR2 press / release the simulated e-stop input.\n";
+
+volatile std::sig_atomic_t g_estop = 0;
+void OnUsr1(int) { g_estop = 1; }
+void OnUsr2(int) { g_estop = 0; }
+
+class SignalEstop final : public hal::DigitalInput {
+ public:
+  bool Read() const override { return g_estop != 0; }
+};
+
+struct Extra {
+  uint32_t sync_hz = 500;
+  uint32_t telemetry_div = 10;
+  bool plant_gains = false;
+  double boot_timeout_s = 5.0;
+};
+
+bool ParseU32(const char* v, uint32_t* out) {
+  char* end = nullptr;
+  const unsigned long x = std::strtoul(v, &end, 0);
+  if (end == v || *end != '\0') return false;
+  *out = static_cast<uint32_t>(x);
+  return true;
+}
+
+bool ParseExtra(const std::string& name, const char* v, void* ctx) {
+  auto* e = static_cast<Extra*>(ctx);
+  if (name == "--plant-gains") {
+    if (v != nullptr) return false;  // a flag: takes no value
+    e->plant_gains = true;
+    return true;
+  }
+  if (v == nullptr) return false;
+  if (name == "--sync-hz") return ParseU32(v, &e->sync_hz) && (e->sync_hz == 500 || e->sync_hz == 1000);
+  if (name == "--telemetry-div") return ParseU32(v, &e->telemetry_div) && e->telemetry_div >= 1 && e->telemetry_div <= 240;
+  if (name == "--boot-timeout-s") {
+    char* end = nullptr;
+    e->boot_timeout_s = std::strtod(v, &end);
+    return end != v && *end == '\0' && e->boot_timeout_s > 0.0 && e->boot_timeout_s < 3600.0;
+  }
+  return false;
+}
+
+uint32_t FloatBits(float f) {
+  uint32_t u = 0;
+  std::memcpy(&u, &f, sizeof u);
+  return u;
+}
+
+void AddGains(erm_master::DriveSetup* d, float kp, float ki, float kd, float kff) {
+  const float g[4] = {kp, ki, kd, kff};
+  for (uint8_t i = 0; i < 4; ++i) {
+    erm_master::SdoWrite& w = d->extra[d->extra_count++];
+    w.index = 0x2000;
+    w.sub = static_cast<uint8_t>(i + 1);
+    w.size = 4;
+    w.value = FloatBits(g[i]);
+  }
+}
+
+struct App {
+  can_nodes::PacedSocketPort* port;
+  const can_nodes::LoopClock* clock;
+  bool free_run;
+  erm_master::ErmMasterNode* node;
+  bool verbose;
+  uint64_t next_report_us = 1000000;
+};
+
+void Wake(void* ctx) {
+  auto* a = static_cast<App*>(ctx);
+  a->port->SetTimeBase(a->clock->origin_mono_us(), a->free_run);
+  a->port->Refill();
+}
+
+bool Step(uint64_t now_us, void* ctx) {
+  auto* a = static_cast<App*>(ctx);
+  a->port->SetNodeTime(now_us);
+  a->node->Step(now_us);
+  if (a->verbose && now_us >= a->next_report_us) {
+    a->next_report_us += 1000000;
+    const erm_master::TelemetryPose p = a->node->PoseTelemetry();
+    const auto& c = a->node->counters();
+    std::printf("t=%.1f state=%s alpha=%.2f beta=%.2f rho_hat=%.2f fault=%s syncs=%u host=%u rejected=%u\n",
+                static_cast<double>(now_us) * 1e-6, erm_master::MasterStateName(a->node->state()),
+                static_cast<double>(erm_master::CdegToDeg(p.alpha_cdeg)),
+                static_cast<double>(erm_master::CdegToDeg(p.beta_cdeg)),
+                static_cast<double>(erm_master::CmmToMm(p.rho_estimate_cmm)), fw::FaultName(a->node->faults().First()),
+                c.syncs_sent, c.host_frames, c.host_rejected);
+    std::fflush(stdout);
+  }
+  return true;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  can_nodes::NodeOptions o;
+  o.node = erm_master::kDefaultMasterId;
+  o.tick_us = 100;
+  Extra extra;
+  if (!can_nodes::ParseNodeOptions(argc, argv, kUsage, &o, ParseExtra, &extra)) return 2;
+  can_nodes::InstallStopHandlers();
+  std::signal(SIGUSR1, OnUsr1);
+  std::signal(SIGUSR2, OnUsr2);
+
+  sim::SocketCanPort port;
+  std::string err;
+  if (!port.Open(o.bus.c_str(), &err)) {
+    std::fprintf(stderr, "erm_master: %s\n", err.c_str());
+    return 1;
+  }
+  // Static: the node holds the controller and its workspace tables (a firmware-sized object).
+  static erm_master::ErmMasterConfig cfg;
+  cfg.node_id = static_cast<uint8_t>(o.node);
+  cfg.sync_period_us = 1000000u / extra.sync_hz;
+  cfg.telemetry_divider = static_cast<uint8_t>(extra.telemetry_div);
+  cfg.boot_timeout_us = static_cast<uint32_t>(extra.boot_timeout_s * 1e6);
+  if (extra.plant_gains) {
+    // tests/sim/erm_plant's verified set, in the drives' units (m for d1, rad for theta).
+    AddGains(&cfg.drives[0], 3000.0F, 30000.0F, 0.0F, 1000.0F / 30.7F);
+    for (int i = 1; i < 3; ++i) AddGains(&cfg.drives[i], 60.0F, 600.0F, 1.5F, 1.0F / 9.65F + 1.5F);
+  }
+  can_nodes::LoopClock clock;
+  static can_nodes::PacedSocketPort buffered(&port);
+  static SignalEstop estop;
+  static erm_master::ErmMasterNode node(cfg, &buffered, &estop);
+  App app{&buffered, &clock, o.free_run, &node, o.verbose};
+  if (!node.Boot(0)) {
+    std::fprintf(stderr, "erm_master: configuration rejected (%s)\n", fw::FaultName(node.faults().First()));
+    return 2;
+  }
+  if (o.verbose) {
+    std::printf("erm_master %d on %s: SYNC %u Hz, tick %u us, %s\n", o.node, o.bus.c_str(), extra.sync_hz, o.tick_us,
+                o.free_run ? "free-running" : "real time");
+    std::fflush(stdout);
+  }
+  const can_nodes::LoopStats st = can_nodes::RunLoop(o, &clock, Step, &app, Wake);
+  if (o.verbose) {
+    std::printf("erm_master: %llu ticks, %llu late wake-ups, %llu skipped; final state %s, first fault %s\n",
+                static_cast<unsigned long long>(st.ticks), static_cast<unsigned long long>(st.late_wakeups),
+                static_cast<unsigned long long>(st.skipped_ticks), erm_master::MasterStateName(node.state()),
+                fw::FaultName(node.faults().First()));
+  }
+  return 0;
+}
