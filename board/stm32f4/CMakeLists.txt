@@ -4,6 +4,16 @@ target_include_directories(stm32f4_board PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(stm32f4_board PUBLIC hal)
 target_compile_options(stm32f4_board PRIVATE ${FW_WARNINGS})
 
+# Register-level drivers behind hal/ (RM0090 names in rm0090.hpp).  The same sources are
+# compiled for the host by tests/unit/board against fake register blocks; can1_irq.cpp is
+# the target-only vector-table glue.
+set(STM32F4_DRIVER_SOURCES clock_tree.cpp bxcan.cpp hbridge_pwm.cpp timer_encoder.cpp iwdg.cpp gpio.cpp
+    dwt_counter.cpp)
+add_library(stm32f4_drivers STATIC ${STM32F4_DRIVER_SOURCES} can1_irq.cpp)
+target_include_directories(stm32f4_drivers PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(stm32f4_drivers PUBLIC hal fw_core)
+target_compile_options(stm32f4_drivers PRIVATE ${FW_WARNINGS})
+
 set(STM32F4_LD ${CMAKE_CURRENT_SOURCE_DIR}/stm32f405.ld)
 
 # Self-test image: the joint loop servoing the on-chip motor model through the 1 rad step,
