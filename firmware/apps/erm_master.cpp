@@ -278,6 +278,10 @@ void ErmMasterNode::OnSdoReply(const hal::CanFrame& f, int node, uint64_t now_us
     ++sdo_job_.step;
   } else {
     ++counters_.sdo_aborts;
+    counters_.last_sdo_abort = r.kind == canopen::SdoReply::kAbort ? r.value : 0xFFFFFFFFu;
+    counters_.last_sdo_index = r.index;
+    counters_.last_sdo_sub = r.sub;
+    counters_.last_sdo_node = nodes_[node].node_id;
     Latch(fw::Fault::kSdoConfigFailed);
   }
 }
@@ -362,7 +366,19 @@ void ErmMasterNode::ConfigureTick(uint64_t now_us) {
   if (sdo_job_.busy) {
     if (now_us - sdo_job_.sent_us > config_.sdo_timeout_us) {
       ++counters_.sdo_timeouts;
+      const SdoWrite& w = sdo_job_.write;
+      if (sdo_job_.tries <= config_.sdo_retries) {
+        // Lost frame or a busy node: ask again (a download is idempotent).
+        ++sdo_job_.tries;
+        sdo_job_.sent_us = now_us;
+        Send(canopen::SdoDownloadRequest(nodes_[sdo_job_.node].node_id, w.index, w.sub, w.value, w.size));
+        return;
+      }
       sdo_job_.busy = false;
+      counters_.last_sdo_abort = 0;
+      counters_.last_sdo_index = w.index;
+      counters_.last_sdo_sub = w.sub;
+      counters_.last_sdo_node = nodes_[sdo_job_.node].node_id;
       Latch(fw::Fault::kSdoConfigFailed);
     }
     return;
@@ -379,6 +395,7 @@ void ErmMasterNode::ConfigureTick(uint64_t now_us) {
     if (sdo_job_.step < count) {
       sdo_job_.write = writes[sdo_job_.step];
       sdo_job_.busy = true;
+      sdo_job_.tries = 1;
       sdo_job_.sent_us = now_us;
       Send(canopen::SdoDownloadRequest(n.node_id, sdo_job_.write.index, sdo_job_.write.sub, sdo_job_.write.value,
                                        sdo_job_.write.size));

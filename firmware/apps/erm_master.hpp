@@ -12,7 +12,8 @@
 //   kWaitBoot   wait for the boot-up (or a heartbeat) of every node: 2, 3, 4 and 5.  SYNC is
 //               produced from Boot() on.  None within boot_timeout_us -> fw::Fault::kBootTimeout.
 //   kConfigure  expedited SDO downloads to each node, one at a time (SDO client with
-//               sdo_timeout_us; an abort or a timeout -> kSdoConfigFailed):
+//               sdo_timeout_us and sdo_retries re-sends; an abort, or no answer after the
+//               retries -> kSdoConfigFailed, the failing object in MasterCounters):
 //                 drives: 0x1016/1 consumer of the master's heartbeat (master id,
 //                 drive_master_timeout_ms), 0x1017 producer heartbeat (node_heartbeat_ms),
 //                 0x1006 cycle period (= SYNC period), 0x6060 = 8 (CSP), 0x6065 following
@@ -129,6 +130,7 @@ struct ErmMasterConfig {
   uint16_t drive_master_timeout_ms = 200;    // written to each drive's 0x1016/1
   uint32_t boot_timeout_us = 5000000;
   uint32_t sdo_timeout_us = 100000;
+  uint8_t sdo_retries = 2;             // re-sends of a timed-out SDO request before failing
   uint32_t start_timeout_us = 500000;
   uint32_t enable_timeout_us = 1000000;
   uint32_t following_window_d1_um = 5000;       // 0x6065 of the d1 drive (5 mm)
@@ -154,7 +156,11 @@ struct MasterCounters {
   uint32_t emcy_received = 0;
   uint32_t sdo_transfers = 0;
   uint32_t sdo_aborts = 0;
-  uint32_t sdo_timeouts = 0;
+  uint32_t sdo_timeouts = 0;         // requests that went unanswered (each retry counts)
+  uint32_t last_sdo_abort = 0;       // abort code of the last abort (0x00000000: timeout)
+  uint16_t last_sdo_index = 0;       // object of the last failed transfer
+  uint8_t last_sdo_sub = 0;
+  uint8_t last_sdo_node = 0;
   uint32_t tx_failed = 0;
   uint32_t telemetry_sent = 0;
   uint32_t fault_resets = 0;
@@ -235,6 +241,7 @@ class ErmMasterNode : private canopen::OdHooks {
     bool busy = false;
     uint8_t node = 0;   // index into nodes_
     uint8_t step = 0;   // next write of that node
+    uint8_t tries = 0;  // sends of the present write
     SdoWrite write;
     uint64_t sent_us = 0;
   };

@@ -318,16 +318,26 @@ TEST(ErmMaster, SdoAbortIsAConfigurationFault) {
   CHECK_TRUE(r.master.state() == MasterState::kFault);
   CHECK_TRUE(r.master.faults().Active(fw::Fault::kSdoConfigFailed));
   LONGS_EQUAL(1, r.master.counters().sdo_aborts);
+  LONGS_EQUAL(0x06020000, r.master.counters().last_sdo_abort);  // object does not exist
+  LONGS_EQUAL(0x2FFF, r.master.counters().last_sdo_index);
+  LONGS_EQUAL(3, r.master.counters().last_sdo_node);
   CHECK_TRUE(r.t2.nmt_state() == canopen::NmtState::kPreOperational);
 }
 
 // A node that boots but never answers SDO: timeout.
 TEST(ErmMaster, SdoTimeoutIsAConfigurationFault) {
-  Rig r(erm_test::MasterConfig(), false);
+  erm_master::ErmMasterConfig c = erm_test::MasterConfig();
+  c.node_heartbeat_timeout_ms = 1000;  // its heartbeat loss would end the configuration first
+  Rig r(c, false);
   r.HostRaw(canopen::EncodeBootup(5));  // the "wrist" boots and then stays mute
-  r.Seconds(0.5);
+  r.Seconds(0.25);
+  CHECK_FALSE(r.master.faults().Active(fw::Fault::kSdoConfigFailed));  // still retrying
+  r.Seconds(0.1);
   CHECK_TRUE(r.master.faults().Active(fw::Fault::kSdoConfigFailed));
-  LONGS_EQUAL(1, r.master.counters().sdo_timeouts);
+  // Sent three times (two retries), then failed.
+  LONGS_EQUAL(3, r.master.counters().sdo_timeouts);
+  LONGS_EQUAL(5, r.master.counters().last_sdo_node);
+  LONGS_EQUAL(0x1017, r.master.counters().last_sdo_index);
 }
 
 // 1 kHz SYNC works the same.
