@@ -6,12 +6,11 @@ target_compile_options(stm32f4_board PRIVATE ${FW_WARNINGS})
 
 # Register-level drivers behind hal/ (RM0090 names in rm0090.hpp).  The same sources are
 # compiled for the host by tests/unit/board against fake register blocks; can1_irq.cpp is
-# the target-only vector-table glue.
-set(STM32F4_DRIVER_SOURCES clock_tree.cpp bxcan.cpp hbridge_pwm.cpp timer_encoder.cpp iwdg.cpp gpio.cpp
-    dwt_counter.cpp)
-add_library(stm32f4_drivers STATIC ${STM32F4_DRIVER_SOURCES} can1_irq.cpp)
+# the target-only vector-table glue.  The DWT counter and SysTick tick come from stm32f4_board.
+add_library(stm32f4_drivers STATIC clock_tree.cpp bxcan.cpp hbridge_pwm.cpp timer_encoder.cpp iwdg.cpp
+            gpio.cpp board_pins.cpp can1_irq.cpp)
 target_include_directories(stm32f4_drivers PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(stm32f4_drivers PUBLIC hal fw_core)
+target_link_libraries(stm32f4_drivers PUBLIC stm32f4_board hal fw_core)
 target_compile_options(stm32f4_drivers PRIVATE ${FW_WARNINGS})
 
 set(STM32F4_LD ${CMAKE_CURRENT_SOURCE_DIR}/stm32f405.ld)
@@ -21,3 +20,7 @@ set(STM32F4_LD ${CMAKE_CURRENT_SOURCE_DIR}/stm32f405.ld)
 # in RAM (g_selftest) for a debugger: `arm-none-eabi-gdb -ex 'print g_selftest'`.
 fw_image(joint_selftest_stm32f4 LINKER_SCRIPT ${STM32F4_LD} SOURCES joint_selftest.cpp
          LIBS stm32f4_board sim_joint_demo)
+
+# Driver bring-up image: every driver above on the joint-drive pin map (CAN in loopback).
+fw_image(drivers_bringup_stm32f4 LINKER_SCRIPT ${STM32F4_LD} SOURCES drivers_bringup.cpp
+         LIBS stm32f4_drivers)
