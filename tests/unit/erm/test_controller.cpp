@@ -488,3 +488,12 @@ TEST(ErmController, PeriodJitterIsAbsorbed) {
   DOUBLES_EQUAL(b0 + 10.0F / (400.0F - 200.0F), rig.Beta(), 0.02F * kDegF);
   CHECK(!rig.faults.Any());
 }
+
+TEST(ErmController, ImplausibleRhoEstimateLatches) {
+  rig.config.rls.rho_max_mm = 235.0F;  // the true 260 mm is outside what the estimator may believe
+  rig.Setup(260.0);
+  rig.Send(ErmCommand::Voice("down"));
+  for (int k = 0; k < 4000 && !rig.faults.Any(); ++k) rig.Run(1);
+  CHECK(rig.faults.Active(fw::Fault::kRhoEstimateOutOfRange));
+  CHECK(rig.last.hold);
+}
