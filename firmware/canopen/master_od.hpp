@@ -3,11 +3,23 @@
 
 #include "firmware/canopen/od.hpp"
 
-// Minimal object dictionary of the ERM master node (node id 1), as described by eds/master.eds.
-// Only what every master has: identity, heartbeat producer/consumer, SYNC production.
-// TODO(master application): the host command object, the telemetry PDOs (alpha, beta, rho
-// estimate, state, faults), the drive/wrist TPDO consumers and the NMT slave assignment
-// (0x1F81) are added by the master application together with their EDS entries.
+// Object dictionary of the ERM master node (node id 1), as described by eds/master.eds:
+// identity, heartbeat producer/consumer, SYNC production, and the host command / telemetry
+// PDOs of firmware/apps/erm_host_protocol.hpp (static mapping, all 8 bytes):
+//
+//   PDO    COB-ID      trans. type          object (sub: field)
+//   RPDO1  0x200+id    0xFF event-driven    0x2200 host command: 1 type U8, 2 sequence U8,
+//                                                  3..8 payload bytes 2..7 U8
+//   TPDO1  0x180+id    10 (every 10th SYNC) 0x2210 pose: 1 alpha I16 0.01 deg, 2 beta I16
+//                                                  0.01 deg, 3 rho estimate U16 0.01 mm,
+//                                                  4 controller mode U8, 5 master state U8
+//   TPDO2  0x280+id    10 (every 10th SYNC) 0x2211 status: 1 first fault U8, 2 active faults
+//                                                  U8, 3 refused commands U16, 4 last refusal
+//                                                  U8, 5 last sequence U8, 6 last result U8,
+//                                                  7 bad host frames U8
+// TODO(master application): mirror the telemetry into 0x2210/0x2211 so SDO reads see it;
+// RPDOs consuming the drives' TPDO1 (0x182..0x184) and the wrist node's TPDO1 (0x185); the NMT
+// slave assignment (0x1F81).  Add them here and in master.eds together.
 //
 //  index  sub  name                              type  access  default
 //  1000   0    device type                       U32   ro      0x00000000  (no device profile)
@@ -17,7 +29,9 @@
 //  1016   0-4  consumer heartbeat: drives 2,3,4, wrist 5, 250 ms each
 //  1017   0    producer heartbeat time (ms)      U16   rw      50
 //  1018   0-4  identity
+//  1400/1600, 1800/1A00, 1801/1A01   the PDOs above (const)
 //  1F80   0    NMT startup                       U32   const   0x00000001  (NMT master)
+//  2200, 2210, 2211                  the PDO-mapped host objects above
 namespace canopen {
 
 struct MasterObjects {
@@ -34,6 +48,43 @@ struct MasterObjects {
   uint8_t error_register;
   uint8_t hb_consumer_count;
   uint8_t identity_count;
+  // PDO communication and mapping parameters (const)
+  uint32_t rpdo1_cob_id;
+  uint32_t tpdo1_cob_id;
+  uint32_t tpdo2_cob_id;
+  uint32_t rpdo1_map[8];
+  uint32_t tpdo1_map[5];
+  uint32_t tpdo2_map[7];
+  uint8_t rpdo1_comm_count;
+  uint8_t rpdo1_type;
+  uint8_t rpdo1_map_count;
+  uint8_t tpdo1_comm_count;
+  uint8_t tpdo1_type;
+  uint8_t tpdo1_map_count;
+  uint8_t tpdo2_comm_count;
+  uint8_t tpdo2_type;
+  uint8_t tpdo2_map_count;
+  // 0x2200 host command (as last received)
+  uint8_t host_count;
+  uint8_t host_type;
+  uint8_t host_sequence;
+  uint8_t host_payload[6];
+  // 0x2210 telemetry pose
+  uint8_t pose_count;
+  int16_t pose_alpha_cdeg;
+  int16_t pose_beta_cdeg;
+  uint16_t pose_rho_cmm;
+  uint8_t pose_mode;
+  uint8_t pose_master_state;
+  // 0x2211 telemetry status
+  uint8_t status_count;
+  uint8_t status_first_fault;
+  uint8_t status_active_faults;
+  uint16_t status_refused;
+  uint8_t status_last_reason;
+  uint8_t status_last_sequence;
+  uint8_t status_last_result;
+  uint8_t status_bad_frames;
 };
 
 extern const OdTable kMasterOd;

@@ -202,3 +202,40 @@ TEST(Eds, PdoMappingObjectsMatchTheCodec) {
     CHECK_TRUE((l.entry->flags & od_flags::kPdoMappable) != 0);
   }
 }
+
+// Every mapping record of a table: sub 0 counts the entries, each entry names an existing,
+// PDO-mappable object of that bit length, and the lengths fill the PDO.
+namespace {
+void CheckMappings(const OdTable& t, const void* objects, uint16_t map_index, int pdo_bytes) {
+  const OdLookup count = OdFind(t, map_index, 0);
+  CHECK_TRUE(count.kind == 0);
+  const uint32_t n = OdReadRaw(*count.entry, objects);
+  uint32_t bits = 0;
+  for (uint32_t k = 1; k <= n; ++k) {
+    const OdLookup e = OdFind(t, map_index, static_cast<uint8_t>(k));
+    CHECK_TRUE(e.kind == 0);
+    const uint32_t m = OdReadRaw(*e.entry, objects);
+    const OdLookup target = OdFind(t, static_cast<uint16_t>(m >> 16), static_cast<uint8_t>((m >> 8) & 0xFF));
+    CHECK_TRUE(target.kind == 0);
+    LONGS_EQUAL(8 * OdSize(target.entry->type), m & 0xFF);
+    CHECK_TRUE((target.entry->flags & od_flags::kPdoMappable) != 0);
+    bits += m & 0xFF;
+  }
+  LONGS_EQUAL(8 * pdo_bytes, bits);
+}
+}  // namespace
+
+TEST(Eds, MasterPdoMappingsFillTheirFrames) {
+  MasterObjects o{};
+  OdApplyDefaults(kMasterOd, &o, 1, false);
+  LONGS_EQUAL(0x201, o.rpdo1_cob_id);
+  LONGS_EQUAL(0x181, o.tpdo1_cob_id);
+  LONGS_EQUAL(0x281, o.tpdo2_cob_id);
+  CheckMappings(kMasterOd, &o, 0x1600, 8);
+  CheckMappings(kMasterOd, &o, 0x1A00, 8);
+  CheckMappings(kMasterOd, &o, 0x1A01, 8);
+  DriveObjects d{};
+  OdApplyDefaults(kDriveOd, &d, 2, false);
+  CheckMappings(kDriveOd, &d, 0x1600, 6);
+  CheckMappings(kDriveOd, &d, 0x1A00, 6);
+}
