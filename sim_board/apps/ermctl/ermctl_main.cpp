@@ -11,8 +11,12 @@
 //   busload [--duration S] [--bitrate B]     measured load: worst-case stuffed bits of
 //                                            the frames seen, over the capacity
 //   busload --computed [--sync-hz F] [--bitrate B]   worst case of the ERM PDO map
-//   word|joy|target|preset|stop ...    host commands to the ERM master: reserved until the
-//                                      master defines its command object (exit 3)
+//   voice WORD | joystick A B R [--deadman] [--duration S] | target ALPHA_DEG BETA_DEG RHO_MM
+//   | save N | recall N | stop | reset | enable | disable
+//                                      host commands to the ERM master (0x201, layout in
+//                                      firmware/apps/erm_host_protocol.hpp); each waits for
+//                                      the master's acknowledgement in TPDO2 (exit 1 refused)
+//   telemetry [--count N] [--duration S]   decoded master telemetry (0x181 pose, 0x281 status)
 #include <sched.h>
 #include <time.h>
 
@@ -27,6 +31,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "firmware/apps/erm_host_protocol.hpp"
+#include "firmware/apps/erm_master.hpp"
 #include "firmware/canopen/canopen.hpp"
 #include "firmware/canopen/cia402.hpp"
 #include "firmware/canopen/emcy.hpp"
@@ -108,6 +114,27 @@ std::string Hex(uint32_t v, int digits) {
   return b;
 }
 
+// ---- master telemetry as JSON ----------------------------------------------------------------
+
+std::string FaultText(uint8_t f) { return fw::FaultName(static_cast<fw::Fault>(f)); }
+
+json PoseJson(const erm_master::TelemetryPose& p) {
+  return {{"alpha_deg", static_cast<double>(erm_master::CdegToDeg(p.alpha_cdeg))},
+          {"beta_deg", static_cast<double>(erm_master::CdegToDeg(p.beta_cdeg))},
+          {"rho_estimate_mm", static_cast<double>(erm_master::CmmToMm(p.rho_estimate_cmm))},
+          {"mode", p.controller_mode},
+          {"state", p.master_state},
+          {"state_name", erm_master::MasterStateName(static_cast<erm_master::MasterState>(p.master_state))}};
+}
+
+json StatusJson(const erm_master::TelemetryStatus& s) {
+  return {{"first_fault", s.first_fault},       {"first_fault_name", FaultText(s.first_fault)},
+          {"active_faults", s.active_faults},   {"rejections", s.rejections},
+          {"last_rejection", s.last_rejection}, {"last_rejection_name", FaultText(s.last_rejection)},
+          {"last_seq", s.last_seq},             {"last_result", s.last_result},
+          {"last_result_name", FaultText(s.last_result)}, {"bad_frames", s.bad_frames}};
+}
+
 // ---- decoding for monitor ---------------------------------------------------------------------
 
 json Decode(const hal::CanFrame& f) {
@@ -160,6 +187,31 @@ json Decode(const hal::CanFrame& f) {
     j["node"] = node;
     j["theta4_rad"] = static_cast<double>(canopen::GetI32(&f.data[0])) * 1e-6;
     j["theta5_rad"] = static_cast<double>(canopen::GetI32(&f.data[4])) * 1e-6;
+  } else if (f.id == erm_master::kHostCommandCobBase + kMasterNode) {
+    erm_master::HostCommand hc;
+    j["type"] = "host_command";
+    if (erm_master::DecodeHostCommand(f, kMasterNode, &hc) == erm_master::HostDecode::kOk) {
+      j["command"] = static_cast<int>(hc.type);
+      j["seq"] = hc.seq;
+    } else {
+      j["malformed"] = true;
+    }
+  } else if (f.id == erm_master::kTelemetryPoseCobBase + kMasterNode) {
+    erm_master::TelemetryPose p;
+    j["type"] = "master_pose";
+    if (erm_master::DecodeTelemetryPose(f, kMasterNode, &p) == erm_master::TelemetryDecode::kOk) {
+      j.update(PoseJson(p));
+    } else {
+      j["malformed"] = true;
+    }
+  } else if (f.id == erm_master::kTelemetryStatusCobBase + kMasterNode) {
+    erm_master::TelemetryStatus st;
+    j["type"] = "master_status";
+    if (erm_master::DecodeTelemetryStatus(f, kMasterNode, &st) == erm_master::TelemetryDecode::kOk) {
+      j.update(StatusJson(st));
+    } else {
+      j["malformed"] = true;
+    }
   } else if (fn == canopen::kCobRpdo1Base) {
     canopen::Rpdo1 r;
     j["type"] = "rpdo1";
@@ -372,14 +424,164 @@ int CmdBusload(Ctx& c) {
   return 0;
 }
 
-// ---- host commands to the master (reserved) ---------------------------------------------------
+// ---- host commands to the master (firmware/apps/erm_host_protocol.hpp) -------------------------
 
-int CmdHostPending(Ctx&) {
-  std::fprintf(stderr,
-               "ermctl: host commands go to the ERM master (node %u), whose command object is "
-               "not defined yet\n",
-               kMasterNode);
-  return 3;
+// Sequence number: --seq N, else from the clock (so consecutive invocations differ).
+bool SeqOf(const std::vector<std::string>& a, uint8_t* seq) {
+  std::string v;
+  long long n = 0;
+  if (Option(a, "--seq", &v)) {
+    if (!ParseNum(v, &n) || n < 0 || n > 255) return false;
+    *seq = static_cast<uint8_t>(n);
+    return true;
+  }
+  *seq = static_cast<uint8_t>((sim::MonotonicMicros() / 1000) & 0xFF);
+  return true;
+}
+
+// Sends one host command and waits (1 s, unless --no-wait) for the master's TPDO2 to
+// acknowledge its sequence number.  Exit 0 accepted, 1 refused / no answer.
+int SendHost(Ctx& c, const erm_master::HostCommand& cmd) {
+  const bool wait = !Flag(c.args, "--no-wait");
+  const sim::CanFilter filter{static_cast<uint16_t>(erm_master::kTelemetryStatusCobBase + kMasterNode), 0x7FF};
+  c.port->SetFilters(&filter, 1);
+  const bool ok = c.port->Send(erm_master::EncodeHostCommand(kMasterNode, cmd));
+  json j{{"command", static_cast<int>(cmd.type)}, {"seq", cmd.seq}, {"sent", ok}};
+  if (!ok || !wait) {
+    Print(j);
+    return ok ? 0 : 1;
+  }
+  hal::CanFrame f;
+  const int64_t deadline = sim::MonotonicMicros() + 1000000;
+  while (sim::MonotonicMicros() < deadline) {
+    if (!c.port->ReceiveWait(&f, deadline - sim::MonotonicMicros())) break;
+    erm_master::TelemetryStatus s;
+    if (erm_master::DecodeTelemetryStatus(f, kMasterNode, &s) != erm_master::TelemetryDecode::kOk) continue;
+    if (s.last_seq != cmd.seq) continue;
+    j["result"] = s.last_result;
+    j["result_name"] = s.last_result == 0 ? std::string("accepted") : FaultText(s.last_result);
+    j["status"] = StatusJson(s);
+    Print(j);
+    return s.last_result == 0 ? 0 : 1;
+  }
+  j["error"] = "no acknowledgement in the master's telemetry within 1 s";
+  Print(j);
+  return 1;
+}
+
+int CmdVoice(Ctx& c) {
+  if (c.args.empty()) return Usage("voice WORD (up|down|left|right|in|out, or arriba|abajo|izquierda|derecha|dentro|fuera)");
+  uint8_t seq = 0;
+  if (!SeqOf(c.args, &seq)) return Usage("bad --seq (0..255)");
+  // Parsed here, on the host; the master takes the word's code.
+  const erm::VoiceWord w = erm::ParseVoiceWord(c.args[0].c_str());
+  if (w == erm::VoiceWord::kUnknown && !Flag(c.args, "--send-unknown")) return Usage("unknown voice word " + c.args[0]);
+  return SendHost(c, erm_master::HostCommand::Voice(seq, w));
+}
+
+int CmdJoystick(Ctx& c) {
+  const auto& a = c.args;
+  double d[3] = {0, 0, 0};
+  if (a.size() < 3 || !ParseDouble(a[0], &d[0]) || !ParseDouble(a[1], &d[1]) || !ParseDouble(a[2], &d[2])) {
+    return Usage("joystick A B R [--deadman] [--duration S]   (deflections -1..1)");
+  }
+  int8_t q[3];
+  for (int i = 0; i < 3; ++i) {
+    if (std::fabs(d[i]) > 1.0) return Usage("joystick deflections are -1..1");
+    q[i] = static_cast<int8_t>(std::lround(d[i] * 127.0));
+  }
+  uint8_t seq = 0;
+  if (!SeqOf(a, &seq)) return Usage("bad --seq (0..255)");
+  const bool deadman = Flag(a, "--deadman");
+  std::string v;
+  double duration = 0.0;
+  if (Option(a, "--duration", &v) && (!ParseDouble(v, &duration) || duration < 0)) return Usage("bad --duration");
+  if (duration <= 0.0) return SendHost(c, erm_master::HostCommand::Joystick(seq, q[0], q[1], q[2], deadman));
+  // A held joystick: repeat every 50 ms (the master stops after 150 ms without one), then release.
+  const int64_t end = sim::MonotonicMicros() + static_cast<int64_t>(duration * 1e6);
+  long long sent = 0;
+  while (sim::MonotonicMicros() < end) {
+    if (c.port->Send(erm_master::EncodeHostCommand(kMasterNode, erm_master::HostCommand::Joystick(seq, q[0], q[1], q[2], deadman)))) ++sent;
+    seq = static_cast<uint8_t>(seq + 1);
+    hal::CanFrame sink;
+    while (c.port->Receive(&sink)) {
+    }
+    timespec ts{0, 50000000};
+    nanosleep(&ts, nullptr);
+  }
+  Print({{"joystick_frames", sent}, {"seconds", duration}});
+  return SendHost(c, erm_master::HostCommand::Joystick(seq, 0, 0, 0, false));
+}
+
+int CmdTarget(Ctx& c) {
+  const auto& a = c.args;
+  double al = 0, be = 0, rho = 0;
+  if (a.size() < 3 || !ParseDouble(a[0], &al) || !ParseDouble(a[1], &be) || !ParseDouble(a[2], &rho)) {
+    return Usage("target ALPHA_DEG BETA_DEG RHO_MM");
+  }
+  uint8_t seq = 0;
+  if (!SeqOf(a, &seq)) return Usage("bad --seq (0..255)");
+  return SendHost(c, erm_master::HostCommand::Target(seq, static_cast<float>(al), static_cast<float>(be),
+                                                     static_cast<float>(rho)));
+}
+
+int SlotCommand(Ctx& c, const std::string& slot_text, bool save) {
+  long long n = 0;
+  if (!ParseNum(slot_text, &n) || n < 0 || n > 255) return Usage("bad preset slot " + slot_text);
+  uint8_t seq = 0;
+  if (!SeqOf(c.args, &seq)) return Usage("bad --seq (0..255)");
+  const auto slot = static_cast<uint8_t>(n);
+  return SendHost(c, save ? erm_master::HostCommand::PresetSave(seq, slot) : erm_master::HostCommand::PresetRecall(seq, slot));
+}
+
+int CmdSave(Ctx& c) { return c.args.empty() ? Usage("save N") : SlotCommand(c, c.args[0], true); }
+int CmdRecall(Ctx& c) { return c.args.empty() ? Usage("recall N") : SlotCommand(c, c.args[0], false); }
+int CmdPreset(Ctx& c) {
+  if (c.args.size() < 2 || (c.args[0] != "save" && c.args[0] != "recall")) return Usage("preset save|recall N");
+  return SlotCommand(c, c.args[1], c.args[0] == "save");
+}
+
+int SimpleCommand(Ctx& c, erm_master::HostCommandType t) {
+  uint8_t seq = 0;
+  if (!SeqOf(c.args, &seq)) return Usage("bad --seq (0..255)");
+  return SendHost(c, erm_master::HostCommand::Simple(seq, t));
+}
+int CmdStop(Ctx& c) { return SimpleCommand(c, erm_master::HostCommandType::kStop); }
+int CmdReset(Ctx& c) { return SimpleCommand(c, erm_master::HostCommandType::kFaultReset); }
+int CmdEnable(Ctx& c) { return SimpleCommand(c, erm_master::HostCommandType::kEnable); }
+int CmdDisable(Ctx& c) { return SimpleCommand(c, erm_master::HostCommandType::kDisable); }
+
+// Prints the master's telemetry: one line per TPDO1 (pose), with the latest TPDO2 (status).
+int CmdTelemetry(Ctx& c) {
+  std::string v;
+  long long count = 0;
+  double duration = 0.0;
+  if (Option(c.args, "--count", &v) && (!ParseNum(v, &count) || count < 0)) return Usage("bad --count");
+  if (Option(c.args, "--duration", &v) && (!ParseDouble(v, &duration) || duration < 0)) return Usage("bad --duration");
+  const sim::CanFilter filters[2] = {
+      {static_cast<uint16_t>(erm_master::kTelemetryPoseCobBase + kMasterNode), 0x7FF},
+      {static_cast<uint16_t>(erm_master::kTelemetryStatusCobBase + kMasterNode), 0x7FF}};
+  c.port->SetFilters(filters, 2);
+  const int64_t t0 = sim::MonotonicMicros();
+  const int64_t end = duration > 0 ? t0 + static_cast<int64_t>(duration * 1e6) : INT64_MAX;
+  json status;
+  long long printed = 0;
+  hal::CanFrame f;
+  while ((count == 0 || printed < count) && sim::MonotonicMicros() < end) {
+    if (!c.port->ReceiveWait(&f, std::min<int64_t>(end - sim::MonotonicMicros(), 200000))) continue;
+    erm_master::TelemetryStatus s;
+    erm_master::TelemetryPose p;
+    if (erm_master::DecodeTelemetryStatus(f, kMasterNode, &s) == erm_master::TelemetryDecode::kOk) {
+      status = StatusJson(s);
+    } else if (erm_master::DecodeTelemetryPose(f, kMasterNode, &p) == erm_master::TelemetryDecode::kOk) {
+      json j = PoseJson(p);
+      j["t"] = static_cast<double>(sim::MonotonicMicros() - t0) * 1e-6;
+      if (!status.is_null()) j["status"] = status;
+      Print(j);
+      ++printed;
+    }
+  }
+  return printed > 0 ? 0 : 1;
 }
 
 struct Command {
@@ -394,11 +596,19 @@ const Command kCommands[] = {
     {"sdo", "sdo read NODE INDEX SUB [--real32] | sdo write NODE INDEX SUB VALUE SIZE", CmdSdo},
     {"sync", "sync --hz F [--count N | --duration S]", CmdSync},
     {"busload", "busload [--duration S] [--bitrate B] | busload --computed [--sync-hz F]", CmdBusload},
-    {"word", "word up|down|left|right|in|out (reserved: master command object)", CmdHostPending},
-    {"joy", "joy ALPHA BETA RHO DEADMAN (reserved)", CmdHostPending},
-    {"target", "target ALPHA_RAD BETA_RAD RHO_MM (reserved)", CmdHostPending},
-    {"preset", "preset save|recall SLOT (reserved)", CmdHostPending},
-    {"stop", "stop (reserved)", CmdHostPending},
+    {"voice", "voice WORD [--seq N] [--no-wait]   (English or Spanish; waits for the master's ack)", CmdVoice},
+    {"word", "word WORD (same as voice)", CmdVoice},
+    {"joystick", "joystick A B R [--deadman] [--duration S]   (deflections -1..1; repeated every 50 ms)", CmdJoystick},
+    {"joy", "joy A B R [--deadman] [--duration S] (same as joystick)", CmdJoystick},
+    {"target", "target ALPHA_DEG BETA_DEG RHO_MM", CmdTarget},
+    {"save", "save N   (preset slot)", CmdSave},
+    {"recall", "recall N", CmdRecall},
+    {"preset", "preset save|recall N", CmdPreset},
+    {"stop", "stop", CmdStop},
+    {"reset", "reset   (fault reset)", CmdReset},
+    {"enable", "enable", CmdEnable},
+    {"disable", "disable", CmdDisable},
+    {"telemetry", "telemetry [--count N] [--duration S]   (decoded 0x181/0x281 of the master)", CmdTelemetry},
 };
 
 void PrintHelp() {
@@ -432,8 +642,7 @@ int main(int argc, char** argv) {
     if (name != cmd.name) continue;
     // Bus load computation needs no bus.
     sim::SocketCanPort port;
-    const bool offline = cmd.fn == CmdHostPending ||
-                         (name == "busload" && std::find(argv + i, argv + argc, std::string("--computed")) != argv + argc);
+    const bool offline = (name == "busload" && std::find(argv + i, argv + argc, std::string("--computed")) != argv + argc);
     std::string err;
     if (!offline && !port.Open(bus.c_str(), &err)) {
       std::fprintf(stderr, "ermctl: %s\n", err.c_str());
