@@ -84,6 +84,10 @@ int main() {
     }
   }
 
+  // A debugger halt freezes the watchdog too, so `print g_bringup` does not reset the chip.
+  rm0090::Reg(rm0090::Periph(rm0090::DBGMCU_BASE), rm0090::DBGMCU_APB1_FZ) =
+      rm0090::Reg(rm0090::Periph(rm0090::DBGMCU_BASE), rm0090::DBGMCU_APB1_FZ) |
+      rm0090::DBGMCU_APB1_FZ_DBG_IWDG_STOP;
   static board::Iwdg watchdog;
   g_bringup.iwdg_status = static_cast<uint32_t>(watchdog.Start(100u));
 

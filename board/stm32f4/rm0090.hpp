@@ -37,6 +37,7 @@ constexpr uintptr_t DWT_BASE = 0xE0001000u;
 constexpr uintptr_t SYSTICK_BASE = 0xE000E010u;
 constexpr uintptr_t NVIC_BASE = 0xE000E100u;
 constexpr uintptr_t COREDEBUG_BASE = 0xE000EDF0u;
+constexpr uintptr_t DBGMCU_BASE = 0xE0042000u;
 
 // Register block sizes in words (for fake blocks in tests).
 constexpr uint32_t RCC_WORDS = 0x90u / 4u;
@@ -282,6 +283,10 @@ constexpr uint32_t SYST_CSR = 0x0u;
 constexpr uint32_t SYST_RVR = 0x4u;
 constexpr uint32_t SYST_CVR = 0x8u;
 constexpr uint32_t NVIC_ISER0 = 0x000u;  // ISERn = ISER0 + 4 n, bit (irq mod 32)
+
+// ---- DBGMCU (RM0090 38.16) ----
+constexpr uint32_t DBGMCU_APB1_FZ = 0x08u;
+constexpr uint32_t DBGMCU_APB1_FZ_DBG_IWDG_STOP = 1u << 12;
 
 // STM32F405/F407 interrupt numbers (RM0090 Table 61).
 constexpr uint32_t CAN1_RX0_IRQn = 20;

@@ -1,3 +1,4 @@
+#include <initializer_list>
 #include "CppUTest/TestHarness.h"
 #include "board/stm32f4/board_pins.hpp"
 #include "tests/unit/board/fake_regs.hpp"

@@ -1,3 +1,4 @@
+#include <initializer_list>
 #include <cmath>
 #include <limits>
 
