@@ -75,6 +75,29 @@ uint32_t ErmMasterNode::BeforeWrite(const canopen::OdEntry& e, uint32_t raw) {
   return canopen::sdo_abort::kDeviceState;
 }
 
+void ErmMasterNode::BeforeRead(const canopen::OdEntry& e) {
+  (void)e;
+  MirrorTelemetry();
+}
+
+void ErmMasterNode::MirrorTelemetry() {
+  const TelemetryPose p = PoseTelemetry();
+  od_.pose_alpha_cdeg = p.alpha_cdeg;
+  od_.pose_beta_cdeg = p.beta_cdeg;
+  od_.pose_rho_cmm = p.rho_estimate_cmm;
+  od_.pose_mode = p.controller_mode;
+  od_.pose_master_state = p.master_state;
+  const TelemetryStatus t = StatusTelemetry();
+  od_.status_first_fault = t.first_fault;
+  od_.status_active_faults = t.active_faults;
+  od_.status_refused = t.rejections;
+  od_.status_last_reason = t.last_rejection;
+  od_.status_last_sequence = t.last_seq;
+  od_.status_last_result = t.last_result;
+  od_.status_bad_frames = t.bad_frames;
+  od_.error_register = faults_.Any() ? canopen::error_register::kGeneric : 0;
+}
+
 bool ErmMasterNode::Boot(uint64_t now_us) {
   now_us_ = now_us;
   faults_ = fw::FaultLatch{};
@@ -82,6 +105,7 @@ bool ErmMasterNode::Boot(uint64_t now_us) {
   canopen::OdApplyDefaults(canopen::kMasterOd, &od_, config_.node_id, false);
   od_.cycle_period_us = config_.sync_period_us;
   od_.hb_producer_ms = config_.heartbeat_ms;
+  od_.tpdo1_type = od_.tpdo2_type = config_.telemetry_divider;  // every n-th SYNC
   for (int k = 0; k < kNodes; ++k) {
     NodeView& n = nodes_[k];
     n = NodeView{};
@@ -297,6 +321,10 @@ void ErmMasterNode::OnHostFrame(const hal::CanFrame& f) {
     last_rejection_ = fw::Fault::kHostCommandInvalid;
     return;
   }
+  // 0x2200 mirrors the last well-formed command as received.
+  od_.host_type = f.data[0];
+  od_.host_sequence = f.data[1];
+  for (int i = 0; i < 6; ++i) od_.host_payload[i] = f.data[2 + i];
   QueueHost(c);
 }
 
@@ -691,7 +719,7 @@ TelemetryStatus ErmMasterNode::StatusTelemetry() const {
 void ErmMasterNode::SendTelemetry() {
   Send(EncodeTelemetryStatus(config_.node_id, StatusTelemetry()));
   Send(EncodeTelemetryPose(config_.node_id, PoseTelemetry()));
-  od_.error_register = faults_.Any() ? canopen::error_register::kGeneric : 0;
+  MirrorTelemetry();
   counters_.telemetry_sent += 2;
 }
 

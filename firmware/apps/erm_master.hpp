@@ -187,8 +187,10 @@ struct NodeView {
 };
 
 // The master's own SDO server (0x600 + id) answers reads of its object dictionary
-// (canopen::kMasterOd, eds/master.eds); writes are refused with 0x08000022 because the
-// configuration is the ErmMasterConfig given at construction.
+// (canopen::kMasterOd, eds/master.eds): 0x2200 is the last host command received, 0x2210 /
+// 0x2211 the telemetry as it would be sent now, 0x1006 / 0x1016 / 0x1017 / 0x1800-1 sub 2 the
+// configured values.  Writes are refused with 0x08000022: the configuration is the
+// ErmMasterConfig given at construction.
 class ErmMasterNode : private canopen::OdHooks {
  public:
   // estop may be nullptr (no input wired).
@@ -247,6 +249,8 @@ class ErmMasterNode : private canopen::OdHooks {
   };
 
   uint32_t BeforeWrite(const canopen::OdEntry& e, uint32_t raw) override;
+  void BeforeRead(const canopen::OdEntry& e) override;
+  void MirrorTelemetry();
   int NodeIndex(uint8_t node_id) const;
   int ConfigWrites(int node, SdoWrite* out) const;
   void EnterState(MasterState s, uint64_t now_us);

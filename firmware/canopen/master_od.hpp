@@ -17,8 +17,10 @@
 //                                                  U8, 3 refused commands U16, 4 last refusal
 //                                                  U8, 5 last sequence U8, 6 last result U8,
 //                                                  7 bad host frames U8
-// TODO(master application): mirror the telemetry into 0x2210/0x2211 so SDO reads see it;
-// RPDOs consuming the drives' TPDO1 (0x182..0x184) and the wrist node's TPDO1 (0x185); the NMT
+// erm_master::ErmMasterNode mirrors the telemetry into 0x2210/0x2211 and the last host command
+// into 0x2200 before every SDO read.
+// TODO(master application): RPDOs consuming the drives' TPDO1 (0x182..0x184) and the wrist
+// node's TPDO1 (0x185) (the master decodes them in code, not through mapping objects); the NMT
 // slave assignment (0x1F81).  Add them here and in master.eds together.
 //
 //  index  sub  name                              type  access  default

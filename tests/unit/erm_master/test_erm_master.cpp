@@ -354,3 +354,43 @@ TEST(ErmMaster, OneKilohertzSync) {
   CHECK_FALSE(r.master.faults().Any());
   CHECK_TRUE(TrueAlphaDeg(r) > a0 + 3.0);
 }
+
+// The master's SDO server: its objects (eds/master.eds) read back what it does; writes refused.
+TEST(ErmMaster, MasterObjectDictionaryOverSdo) {
+  Rig r;
+  CHECK_TRUE(r.RunUntil(MasterState::kRun, 1.0));
+  r.Host(HostCommand::Voice(77, erm::VoiceWord::kUp));
+  r.Seconds(0.05);
+  auto read = [&](uint16_t index, uint8_t sub) {
+    r.host_rx.clear();
+    r.HostRaw(canopen::SdoUploadRequest(1, index, sub));
+    r.Ticks(2);
+    for (const hal::CanFrame& f : r.host_rx) {
+      const canopen::SdoReply rep = canopen::ParseSdoReply(f, 1);
+      if (rep.kind != canopen::SdoReply::kInvalid && rep.index == index && rep.sub == sub) return rep;
+    }
+    return canopen::SdoReply{};
+  };
+  canopen::SdoReply rep = read(0x2211, 5);  // last sequence
+  CHECK_TRUE(rep.kind == canopen::SdoReply::kUploadOk);
+  LONGS_EQUAL(77, rep.value);
+  rep = read(0x2210, 5);  // master state
+  LONGS_EQUAL(static_cast<int>(MasterState::kRun), rep.value);
+  rep = read(0x2200, 1);  // last host command type
+  LONGS_EQUAL(1, rep.value);
+  rep = read(0x2210, 2);  // beta, 0.01 deg
+  DOUBLES_EQUAL(TrueBetaDeg(r), static_cast<int16_t>(rep.value) * 0.01, 0.05);
+  rep = read(0x1006, 0);
+  LONGS_EQUAL(2000, rep.value);
+  rep = read(0x1800, 2);
+  LONGS_EQUAL(10, rep.value);
+  r.host_rx.clear();
+  r.HostRaw(canopen::SdoDownloadRequest(1, 0x1017, 0, 10, 2));
+  r.Ticks(2);
+  bool aborted = false;
+  for (const hal::CanFrame& f : r.host_rx) {
+    const canopen::SdoReply a = canopen::ParseSdoReply(f, 1);
+    if (a.kind == canopen::SdoReply::kAbort) aborted = a.value == 0x08000022;
+  }
+  CHECK_TRUE(aborted);
+}
