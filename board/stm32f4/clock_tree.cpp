@@ -104,11 +104,11 @@ ClockTreeResult ClockTree::Configure(const ClockTreeConfig& c) {
   // Start from HSI so the PLL may be reprogrammed (it cannot change while it drives SYSCLK).
   cr = cr | RCC_CR_HSION;
   if (!WaitUntil([&] { return (cr & RCC_CR_HSIRDY) != 0u; }, c.max_polls, hook_)) {
-    return FallBackToHsi(ClockStatus::kFallbackFailed, c.max_polls);
+    return FallBackToHsi(ClockStatus::kHsiTimeout, c.max_polls);
   }
   cfgr = (cfgr & ~RCC_CFGR_SW_Msk) | RCC_CFGR_SW_HSI;
   if (!WaitUntil([&] { return (cfgr & RCC_CFGR_SWS_Msk) == RCC_CFGR_SWS_HSI; }, c.max_polls, hook_)) {
-    return FallBackToHsi(ClockStatus::kFallbackFailed, c.max_polls);
+    return FallBackToHsi(ClockStatus::kHsiTimeout, c.max_polls);
   }
   cr = cr & ~RCC_CR_PLLON;
 

@@ -33,6 +33,7 @@ enum class ClockStatus : uint8_t {
   kFlashLatency,     // ACR did not take the wait states: running on HSI
   kSwitchTimeout,    // SWS never showed the PLL: running on HSI
   kFallbackFailed,   // even the switch back to HSI was not confirmed
+  kHsiTimeout,       // HSIRDY never seen (or SWS never showed HSI) before touching the PLL: nothing changed
 };
 
 struct ClockFrequencies {

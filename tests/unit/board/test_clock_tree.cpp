@@ -117,12 +117,18 @@ TEST(ClockTree, SwitchTimeoutFallsBackToHsi) {
   UNSIGNED_LONGS_EQUAL(RCC_CFGR_SWS_HSI, m.rcc.at(RCC_CFGR) & RCC_CFGR_SWS_Msk);
 }
 
-TEST(ClockTree, NoHardwareAnswerAtAllIsAFallbackFailureNotAHang) {
-  tree->SetPollHook(board::PollHook{});  // nothing ever sets a flag
-  m.rcc.at(RCC_CFGR) = RCC_CFGR_SWS_PLL;  // stuck on the PLL
+TEST(ClockTree, NoHardwareAnswerAtAllIsReportedNotAHang) {
+  // What QEMU's netduinoplus2 (RCC unimplemented, reads 0) gives: HSIRDY never rises.
+  tree->SetPollHook(board::PollHook{});
   board::ClockTreeConfig c;
   c.max_polls = 100;
-  const board::ClockTreeResult r = tree->Configure(c);
+  board::ClockTreeResult r = tree->Configure(c);
+  CHECK(r.status == board::ClockStatus::kHsiTimeout);
+  UNSIGNED_LONGS_EQUAL(16000000u, r.freq.sysclk_hz);
+  UNSIGNED_LONGS_EQUAL(0u, m.rcc.at(RCC_PLLCFGR));  // the PLL was never touched
+  // SWS stuck on the PLL as well: not even the way back is confirmed.
+  m.rcc.at(RCC_CFGR) = RCC_CFGR_SWS_PLL;
+  r = tree->Configure(c);
   CHECK(r.status == board::ClockStatus::kFallbackFailed);
 }
 
