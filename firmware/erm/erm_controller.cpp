@@ -423,6 +423,11 @@ void ErmController::PiSample(const ErmInputs& in) {
   s.axis[kRho].measured = RhoMeasured(w);
   // Retune (eq. 7): plant gain g = rho' / rho_hat for the angles, 1 for rho.
   const float g = s.rho_plan_mm / s.rls.rho_mm;
+  // For alpha the arcs are about the vertical: planned radius rho' |sin beta_p| against the
+  // true rho |sin beta|, so the ratio of the sines joins g.
+  const float sb_plan = std::fabs(std::sin(s.axis[kBeta].planned));
+  const float sb_meas = std::sqrt(n.x * n.x + n.y * n.y);
+  const float g_alpha = sb_meas > 1e-3F ? g * sb_plan / sb_meas : g;
   for (AxisState& a : s.axis) a.feedback = a.measured;
   if (config_.servo_lag_compensation) {
     // The dead-beat design assumes the arm is where the planner put it at each sample.  The
@@ -434,11 +439,12 @@ void ErmController::PiSample(const ErmInputs& in) {
     float da = s.axis[kAlpha].planned - at.alpha_rad;
     if (da > kPi) da -= 2.0F * kPi;
     if (da < -kPi) da += 2.0F * kPi;
-    s.axis[kAlpha].feedback += g * da;
+    s.axis[kAlpha].feedback += g_alpha * da;
     s.axis[kBeta].feedback += g * (s.axis[kBeta].planned - at.beta_rad);
     s.axis[kRho].feedback += s.axis[kRho].planned - at.rho_mm;
   }
-  s.axis[kAlpha].gains = s.axis[kBeta].gains = DeadbeatPiGains(s.a_pi, g);
+  s.axis[kAlpha].gains = DeadbeatPiGains(s.a_pi, g_alpha);
+  s.axis[kBeta].gains = DeadbeatPiGains(s.a_pi, g);
   s.axis[kRho].gains = DeadbeatPiGains(s.a_pi, 1.0F);
   const fw::Fault track[kAxes] = {fw::Fault::kTrackingErrorAlpha, fw::Fault::kTrackingErrorBeta,
                                   fw::Fault::kTrackingErrorRho};

@@ -145,6 +145,16 @@ TEST(ErmController, DeadbeatOnceTheEstimateHasConverged) {
   DOUBLES_EQUAL(0.0, p.c1, 1e-4);
   DOUBLES_EQUAL(0.0, p.c0, 1e-4);
   DOUBLES_EQUAL(0.0, rig.Axis(erm::kBeta).pi.error, 1e-4 * kDegF);
+  // alpha: the arcs are about the vertical, of radius rho' |sin beta_planned| against the true
+  // rho |sin beta|; the retuned gains must be dead-beat for that plant too.
+  rig.Send(ErmCommand::Voice("izquierda"));
+  rig.RunUntilHold();
+  const erm::ErmControllerState& s = rig.ctl->state();
+  const double g_alpha = s.rho_plan_mm * std::fabs(std::sin(rig.Axis(erm::kBeta).planned)) /
+                         (rig.plant.TrueRho() * std::fabs(std::sin(rig.Beta())));
+  const erm::CharPoly2 pa = erm::ClosedLoopCharPoly(s.a_pi, static_cast<float>(g_alpha), rig.Axis(erm::kAlpha).gains);
+  DOUBLES_EQUAL(0.0, pa.c1, 5e-3);
+  DOUBLES_EQUAL(0.0, pa.c0, 5e-3);
 }
 
 TEST(ErmController, EachVoiceWordMovesItsVariableOnly) {
