@@ -139,7 +139,8 @@ int KinErm(int argc, char** argv) {
     if (!ParseFlags(argc, argv, 1, &f) || !OnlyKnown(f, {"arc-mm", "tau-floor-s"}) || !Need(f, "arc-mm", &l)) {
       return kin::Usage(kUsage);
     }
-    const double floor_s = Opt(f, "tau-floor-s", defaults.tau_floor_s);
+    // The float default printed as the decimal it was written as (0.6, not 0.6000000238).
+    const double floor_s = Opt(f, "tau-floor-s", std::round(defaults.tau_floor_s * 1e6) / 1e6);
     if (floor_s <= 0) return kin::Usage(kUsage);
     const erm::WorkspacePsi<double> w =
         erm::ComputeWorkspacePsi<double>(robot, defaults.psi_grid_theta2, defaults.psi_grid_theta3);
