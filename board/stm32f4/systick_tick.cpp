@@ -2,10 +2,9 @@
 
 namespace board {
 
+using namespace rm0090;
+
 namespace {
-volatile uint32_t* const kSystCsr = reinterpret_cast<volatile uint32_t*>(0xE000E010u);
-volatile uint32_t* const kSystRvr = reinterpret_cast<volatile uint32_t*>(0xE000E014u);
-volatile uint32_t* const kSystCvr = reinterpret_cast<volatile uint32_t*>(0xE000E018u);
 SysTickTimer::TickFn g_fn = nullptr;
 void* g_ctx = nullptr;
 volatile uint64_t g_ticks = 0;
@@ -13,14 +12,16 @@ uint32_t g_us_per_tick = 0;
 }  // namespace
 
 bool SysTickTimer::Start(uint32_t core_hz, uint32_t tick_hz, TickFn fn, void* context) {
+  if (tick_hz == 0u || tick_hz > core_hz || 1000000u % tick_hz != 0u) return false;
   const uint32_t reload = core_hz / tick_hz - 1u;
   if (reload == 0u || reload > 0x00FFFFFFu) return false;
   g_fn = fn;
   g_ctx = context;
+  g_ticks = 0;
   g_us_per_tick = 1000000u / tick_hz;
-  *kSystRvr = reload;
-  *kSystCvr = 0;
-  *kSystCsr = 0x7u;  // ENABLE | TICKINT | CLKSOURCE = core clock
+  Reg(syst_, SYST_RVR) = reload;
+  Reg(syst_, SYST_CVR) = 0;
+  Reg(syst_, SYST_CSR) = 0x7u;  // ENABLE | TICKINT | CLKSOURCE = core clock
   return true;
 }
 
@@ -40,4 +41,6 @@ void SysTickTimer::OnInterrupt() {
 
 }  // namespace board
 
+#ifdef __arm__
 extern "C" void SysTick_Handler() { board::SysTickTimer::OnInterrupt(); }
+#endif
