@@ -1,4 +1,5 @@
 // HIL: the passive-wrist encoder node process on vcan0.
+#include <cstdio>
 #include <string>
 
 #include "CppUTest/TestHarness.h"
@@ -70,4 +71,25 @@ TEST(WristNode, SdoAndBadFrames) {
   uint8_t s = 0;
   CHECK(c->NextHeartbeat(kNode, &s));
   UNSIGNED_LONGS_EQUAL(0x7F, s);
+}
+
+// The command-line client against a live node: what a user types next to candump.
+TEST(WristNode, ErmctlTalksToTheNode) {
+  const std::string ermctl = hil::BinPath("ermctl") + " --bus " + hil::Interface();
+  auto run = [](const std::string& cmd, std::string* out) {
+    FILE* p = popen((cmd + " 2>&1").c_str(), "r");
+    if (p == nullptr) return -1;
+    char buf[512];
+    out->clear();
+    while (fgets(buf, sizeof buf, p) != nullptr) *out += buf;
+    return pclose(p);
+  };
+  std::string out;
+  CHECK_EQUAL(0, run(ermctl + " sdo read 5 0x2100 1", &out));
+  CHECK_TEXT(out.find("\"value\":250000") != std::string::npos, out.c_str());
+  CHECK(run(ermctl + " sdo read 5 0x6000 0", &out) != 0);
+  CHECK_TEXT(out.find("\"abort\":\"0x06020000\"") != std::string::npos, out.c_str());
+  CHECK_EQUAL(0, run(ermctl + " nmt start 5", &out));
+  hil::Drain(&port);  // heartbeats queued while the client ran
+  CHECK_TEXT(c->HeartbeatBecomes(kNode, 0x05), out.c_str());
 }
