@@ -1,0 +1,303 @@
+#include "firmware/pa10/controller.hpp"
+
+#include <Eigen/Geometry>
+#include <cmath>
+
+namespace pa10 {
+namespace {
+
+bool Finite3(const Vec3F& v) { return std::isfinite(v(0)) && std::isfinite(v(1)) && std::isfinite(v(2)); }
+
+Mat3F ExpSo3(const Vec3F& rv) {
+  const float a = rv.norm();
+  if (!(a > 1e-9F)) return Mat3F::Identity();
+  return Eigen::AngleAxisf(a, rv / a).toRotationMatrix();
+}
+
+void Reorthonormalise(Mat3F* R) { *R = Eigen::Quaternionf(*R).normalized().toRotationMatrix(); }
+
+// Clamps |x| to lim; true if it clamped.
+bool ClampNorm(Vec3F* x, float lim) {
+  const float n = x->norm();
+  if (n > lim && n > 0.0F) {
+    *x *= lim / n;
+    return true;
+  }
+  return false;
+}
+
+// Smooth deadband: magnitude reduced by db, direction kept (continuous at |x| = db).
+Vec3F Deadband(const Vec3F& x, float db) {
+  const float n = x.norm();
+  if (n <= db) return Vec3F::Zero();
+  return x * ((n - db) / n);
+}
+
+// Minimum-jerk time law s(tau), ds/dtau.
+void MinJerk(float tau, float* s, float* ds) {
+  if (tau <= 0.0F) {
+    *s = 0.0F;
+    *ds = 0.0F;
+    return;
+  }
+  if (tau >= 1.0F) {
+    *s = 1.0F;
+    *ds = 0.0F;
+    return;
+  }
+  const float t2 = tau * tau;
+  *s = t2 * tau * (10.0F - 15.0F * tau + 6.0F * t2);
+  *ds = 30.0F * t2 * (1.0F - 2.0F * tau + t2);
+}
+
+}  // namespace
+
+Vec3F OrientationError(const Mat3F& R_ref, const Mat3F& R) {
+  const Mat3F Re = R_ref * R.transpose();
+  const Eigen::AngleAxisf aa(Re);
+  return aa.axis() * aa.angle();
+}
+
+bool Inhibiting(const fw::FaultLatch& f) {
+  return f.Active(fw::Fault::kPa10WrenchInvalid) || f.Active(fw::Fault::kPa10WrenchSaturated) ||
+         f.Active(fw::Fault::kPa10PoseUnreachable) || f.Active(fw::Fault::kMeasurementNotFinite) ||
+         f.Active(fw::Fault::kSetpointNotFinite);
+}
+
+void ControllerInit(ControllerState* s) { *s = ControllerState(); }
+
+void SetMode(ControllerState* s, Mode m) {
+  s->mode = m;
+  s->reference_valid = false;
+  s->v_adm.setZero();
+  s->w_adm.setZero();
+  s->plan_active = false;
+}
+
+void ResetFaults(ControllerState* s) {
+  s->faults.Reset();
+  s->reference_valid = false;
+  s->v_adm.setZero();
+  s->w_adm.setZero();
+  s->wrench_init = false;
+}
+
+bool SetPlannerGoal(const ControllerConfig& c, ControllerState* s, const Mat4F& T, const JointVecF& q) {
+  bool ok = true;
+  for (int i = 0; i < 16; ++i) ok = ok && std::isfinite(T(i));
+  const Mat3F Rg = T.block<3, 3>(0, 0);
+  const Vec3F pg = T.block<3, 1>(0, 3);
+  if (ok) {
+    ok = std::fabs(T(3, 0)) + std::fabs(T(3, 1)) + std::fabs(T(3, 2)) + std::fabs(T(3, 3) - 1.0F) < 1e-4F;
+    ok = ok && (Rg.transpose() * Rg - Mat3F::Identity()).cwiseAbs().maxCoeff() < 1e-3F && Rg.determinant() > 0.0F;
+  }
+  if (ok) {
+    // Reachable shell of the wrist centre about the shoulder centre (S-R-S arm).
+    const Vec3F wrist = pg - static_cast<float>(kFlange) * Rg.col(2);
+    const Vec3F shoulder(0.0F, 0.0F, static_cast<float>(kShoulderHeight));
+    const float r = (wrist - shoulder).norm();
+    const float r_max = static_cast<float>(kUpperArm + kForearm) - c.reach_margin_m;
+    const float r_min = static_cast<float>(kForearm - kUpperArm) + c.reach_margin_m;
+    ok = r <= r_max && r >= r_min;
+  }
+  if (!ok) {
+    s->faults.Raise(fw::Fault::kPa10PoseUnreachable);
+    s->plan_active = false;
+    return false;
+  }
+  const Pose<float> now = ForwardKinematics(q);
+  SetMode(s, Mode::kPlanner);
+  s->plan_p0 = now.p;
+  s->plan_R0 = now.R;
+  s->plan_dp = pg - now.p;
+  const Eigen::AngleAxisf aa(Rg * now.R.transpose());  // base-frame rotation R0 -> Rg
+  s->plan_axis = aa.axis();
+  s->plan_angle = aa.angle();
+  // Minimum jerk peaks at 1.875x its mean speed.
+  const float t_lin = s->plan_dp.norm() / c.planner_speed;
+  const float t_rot = std::fabs(s->plan_angle) / c.planner_rate;
+  s->plan_T = std::fmax(std::fmax(t_lin, t_rot), 0.5F);
+  s->plan_t = 0.0F;
+  s->plan_active = true;
+  return true;
+}
+
+void ControllerStep(const ControllerConfig& c, ControllerState* s, const ControllerInputs& in, float dt,
+                    ControllerOutputs* out) {
+  bool q_ok = true;
+  for (int i = 0; i < kJoints; ++i) q_ok = q_ok && std::isfinite(in.q(i));
+  out->qdot_cmd.setZero();
+  if (!q_ok || !(dt > 0.0F)) {
+    s->faults.Raise(fw::Fault::kMeasurementNotFinite);
+    out->inhibited = true;
+    return;
+  }
+  const Pose<float> pose = ForwardKinematics(in.q);
+  out->p = pose.p;
+  out->R = pose.R;
+  if (!s->reference_valid) {
+    s->p_ref = pose.p;
+    s->R_ref = pose.R;
+    s->reference_valid = true;
+  }
+
+  // 1. Reference twist of this period.
+  Vec3F v = Vec3F::Zero();
+  Vec3F w = Vec3F::Zero();
+  switch (s->mode) {
+    case Mode::kCooperative: {
+      const Wrench& raw = in.wrench;
+      if (!Finite3(raw.force) || !Finite3(raw.torque)) {
+        s->faults.Raise(fw::Fault::kPa10WrenchInvalid);
+        break;
+      }
+      if ((raw.force.cwiseAbs() - c.adm.force_range).maxCoeff() >= 0.0F ||
+          (raw.torque.cwiseAbs() - c.adm.torque_range).maxCoeff() >= 0.0F) {
+        s->faults.Raise(fw::Fault::kPa10WrenchSaturated);
+        break;
+      }
+      // Sensor frame -> base frame (the sensor sits on the flange).
+      const Vec3F f_b = pose.R * raw.force;
+      const Vec3F t_b = pose.R * raw.torque;
+      if (!s->wrench_init) {
+        s->wrench_f = f_b;
+        s->wrench_t = t_b;
+        s->wrench_init = true;
+      }
+      const float a = 1.0F - std::exp(-2.0F * 3.14159265F * c.adm.filter_cutoff_hz * dt);
+      s->wrench_f += a * (f_b - s->wrench_f);
+      s->wrench_t += a * (t_b - s->wrench_t);
+      const Vec3F F = Deadband(s->wrench_f, c.adm.force_deadband);
+      const Vec3F Tq = Deadband(s->wrench_t, c.adm.torque_deadband);
+      // M vdot + D v = F, implicit Euler: unconditionally stable at any dt.
+      s->v_adm = (c.adm.mass * s->v_adm + dt * F) / (c.adm.mass + dt * c.adm.damping);
+      s->w_adm = (c.adm.inertia * s->w_adm + dt * Tq) / (c.adm.inertia + dt * c.adm.rot_damping);
+      v = s->v_adm;
+      w = s->w_adm;
+      break;
+    }
+    case Mode::kVelocity: {
+      const Vec3F v_in = in.twist_ref.head<3>();
+      const Vec3F w_in = in.twist_ref.tail<3>();
+      if (!Finite3(v_in) || !Finite3(w_in)) {
+        s->faults.Raise(fw::Fault::kSetpointNotFinite);
+        break;
+      }
+      v = v_in;
+      w = w_in;
+      break;
+    }
+    case Mode::kPlanner: {
+      if (!s->plan_active) break;
+      s->plan_t += dt;
+      float sp;
+      float dsp;
+      MinJerk(s->plan_t / s->plan_T, &sp, &dsp);
+      // The planner writes the reference pose directly (no integration drift).
+      s->p_ref = s->plan_p0 + sp * s->plan_dp;
+      s->R_ref = ExpSo3(s->plan_axis * (s->plan_angle * sp)) * s->plan_R0;
+      v = s->plan_dp * (dsp / s->plan_T);
+      w = s->plan_axis * (s->plan_angle * dsp / s->plan_T);
+      if (s->plan_t >= s->plan_T) s->plan_active = false;
+      break;
+    }
+    case Mode::kIdle:
+      break;
+  }
+
+  const bool inhibited = Inhibiting(s->faults);
+  out->inhibited = inhibited;
+  if (inhibited) {
+    // Hold: zero setpoints, the reference follows the arm so nothing jumps after a reset.
+    s->v_adm.setZero();
+    s->w_adm.setZero();
+    s->p_ref = pose.p;
+    s->R_ref = pose.R;
+    out->p_ref = pose.p;
+    out->R_ref = pose.R;
+    out->pdot_ref.setZero();
+    return;
+  }
+
+  // 2. Limits, then the virtual constraint (it may only slow or redirect).
+  bool clamped = ClampNorm(&v, c.v_max);
+  clamped = ClampNorm(&w, c.w_max) || clamped;
+  if (clamped) {
+    ++s->cart_clamps;
+    if (!s->clamp_cart) s->faults.Raise(fw::Fault::kPa10VelocityClamped);
+  }
+  s->clamp_cart = clamped;
+  if (s->mode == Mode::kCooperative && c.constraint.type != ConstraintType::kNone) {
+    if (ApplyConstraint(c.constraint, pose.p, pose.R.col(2), dt, &v, &w)) ++s->constrained;
+    if (s->mode == Mode::kCooperative) {
+      s->v_adm = v;  // the admittance state follows what the constraint allowed
+      s->w_adm = w;
+    }
+  }
+
+  // 3. Reference pose: integral of the reference twist (planner sets it directly), kept
+  //    within max_lead of the measured pose so an unreachable pull cannot wind it up.
+  if (s->mode != Mode::kPlanner) {
+    s->p_ref += v * dt;
+    s->R_ref = ExpSo3(w * dt) * s->R_ref;
+    Reorthonormalise(&s->R_ref);
+  }
+  Vec3F ep = s->p_ref - pose.p;
+  if (ClampNorm(&ep, c.max_lead_m)) s->p_ref = pose.p + ep;
+  Vec3F eo = OrientationError(s->R_ref, pose.R);
+  if (ClampNorm(&eo, c.max_lead_rad)) {
+    s->R_ref = ExpSo3(eo) * pose.R;
+  }
+  out->p_ref = s->p_ref;
+  out->R_ref = s->R_ref;
+  out->position_error_m = ep.norm();
+  out->orientation_error_rad = eo.norm();
+
+  // 4. Closed-loop IK.
+  TwistF pdot;
+  pdot.head<3>() = v + c.k_pos * ep;
+  pdot.tail<3>() = w + c.k_rot * eo;
+  out->pdot_ref.head<3>() = v;
+  out->pdot_ref.tail<3>() = w;
+  IkStep(c.ik, &s->ik, in.q, pdot, &out->ik);
+  JointVecF qd = out->ik.qdot;
+
+  // 5. Joint speed limits: scale the whole vector (keeps the Cartesian direction).
+  float scale = 1.0F;
+  for (int i = 0; i < kJoints; ++i) {
+    const float lim = SpeedLimit<float>(i);
+    const float a = std::fabs(qd(i));
+    if (a * scale > lim) scale = lim / a;
+  }
+  const bool jclamp = scale < 1.0F;
+  if (jclamp) {
+    qd *= scale;
+    ++s->joint_clamps;
+    if (!s->clamp_joint) s->faults.Raise(fw::Fault::kPa10VelocityClamped);
+  }
+  s->clamp_joint = jclamp;
+  // 6. Joint position limits: never command past limit - margin.
+  bool at_limit = false;
+  for (int i = 0; i < kJoints; ++i) {
+    const float lim = JointLimit<float>(i) - c.joint_margin_rad;
+    const float next = in.q(i) + qd(i) * dt;
+    if (next > lim && qd(i) > 0.0F) {
+      qd(i) = std::fmax(lim - in.q(i), 0.0F) / dt;
+      at_limit = true;
+    } else if (next < -lim && qd(i) < 0.0F) {
+      qd(i) = std::fmin(-lim - in.q(i), 0.0F) / dt;
+      at_limit = true;
+    }
+  }
+  if (at_limit && !s->at_limit) s->faults.Raise(fw::Fault::kPa10JointLimit);
+  s->at_limit = at_limit;
+  out->qdot_cmd = qd;
+}
+
+ControllerConfig DefaultConfig() {
+  ControllerConfig c;
+  DefaultPotentials(&c.ik);
+  return c;
+}
+
+}  // namespace pa10

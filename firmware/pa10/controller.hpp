@@ -1,0 +1,129 @@
+#pragma once
+// PA10-7C Cartesian master (paper section 4.1, Fig. 8): one control period turns the measured
+// joints and the wrist force/torque reading into joint velocity setpoints for the arm's servos.
+//   cooperative: wrench (filtered) -> mass-damper admittance -> virtual constraint -> pdot_ref
+//   velocity:    an external Cartesian velocity reference (experiment 2)
+//   planner:     a goal pose (homogeneous transform) -> minimum-jerk line + slerp -> pdot_ref
+// In every mode the reference pose is the integral of pdot_ref, and the IK is closed on it
+// (pdot = pdot_ref + K e), so drift is corrected and the tracking error is measurable.
+// float throughout (target code); pure: Config + State + Step(inputs, dt).
+#include <Eigen/Core>
+#include <cstdint>
+
+#include "firmware/core/fault.hpp"
+#include "firmware/pa10/constraints.hpp"
+#include "firmware/pa10/ik.hpp"
+#include "firmware/pa10/kinematics.hpp"
+
+namespace pa10 {
+
+using JointVecF = JointVec<float>;
+using TwistF = Twist<float>;
+using Vec3F = Vec3<float>;
+using Mat3F = Mat3<float>;
+using Mat4F = Eigen::Matrix<float, 4, 4>;
+
+enum class Mode : uint8_t { kIdle = 0, kCooperative = 1, kVelocity = 2, kPlanner = 3 };
+
+struct Wrench {
+  Vec3F force = Vec3F::Zero();   // N, sensor (flange) frame
+  Vec3F torque = Vec3F::Zero();  // N m, about the flange origin, sensor frame
+};
+
+struct AdmittanceConfig {
+  float filter_cutoff_hz = 15.0F;  // first-order low-pass on the raw wrench
+  // Sensor range (ATI Mini40-like: Fx,Fy 80 N, Fz 240 N, T 4 N m): a reading at or beyond it is
+  // saturated and cannot be trusted (collision or overload).
+  Vec3F force_range = Vec3F(80.0F, 80.0F, 240.0F);
+  Vec3F torque_range = Vec3F(4.0F, 4.0F, 4.0F);
+  float force_deadband = 1.0F;   // N: hand tremor / sensor bias below it moves nothing
+  float torque_deadband = 0.05F; // N m
+  float mass = 4.0F;             // kg      M vdot + D v = F
+  float damping = 60.0F;         // N s/m
+  float inertia = 0.08F;         // kg m^2
+  float rot_damping = 1.5F;      // N m s/rad
+};
+
+struct ControllerConfig {
+  IkConfig<float> ik;
+  AdmittanceConfig adm;
+  ConstraintConfig constraint;
+  float v_max = 0.15F;           // m/s: Cartesian speed limit of the reference
+  float w_max = 0.8F;            // rad/s
+  float k_pos = 4.0F;            // 1/s closed-loop IK gains
+  float k_rot = 4.0F;            // 1/s
+  float max_lead_m = 0.03F;      // the reference may lead the measured pose by at most this
+  float max_lead_rad = 0.2F;
+  float planner_speed = 0.05F;   // m/s mean Cartesian speed of a planned move
+  float planner_rate = 0.3F;     // rad/s mean angular speed of a planned move
+  float reach_margin_m = 0.01F;  // goals closer than this to the reach limits are refused
+  float joint_margin_rad = 0.02F;  // setpoints stop this far inside the joint limits
+};
+
+struct ControllerInputs {
+  JointVecF q = JointVecF::Zero();  // rad, measured
+  Wrench wrench;                    // cooperative mode
+  TwistF twist_ref = TwistF::Zero();  // velocity mode (base frame)
+};
+
+struct ControllerOutputs {
+  JointVecF qdot_cmd = JointVecF::Zero();  // rad/s joint velocity setpoints
+  IkResult<float> ik;
+  Vec3F p = Vec3F::Zero();                 // measured flange pose
+  Mat3F R = Mat3F::Identity();
+  Vec3F p_ref = Vec3F::Zero();             // reference pose
+  Mat3F R_ref = Mat3F::Identity();
+  TwistF pdot_ref = TwistF::Zero();        // reference twist after limits and constraint
+  float position_error_m = 0.0F;
+  float orientation_error_rad = 0.0F;
+  bool inhibited = false;                  // a latched fault holds the arm
+};
+
+struct ControllerState {
+  Mode mode = Mode::kIdle;
+  bool reference_valid = false;
+  Vec3F p_ref = Vec3F::Zero();
+  Mat3F R_ref = Mat3F::Identity();
+  Vec3F wrench_f = Vec3F::Zero();   // filtered wrench (base frame)
+  Vec3F wrench_t = Vec3F::Zero();
+  bool wrench_init = false;
+  Vec3F v_adm = Vec3F::Zero();      // admittance state
+  Vec3F w_adm = Vec3F::Zero();
+  // Planner.
+  Vec3F plan_p0 = Vec3F::Zero();
+  Mat3F plan_R0 = Mat3F::Identity();
+  Vec3F plan_dp = Vec3F::Zero();
+  Vec3F plan_axis = Vec3F::UnitZ();  // base frame
+  float plan_angle = 0.0F;
+  float plan_T = 0.0F;
+  float plan_t = 0.0F;
+  bool plan_active = false;
+  // Edge detection so a persisting clamp is counted once per episode.
+  bool clamp_cart = false;
+  bool clamp_joint = false;
+  bool at_limit = false;
+  uint32_t cart_clamps = 0;     // periods with a clamped Cartesian reference
+  uint32_t joint_clamps = 0;    // periods with scaled joint velocities
+  uint32_t constrained = 0;     // periods in which the virtual constraint acted
+  IkState<float> ik;
+  fw::FaultLatch faults;
+};
+
+void ControllerInit(ControllerState* s);
+// Switching mode restarts the reference at the measured pose (no jump).
+void SetMode(ControllerState* s, Mode m);
+// Planner goal T_goal (flange in base frame).  Refused (kPa10PoseUnreachable, latched, no
+// motion) if not finite, not a rigid transform, or outside the reachable shell.
+bool SetPlannerGoal(const ControllerConfig& c, ControllerState* s, const Mat4F& T_goal, const JointVecF& q);
+void ControllerStep(const ControllerConfig& c, ControllerState* s, const ControllerInputs& in, float dt,
+                    ControllerOutputs* out);
+// Faults that hold the arm still until ResetFaults().
+bool Inhibiting(const fw::FaultLatch& f);
+void ResetFaults(ControllerState* s);
+
+// Orientation error vector (axis * angle, base frame) taking R to R_ref.
+Vec3F OrientationError(const Mat3F& R_ref, const Mat3F& R);
+// Default tuning used by the simulation and the benchmarks.
+ControllerConfig DefaultConfig();
+
+}  // namespace pa10
