@@ -4,7 +4,7 @@
 add_subdirectory(plant)
 add_subdirectory(hal_sim)
 add_subdirectory(joint_demo)
-foreach(module can erm pa10 giru)
+foreach(module can erm erm_system pa10 giru)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

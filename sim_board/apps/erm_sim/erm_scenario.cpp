@@ -1,0 +1,580 @@
+#include "sim_board/apps/erm_sim/erm_scenario.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "firmware/core/fault.hpp"
+#include "sim_board/can/can_bits.hpp"
+#include "sim_board/erm/erm_geometry.hpp"
+#include "sim_board/hal_sim/host_cycle_counter.hpp"
+
+namespace erm_sim {
+
+using nlohmann::json;
+
+namespace {
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+[[noreturn]] void Fail(const std::string& path, const std::string& msg) {
+  throw ScenarioError{path + ": " + msg};
+}
+
+std::string Join(const std::string& path, const std::string& key) {
+  return path.empty() ? key : path + "." + key;
+}
+
+void CheckKeys(const json& o, const std::string& path, const std::set<std::string>& allowed) {
+  if (!o.is_object()) Fail(path.empty() ? "(top level)" : path, "must be an object");
+  for (auto it = o.begin(); it != o.end(); ++it) {
+    if (allowed.count(it.key()) == 0) Fail(Join(path, it.key()), "unknown key");
+  }
+}
+
+const json* Find(const json& o, const char* key) {
+  auto it = o.find(key);
+  return it == o.end() ? nullptr : &*it;
+}
+
+double Number(const json& o, const std::string& path, const char* key, double lo, double hi,
+              const double* def = nullptr) {
+  const json* v = Find(o, key);
+  const std::string p = Join(path, key);
+  if (v == nullptr) {
+    if (def != nullptr) return *def;
+    Fail(p, "missing");
+  }
+  if (!v->is_number()) Fail(p, "must be a number");
+  const double x = v->get<double>();
+  if (!std::isfinite(x) || x < lo || x > hi) {
+    std::ostringstream m;
+    m << "out of range: " << x << " (allowed " << lo << " .. " << hi << ")";
+    Fail(p, m.str());
+  }
+  return x;
+}
+
+double NumberOr(const json& o, const std::string& path, const char* key, double lo, double hi, double def) {
+  return Number(o, path, key, lo, hi, &def);
+}
+
+bool Bool(const json& o, const std::string& path, const char* key, bool def) {
+  const json* v = Find(o, key);
+  if (v == nullptr) return def;
+  if (!v->is_boolean()) Fail(Join(path, key), "must be true or false");
+  return v->get<bool>();
+}
+
+sim::ErmVec3 Vec3(const json& o, const std::string& path, const char* key, double lim, const sim::ErmVec3* def = nullptr) {
+  const json* v = Find(o, key);
+  const std::string p = Join(path, key);
+  if (v == nullptr) {
+    if (def != nullptr) return *def;
+    Fail(p, "missing");
+  }
+  if (!v->is_array() || v->size() != 3) Fail(p, "must be an array of 3 numbers [x, y, z]");
+  double c[3];
+  for (int i = 0; i < 3; ++i) {
+    const json& e = (*v)[static_cast<size_t>(i)];
+    const std::string pi = p + "[" + std::to_string(i) + "]";
+    if (!e.is_number()) Fail(pi, "must be a number");
+    c[i] = e.get<double>();
+    if (!std::isfinite(c[i]) || std::fabs(c[i]) > lim) Fail(pi, "out of range (|value| <= " + std::to_string(lim) + ")");
+  }
+  return {c[0], c[1], c[2]};
+}
+
+void Range(const json& o, const std::string& path, const char* key, double lo, double hi, double def_lo,
+           double def_hi, double* out_lo, double* out_hi) {
+  const json* v = Find(o, key);
+  const std::string p = Join(path, key);
+  if (v == nullptr) {
+    *out_lo = def_lo;
+    *out_hi = def_hi;
+    return;
+  }
+  if (!v->is_array() || v->size() != 2 || !(*v)[0].is_number() || !(*v)[1].is_number()) {
+    Fail(p, "must be [min, max]");
+  }
+  *out_lo = (*v)[0].get<double>();
+  *out_hi = (*v)[1].get<double>();
+  if (!(*out_lo >= lo && *out_hi <= hi && *out_lo <= *out_hi)) {
+    std::ostringstream m;
+    m << "out of range (min <= max within " << lo << " .. " << hi << ")";
+    Fail(p, m.str());
+  }
+}
+
+// Deterministic across platforms (std distributions are not): splitmix64.
+struct Rng {
+  uint64_t s;
+  uint64_t Next() {
+    uint64_t z = (s += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+  }
+  double Uniform(double lo, double hi) {
+    return lo + (hi - lo) * static_cast<double>(Next() >> 11) * (1.0 / 9007199254740992.0);
+  }
+};
+
+// The arm pose for the optic through f at (alpha, beta, rho), with margins inside the joint
+// ranges so the moves of a scenario stay inside them.
+bool PlacementOk(const sim::ErmPlantConfig& c, std::string* why) {
+  const sim::ErmVec3 w = c.fulcrum_mm + sim::ErmOpticDirection(c.alpha0_rad, c.beta0_rad) * c.rho0_mm;
+  sim::ErmArmPose q;
+  if (sim::ErmArmIk(c.l2_mm, c.l3_mm, w, c.elbow_sign, &q) != sim::ErmIkStatus::kOk) {
+    *why = "initial wrist centre out of the arm's reach";
+    return false;
+  }
+  const double m = 10.0 * kDeg;
+  if (q.d1_mm < c.d1_min_mm + 20.0 || q.d1_mm > c.d1_max_mm - 20.0) {
+    *why = "initial d1 = " + std::to_string(q.d1_mm) + " mm too close to the stroke ends";
+    return false;
+  }
+  if (std::fabs(q.theta2_rad) > c.theta2_abs_max_rad - m) {
+    *why = "initial theta2 = " + std::to_string(q.theta2_rad / kDeg) + " deg too close to its range";
+    return false;
+  }
+  const double a3 = std::fabs(q.theta3_rad);
+  if (a3 < c.theta3_abs_min_rad + m || a3 > c.theta3_abs_max_rad - m) {
+    *why = "initial theta3 = " + std::to_string(q.theta3_rad / kDeg) + " deg too close to its range";
+    return false;
+  }
+  return true;
+}
+
+ScenarioCommand ParseCommand(const json& c, const std::string& p) {
+  if (!c.is_object()) Fail(p, "must be an object");
+  const json* type = Find(c, "type");
+  if (type == nullptr) Fail(Join(p, "type"), "missing");
+  if (!type->is_string()) Fail(Join(p, "type"), "must be a string");
+  const std::string t = type->get<std::string>();
+  ScenarioCommand cmd;
+  cmd.time_s = Number(c, p, "time_s", 0.0, 3600.0);
+  if (t == "voice") {
+    CheckKeys(c, p, {"time_s", "type", "word"});
+    const json* w = Find(c, "word");
+    if (w == nullptr) Fail(Join(p, "word"), "missing");
+    if (!w->is_string()) Fail(Join(p, "word"), "must be a string");
+    cmd.kind = CmdKind::kVoice;
+    cmd.word = w->get<std::string>();
+    cmd.voice = erm::ParseVoiceWord(cmd.word.c_str());
+    if (cmd.voice == erm::VoiceWord::kUnknown) Fail(Join(p, "word"), "unknown voice word \"" + cmd.word + "\"");
+  } else if (t == "target") {
+    CheckKeys(c, p, {"time_s", "type", "alpha_deg", "beta_deg", "rho_mm", "relative"});
+    cmd.kind = CmdKind::kTarget;
+    cmd.relative = Bool(c, p, "relative", false);
+    const double alim = cmd.relative ? 90.0 : 180.0;
+    if (Find(c, "alpha_deg")) { cmd.has_alpha = true; cmd.alpha_deg = Number(c, p, "alpha_deg", -alim, alim); }
+    if (Find(c, "beta_deg")) {
+      cmd.has_beta = true;
+      cmd.beta_deg = cmd.relative ? Number(c, p, "beta_deg", -90.0, 90.0) : Number(c, p, "beta_deg", -90.0, 0.0);
+    }
+    if (Find(c, "rho_mm")) {
+      cmd.has_rho = true;
+      cmd.rho_mm = cmd.relative ? Number(c, p, "rho_mm", -300.0, 300.0) : Number(c, p, "rho_mm", 0.0, 600.0);
+    }
+    if (!cmd.has_alpha && !cmd.has_beta && !cmd.has_rho) Fail(p, "a target needs alpha_deg, beta_deg or rho_mm");
+  } else if (t == "joystick") {
+    CheckKeys(c, p, {"time_s", "type", "alpha", "beta", "rho", "duration_s"});
+    cmd.kind = CmdKind::kJoystick;
+    cmd.joy_alpha = NumberOr(c, p, "alpha", -1.0, 1.0, 0.0);
+    cmd.joy_beta = NumberOr(c, p, "beta", -1.0, 1.0, 0.0);
+    cmd.joy_rho = NumberOr(c, p, "rho", -1.0, 1.0, 0.0);
+    cmd.duration_s = Number(c, p, "duration_s", 0.0, 600.0);
+  } else if (t == "preset_save" || t == "preset_recall") {
+    CheckKeys(c, p, {"time_s", "type", "slot"});
+    cmd.kind = t == "preset_save" ? CmdKind::kPresetSave : CmdKind::kPresetRecall;
+    cmd.slot = static_cast<int>(Number(c, p, "slot", 0.0, erm::kPresetSlots - 1));
+    if (Number(c, p, "slot", 0, 9) != cmd.slot) Fail(Join(p, "slot"), "must be an integer");
+  } else if (t == "stop" || t == "reset" || t == "enable" || t == "disable") {
+    CheckKeys(c, p, {"time_s", "type"});
+    cmd.kind = t == "stop" ? CmdKind::kStop : t == "reset" ? CmdKind::kReset : t == "enable" ? CmdKind::kEnable : CmdKind::kDisable;
+  } else if (t == "estop") {
+    CheckKeys(c, p, {"time_s", "type", "pressed"});
+    cmd.kind = CmdKind::kEstop;
+    if (Find(c, "pressed") == nullptr) Fail(Join(p, "pressed"), "missing");
+    cmd.pressed = Bool(c, p, "pressed", false);
+  } else {
+    Fail(Join(p, "type"), "unknown command type \"" + t +
+                              "\" (voice, target, joystick, preset_save, preset_recall, stop, reset, enable, disable, estop)");
+  }
+  return cmd;
+}
+
+}  // namespace
+
+Scenario ParseScenario(const json& j, const std::string& file) {
+  CheckKeys(j, "", {"name", "description", "duration_s", "seed", "fulcrum_mm", "initial", "elbow",
+                    "rho_estimate_error_mm", "breathing", "bumps", "commands", "placement", "sync_hz",
+                    "telemetry_divider", "metrics", "log_period_ms"});
+  Scenario s;
+  s.file = file;
+  if (const json* n = Find(j, "name")) {
+    if (!n->is_string()) Fail("name", "must be a string");
+    s.name = n->get<std::string>();
+  }
+  if (const json* d = Find(j, "description")) {
+    if (!d->is_string()) Fail("description", "must be a string");
+  }
+  s.duration_s = Number(j, "", "duration_s", 0.01, 3600.0);
+  if (const json* sd = Find(j, "seed")) {
+    if (!sd->is_number_integer() || sd->get<int64_t>() < 0) Fail("seed", "must be a non-negative integer");
+    s.seed = sd->get<uint64_t>();
+  }
+  sim::ErmPlantConfig& pc = s.system.plant;
+  erm_master::ErmMasterConfig& mc = s.system.master;
+
+  const json* placement = Find(j, "placement");
+  s.random_placement = placement != nullptr;
+  if (!s.random_placement) {
+    pc.fulcrum_mm = Vec3(j, "", "fulcrum_mm", 2000.0);
+    const json* in = Find(j, "initial");
+    if (in == nullptr) Fail("initial", "missing");
+    CheckKeys(*in, "initial", {"alpha_deg", "beta_deg", "rho_mm"});
+    pc.alpha0_rad = Number(*in, "initial", "alpha_deg", -120.0, 120.0) * kDeg;
+    pc.beta0_rad = Number(*in, "initial", "beta_deg", -80.0, -1.0) * kDeg;
+    pc.rho0_mm = Number(*in, "initial", "rho_mm", 50.0, 390.0);
+  } else {
+    if (Find(j, "fulcrum_mm") || Find(j, "initial")) Fail("placement", "give either placement or fulcrum_mm/initial, not both");
+    CheckKeys(*placement, "placement", {"fulcrum_min_mm", "fulcrum_max_mm", "alpha_deg", "beta_deg", "rho_mm"});
+    const sim::ErmVec3 dmin{450.0, -250.0, 100.0}, dmax{750.0, 250.0, 250.0};
+    const sim::ErmVec3 fmin = Vec3(*placement, "placement", "fulcrum_min_mm", 2000.0, &dmin);
+    const sim::ErmVec3 fmax = Vec3(*placement, "placement", "fulcrum_max_mm", 2000.0, &dmax);
+    if (!(fmin.x <= fmax.x && fmin.y <= fmax.y && fmin.z <= fmax.z)) Fail("placement.fulcrum_max_mm", "below fulcrum_min_mm");
+    double alo, ahi, blo, bhi, rlo, rhi;
+    Range(*placement, "placement", "alpha_deg", -120.0, 120.0, -30.0, 30.0, &alo, &ahi);
+    Range(*placement, "placement", "beta_deg", -80.0, -1.0, -60.0, -35.0, &blo, &bhi);
+    Range(*placement, "placement", "rho_mm", 50.0, 390.0, 170.0, 230.0, &rlo, &rhi);
+    Rng rng{s.seed};
+    std::string why;
+    bool ok = false;
+    for (int k = 0; k < 1000 && !ok; ++k) {
+      pc.fulcrum_mm = {rng.Uniform(fmin.x, fmax.x), rng.Uniform(fmin.y, fmax.y), rng.Uniform(fmin.z, fmax.z)};
+      pc.alpha0_rad = rng.Uniform(alo, ahi) * kDeg;
+      pc.beta0_rad = rng.Uniform(blo, bhi) * kDeg;
+      pc.rho0_mm = rng.Uniform(rlo, rhi);
+      ok = PlacementOk(pc, &why);
+    }
+    if (!ok) Fail("placement", "no reachable placement in 1000 draws (" + why + ")");
+  }
+  if (const json* e = Find(j, "elbow")) {
+    if (!e->is_number_integer() || (e->get<int>() != 1 && e->get<int>() != -1)) Fail("elbow", "must be 1 or -1");
+    pc.elbow_sign = e->get<int>();
+  }
+  if (!s.random_placement) {
+    std::string why;
+    if (!PlacementOk(pc, &why)) Fail("fulcrum_mm", why);
+  }
+  s.rho_estimate_error_mm = NumberOr(j, "", "rho_estimate_error_mm", -100.0, 100.0, 0.0);
+  mc.controller.rho_initial_mm = static_cast<float>(pc.rho0_mm + s.rho_estimate_error_mm);
+
+  if (const json* b = Find(j, "breathing")) {
+    CheckKeys(*b, "breathing", {"amplitude_mm", "period_s", "direction", "phase_deg"});
+    pc.breathing.amplitude_mm = Number(*b, "breathing", "amplitude_mm", 0.0, 30.0);
+    pc.breathing.period_s = Number(*b, "breathing", "period_s", 0.5, 60.0);
+    const sim::ErmVec3 up{0.0, 0.0, 1.0};
+    pc.breathing.direction = Vec3(*b, "breathing", "direction", 1e6, &up);
+    if (sim::ErmNorm(pc.breathing.direction) < 1e-9) Fail("breathing.direction", "must not be zero");
+    pc.breathing.phase_rad = NumberOr(*b, "breathing", "phase_deg", -360.0, 360.0, 0.0) * kDeg;
+  }
+  if (const json* bs = Find(j, "bumps")) {
+    if (!bs->is_array()) Fail("bumps", "must be an array");
+    if (bs->size() > sim::kErmMaxBumps) Fail("bumps", "at most " + std::to_string(sim::kErmMaxBumps) + " bumps");
+    for (size_t i = 0; i < bs->size(); ++i) {
+      const std::string p = "bumps[" + std::to_string(i) + "]";
+      const json& b = (*bs)[i];
+      CheckKeys(b, p, {"time_s", "displacement_mm", "rise_time_s"});
+      sim::ErmBump& bump = pc.bumps[i];
+      bump.time_s = Number(b, p, "time_s", 0.0, 3600.0);
+      bump.displacement_mm = Vec3(b, p, "displacement_mm", 50.0);
+      bump.rise_time_s = NumberOr(b, p, "rise_time_s", 0.0, 10.0, 0.0);
+    }
+    pc.bump_count = bs->size();
+  }
+  const double sync_hz = NumberOr(j, "", "sync_hz", 100.0, 2000.0, 500.0);
+  mc.sync_period_us = static_cast<uint32_t>(std::lround(1e6 / sync_hz));
+  if (mc.sync_period_us % sim::kErmSystemTickUs != 0) Fail("sync_hz", "the SYNC period must be a multiple of 100 us");
+  mc.telemetry_divider = static_cast<uint8_t>(NumberOr(j, "", "telemetry_divider", 1.0, 240.0, 10.0));
+  if (const json* m = Find(j, "metrics")) {
+    CheckKeys(*m, "metrics", {"hold_after_s", "settle_band_deg"});
+    s.hold_after_s = NumberOr(*m, "metrics", "hold_after_s", 0.0, 3600.0, -1.0);
+    s.settle_band_deg = NumberOr(*m, "metrics", "settle_band_deg", 0.001, 10.0, 0.1);
+  }
+  s.log_period_us = static_cast<uint32_t>(std::lround(NumberOr(j, "", "log_period_ms", 0.1, 1000.0, 1.0) * 1000.0));
+  s.log_period_us = (s.log_period_us / sim::kErmSystemTickUs) * sim::kErmSystemTickUs;
+  if (s.log_period_us == 0) s.log_period_us = sim::kErmSystemTickUs;
+
+  const json* cmds = Find(j, "commands");
+  if (cmds == nullptr) Fail("commands", "missing");
+  if (!cmds->is_array()) Fail("commands", "must be an array");
+  double last_t = 0.0;
+  for (size_t i = 0; i < cmds->size(); ++i) {
+    const std::string p = "commands[" + std::to_string(i) + "]";
+    ScenarioCommand c = ParseCommand((*cmds)[i], p);
+    if (c.time_s < last_t) Fail(Join(p, "time_s"), "commands must be in time order");
+    if (c.time_s > s.duration_s) Fail(Join(p, "time_s"), "after the end of the scenario (duration_s)");
+    last_t = c.time_s;
+    s.commands.push_back(c);
+  }
+  return s;
+}
+
+Scenario LoadScenarioFile(const std::string& path, int64_t seed_override) {
+  std::ifstream in(path);
+  if (!in) throw ScenarioError{path + ": cannot open"};
+  json j;
+  try {
+    j = json::parse(in);
+  } catch (const json::parse_error& e) {
+    throw ScenarioError{path + ": not valid JSON: " + e.what()};
+  }
+  if (seed_override >= 0 && j.is_object()) j["seed"] = seed_override;
+  return ParseScenario(j, path);
+}
+
+float ComputedWorstCaseLoad(double sync_hz, int telemetry_divider, double heartbeat_hz) {
+  // Per SYNC period: SYNC (0 bytes), 3 drive RPDO1 (6 bytes: controlword + target), 3 drive
+  // TPDO1 (6 bytes: statusword + position), the wrist TPDO1 (8 bytes).
+  const uint8_t cyclic[] = {0, 6, 6, 6, 6, 6, 6, 8};
+  double bits = 0.0;
+  for (uint8_t d : cyclic) bits += sim::CanFrameBitsWorstCase(d) * sync_hz;
+  // Telemetry: two 8-byte PDOs every telemetry_divider-th period.
+  bits += 2.0 * sim::CanFrameBitsWorstCase(8) * sync_hz / telemetry_divider;
+  // Heartbeats (1 byte) of the five nodes.
+  bits += 5.0 * sim::CanFrameBitsWorstCase(1) * heartbeat_hz;
+  return static_cast<float>(bits / 1e6);
+}
+
+namespace {
+
+erm_master::HostCommand ToHost(const ScenarioCommand& c, uint8_t seq, const sim::ErmSystem& sys) {
+  using erm_master::HostCommand;
+  using erm_master::HostCommandType;
+  switch (c.kind) {
+    case CmdKind::kVoice: return HostCommand::Voice(seq, c.voice);
+    case CmdKind::kTarget: {
+      // Absent coordinates keep the present target (the host's HMI shows it).
+      const erm::ErmControllerState& st = sys.master().controller().state();
+      double a = st.axis[erm::kAlpha].target / kDeg, b = st.axis[erm::kBeta].target / kDeg;
+      double r = st.axis[erm::kRho].target;
+      if (c.relative) {
+        a += c.alpha_deg;
+        b += c.beta_deg;
+        r += c.rho_mm;
+      } else {
+        if (c.has_alpha) a = c.alpha_deg;
+        if (c.has_beta) b = c.beta_deg;
+        if (c.has_rho) r = c.rho_mm;
+      }
+      return HostCommand::Target(seq, static_cast<float>(a), static_cast<float>(b), static_cast<float>(r));
+    }
+    case CmdKind::kPresetSave: return HostCommand::PresetSave(seq, static_cast<uint8_t>(c.slot));
+    case CmdKind::kPresetRecall: return HostCommand::PresetRecall(seq, static_cast<uint8_t>(c.slot));
+    case CmdKind::kStop: return HostCommand::Simple(seq, HostCommandType::kStop);
+    case CmdKind::kReset: return HostCommand::Simple(seq, HostCommandType::kFaultReset);
+    case CmdKind::kEnable: return HostCommand::Simple(seq, HostCommandType::kEnable);
+    case CmdKind::kDisable: return HostCommand::Simple(seq, HostCommandType::kDisable);
+    default: return HostCommand::Simple(seq, HostCommandType::kStop);
+  }
+}
+
+int8_t Deflection(double v) { return static_cast<int8_t>(std::lround(std::fmax(-1.0, std::fmin(1.0, v)) * 127.0)); }
+
+bool IsMotion(CmdKind k) {
+  return k == CmdKind::kVoice || k == CmdKind::kTarget || k == CmdKind::kJoystick || k == CmdKind::kPresetRecall;
+}
+
+json Spherical(double a_rad, double b_rad, double rho) {
+  return json{{"alpha_deg", a_rad / kDeg}, {"beta_deg", b_rad / kDeg}, {"rho_mm", rho}};
+}
+
+void FaultList(const fw::FaultLatch& l, const std::string& prefix, json* out) {
+  for (int n = 1; n <= fw::kMaxFaultNumber; ++n) {
+    const fw::Fault f = static_cast<fw::Fault>(n);
+    if (l.Active(f)) out->push_back(prefix + fw::FaultName(f));
+  }
+}
+
+const char* kCsvHeader =
+    "t_s,alpha_desired_deg,alpha_required_deg,alpha_measured_deg,alpha_true_deg,"
+    "beta_desired_deg,beta_required_deg,beta_measured_deg,beta_true_deg,"
+    "rho_desired_mm,rho_required_mm,rho_measured_mm,rho_true_mm,rho_estimate_mm,"
+    "d1_setpoint_mm,theta2_setpoint_deg,theta3_setpoint_deg,d1_mm,theta2_deg,theta3_deg,"
+    "duty_d1,duty_theta2,duty_theta3,controller_mode,master_state,target_alpha_deg,target_beta_deg,target_rho_mm\n";
+
+}  // namespace
+
+RunResult RunScenario(const Scenario& s, const RunOptions& o) {
+  RunResult r;
+  r.metrics = sim::ErmMetrics(s.settle_band_deg, s.hold_after_s);
+  sim::HostCycleCounter cycles;
+  auto sys = std::make_unique<sim::ErmSystem>(s.system, o.time_tasks ? &cycles : nullptr);
+  const auto wall0 = std::chrono::steady_clock::now();
+  const uint64_t end_us = static_cast<uint64_t>(std::llround(s.duration_s * 1e6));
+  const uint64_t joy_repeat_us = static_cast<uint64_t>(std::llround(s.joystick_repeat_s * 1e6));
+  size_t next = 0;
+  bool joy_active = false;
+  ScenarioCommand joy;
+  uint64_t joy_end_us = 0, joy_next_us = 0;
+  bool running = false;
+  uint64_t bus_bits0 = 0, bus_t0 = 0;
+  if (o.csv != nullptr) *o.csv << kCsvHeader;
+  char line[640];
+
+  while (sys->now_us() < end_us) {
+    const uint64_t now = sys->now_us();
+    const double t = static_cast<double>(now) * 1e-6;
+    while (next < s.commands.size() && static_cast<uint64_t>(std::llround(s.commands[next].time_s * 1e6)) <= now) {
+      const ScenarioCommand& c = s.commands[next++];
+      if (IsMotion(c.kind)) r.metrics.OnMotionCommand(t);
+      if (c.kind == CmdKind::kEstop) {
+        sys->estop().Drive(c.pressed);
+      } else if (c.kind == CmdKind::kJoystick) {
+        joy = c;
+        joy_active = true;
+        joy_end_us = now + static_cast<uint64_t>(std::llround(c.duration_s * 1e6));
+        joy_next_us = now;
+      } else {
+        if (c.kind == CmdKind::kStop) joy_active = false;
+        sys->SendHost(ToHost(c, sys->NextSeq(), *sys));
+      }
+    }
+    if (joy_active && now >= joy_next_us) {
+      const bool held = now < joy_end_us;
+      sys->SendHost(erm_master::HostCommand::Joystick(sys->NextSeq(), Deflection(held ? joy.joy_alpha : 0.0),
+                                                      Deflection(held ? joy.joy_beta : 0.0),
+                                                      Deflection(held ? joy.joy_rho : 0.0), held));
+      joy_next_us = now + joy_repeat_us;
+      if (!held) joy_active = false;
+    }
+    sys->Step();
+
+    const bool run_now = sys->master().state() == erm_master::MasterState::kRun;
+    if (run_now && !running && r.run_start_s < 0.0) {
+      r.run_start_s = sys->time_s();
+      bus_bits0 = sys->bus().stats().bits;
+      bus_t0 = sys->now_us();
+    }
+    running = running || run_now;
+    if (running && sys->now_us() % s.log_period_us == 0) {
+      const erm::ErmControllerState& st = sys->master().controller().state();
+      const sim::ErmSpherical tr = sys->plant().TrueSpherical();
+      sim::ErmMetricsSample m;
+      m.t_s = sys->time_s();
+      m.alpha_rad = tr.alpha_rad;
+      m.beta_rad = tr.beta_rad;
+      m.rho_mm = tr.rho_mm;
+      m.target_alpha_rad = st.axis[erm::kAlpha].target;
+      m.target_beta_rad = st.axis[erm::kBeta].target;
+      m.desired_rho_mm = st.axis[erm::kRho].desired;
+      m.replans = st.replans;
+      m.holding = st.mode == erm::ErmMode::kHold;
+      r.metrics.Add(m);
+      if (o.csv != nullptr) {
+        const erm::ErmOutputs& out = sys->master().last_outputs();
+        const double R = 1.0 / kDeg;
+        std::snprintf(line, sizeof line,
+                      "%.4f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.5f,%.5f,%.4f,%.5f,"
+                      "%.5f,%.4f,%.4f,%.4f,%d,%d,%.5f,%.5f,%.4f\n",
+                      m.t_s, st.axis[erm::kAlpha].desired * R, st.axis[erm::kAlpha].planned * R,
+                      st.alpha_measured * R, tr.alpha_rad * R, st.axis[erm::kBeta].desired * R,
+                      st.axis[erm::kBeta].planned * R, st.beta_measured * R, tr.beta_rad * R,
+                      static_cast<double>(st.axis[erm::kRho].desired), static_cast<double>(st.axis[erm::kRho].planned),
+                      static_cast<double>(st.axis[erm::kRho].measured), tr.rho_mm, static_cast<double>(st.rls.rho_mm),
+                      static_cast<double>(out.position.d1_mm), out.position.theta2_rad * R,
+                      out.position.theta3_rad * R, sys->plant().JointPosition(sim::ErmJoint::kD1),
+                      sys->plant().JointPosition(sim::ErmJoint::kTheta2) * R,
+                      sys->plant().JointPosition(sim::ErmJoint::kTheta3) * R,
+                      static_cast<double>(sys->Duty(sim::ErmJoint::kD1)),
+                      static_cast<double>(sys->Duty(sim::ErmJoint::kTheta2)),
+                      static_cast<double>(sys->Duty(sim::ErmJoint::kTheta3)), static_cast<int>(st.mode),
+                      static_cast<int>(sys->master().state()), st.axis[erm::kAlpha].target * R,
+                      st.axis[erm::kBeta].target * R, static_cast<double>(st.axis[erm::kRho].target));
+        *o.csv << line;
+      }
+    }
+  }
+  r.metrics.Finish();
+  r.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  r.sim_time_s = sys->time_s();
+  if (r.run_start_s >= 0.0) {
+    r.bus_load = sim::CanBusLoad(sys->bus().stats().bits - bus_bits0, sys->now_us() - bus_t0, 1000000u);
+  }
+
+  const erm::ErmControllerState& st = sys->master().controller().state();
+  const sim::ErmSpherical tr = sys->plant().TrueSpherical();
+  const sim::ErmMoveResult last = r.metrics.LastMove();
+  json& j = r.summary;
+  j["scenario"] = s.name;
+  j["final"] = Spherical(tr.alpha_rad, tr.beta_rad, tr.rho_mm);
+  j["target"] = Spherical(st.axis[erm::kAlpha].target, st.axis[erm::kBeta].target, st.axis[erm::kRho].target);
+  j["settle_time_s"] = last.reached ? json(last.settle_time_s) : json(nullptr);
+  j["max_alpha_dev_deg"] = r.metrics.max_alpha_dev_deg();
+  j["max_beta_dev_deg"] = r.metrics.max_beta_dev_deg();
+  j["rms_alpha_dev_deg"] = r.metrics.rms_alpha_dev_deg();
+  j["rms_beta_dev_deg"] = r.metrics.rms_beta_dev_deg();
+  j["hold_samples"] = r.metrics.hold_samples();
+  j["max_insertion_error_mm"] = r.metrics.max_insertion_error_mm();
+  j["peak_speed_fraction"] = sys->plant().PeakSpeedFraction();
+  j["saturated"] = sys->plant().Saturated();
+  j["rho_estimate_mm"] = st.rls.rho_mm;
+  j["rho_true_mm"] = tr.rho_mm;
+  json faults = json::array();
+  FaultList(sys->master().faults(), "", &faults);
+  for (int i = 0; i < 3; ++i) FaultList(sys->drive(i).faults(), "drive" + std::to_string(sim::kErmDriveIds[i]) + ":", &faults);
+  j["faults"] = faults;
+  uint32_t overruns = 0;
+  json tasks = json::object();
+  for (int k = 0; k < sim::kErmTaskCount; ++k) {
+    const sim::ErmTaskStats& ts = sys->task(static_cast<sim::ErmTask>(k));
+    overruns += ts.overruns;
+    tasks[sim::ErmTaskName(static_cast<sim::ErmTask>(k))] = {
+        {"max_cycles", ts.max_cycles},
+        {"mean_cycles", ts.runs == 0 ? 0.0 : static_cast<double>(ts.total_cycles) / ts.runs},
+        {"overruns", ts.overruns}};
+  }
+  j["overruns"] = overruns;
+  j["tasks"] = tasks;
+  j["task_cycle_unit"] = "host_ns";
+  json moves = json::array();
+  for (int i = 0; i < r.metrics.move_count(); ++i) {
+    const sim::ErmMoveResult& m = r.metrics.move(i);
+    moves.push_back({{"command_s", m.command_s},
+                     {"reached", m.reached},
+                     {"settle_time_s", m.reached ? json(m.settle_time_s) : json(nullptr)},
+                     {"kind", m.beta_move ? "beta" : m.alpha_move ? "alpha" : "other"},
+                     {"max_alpha_dev_deg", m.max_alpha_dev_deg},
+                     {"max_beta_dev_deg", m.max_beta_dev_deg}});
+  }
+  j["moves"] = moves;
+  j["all_moves_reached"] = r.metrics.AllMovesReached();
+  const erm_master::MasterCounters& mcn = sys->master().counters();
+  j["host"] = {{"commands_sent", sys->host().commands_sent},
+               {"accepted", mcn.host_accepted},
+               {"rejected", mcn.host_rejected},
+               {"last_rejection", fw::FaultName(sys->master().last_rejection())},
+               {"telemetry_frames", sys->host().pose_frames + sys->host().status_frames}};
+  j["master_state"] = erm_master::MasterStateName(sys->master().state());
+  j["run_start_s"] = r.run_start_s;
+  j["placement"] = {{"fulcrum_mm", {s.system.plant.fulcrum_mm.x, s.system.plant.fulcrum_mm.y, s.system.plant.fulcrum_mm.z}},
+                    {"initial", Spherical(s.system.plant.alpha0_rad, s.system.plant.beta0_rad, s.system.plant.rho0_mm)},
+                    {"seed", s.seed}};
+  const double sync_hz = 1e6 / s.system.master.sync_period_us;
+  j["can_bus_load"] = {{"measured", r.bus_load},
+                       {"computed_worst_case",
+                        ComputedWorstCaseLoad(sync_hz, s.system.master.telemetry_divider,
+                                              1000.0 / s.system.master.node_heartbeat_ms)},
+                       {"sync_hz", sync_hz}};
+  j["sim_time_s"] = r.sim_time_s;
+  j["wall_time_s"] = r.wall_time_s;
+  r.commands_refused = mcn.host_rejected;
+  return r;
+}
+
+}  // namespace erm_sim

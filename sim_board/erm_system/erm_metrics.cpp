@@ -1,0 +1,119 @@
+#include "sim_board/erm_system/erm_metrics.hpp"
+
+#include <cmath>
+
+namespace sim {
+
+void ErmMetrics::OnMotionCommand(double t_s) {
+  if (in_window_) CloseMove();
+  if (move_count_ >= kMaxMoves) return;  // beyond capacity: not judged
+  ErmMoveResult& m = moves_[move_count_++];
+  m = ErmMoveResult{};
+  m.command_s = t_s;
+  in_window_ = true;
+  in_move_ = true;
+  classified_ = false;
+  // The targets the command may change are those in force now.
+  cmd_target_alpha_ = last_target_alpha_;
+  cmd_target_beta_ = last_target_beta_;
+  last_violation_s_ = -1.0;
+}
+
+void ErmMetrics::Add(const ErmMetricsSample& s) {
+  if (last_t_ > 0.0 || dt_ > 0.0) dt_ = s.t_s - last_t_;
+  if (dt_ <= 0.0) dt_ = 1e-3;
+  last_t_ = s.t_s;
+  if (!have_targets_) {
+    cmd_target_alpha_ = s.target_alpha_rad;
+    cmd_target_beta_ = s.target_beta_rad;
+    have_targets_ = true;
+  }
+  last_target_alpha_ = s.target_alpha_rad;
+  last_target_beta_ = s.target_beta_rad;
+
+  const double ea = std::fabs(s.alpha_rad - s.target_alpha_rad);
+  const double eb = std::fabs(s.beta_rad - s.target_beta_rad);
+  const bool in_band = ea <= band_rad_ && eb <= band_rad_;
+  last_in_band_ = in_band;
+
+  if (in_window_) {
+    ErmMoveResult& m = moves_[move_count_ - 1];
+    if (!in_band) last_violation_s_ = s.t_s;
+    if (!classified_) {
+      // The wire carries 0.01 deg: a coordinate "kept" by the host may move by one LSB.
+      constexpr double kChanged = 0.05 * kDegToRad;
+      const bool da = std::fabs(s.target_alpha_rad - cmd_target_alpha_) > kChanged;
+      const bool db = std::fabs(s.target_beta_rad - cmd_target_beta_) > kChanged;
+      if (da || db) {
+        m.beta_move = db && !da;
+        m.alpha_move = da && !db;
+        classified_ = true;
+      }
+    }
+    if (in_move_) {
+      if (m.beta_move) {
+        const double d = ea * kRadToDeg;
+        if (d > m.max_alpha_dev_deg) m.max_alpha_dev_deg = d;
+        if (d > max_alpha_dev_deg_) max_alpha_dev_deg_ = d;
+      }
+      if (m.alpha_move) {
+        const double d = eb * kRadToDeg;
+        if (d > m.max_beta_dev_deg) m.max_beta_dev_deg = d;
+        if (d > max_beta_dev_deg_) max_beta_dev_deg_ = d;
+      }
+      // The move is over once the controller holds and the angles are in the band.
+      if (s.holding && in_band && s.t_s > m.command_s) {
+        in_move_ = false;
+        if (converged_s_ < 0.0) converged_s_ = s.t_s;
+      }
+    }
+  }
+
+  const double conv = hold_after_s_ >= 0.0 ? hold_after_s_ : converged_s_;
+  if (s.holding && !in_move_ && conv >= 0.0 && s.t_s >= conv) {
+    sum_a2_ += ea * ea;
+    sum_b2_ += eb * eb;
+    ++hold_n_;
+  }
+
+  if (!have_ref_ || s.replans != ref_replans_) {
+    have_ref_ = true;
+    ref_replans_ = s.replans;
+    ref_rho_true_ = s.rho_mm;
+    ref_rho_d_ = s.desired_rho_mm;
+  }
+  const double ins = std::fabs((s.rho_mm - ref_rho_true_) - (s.desired_rho_mm - ref_rho_d_));
+  if (ins > max_insertion_mm_) max_insertion_mm_ = ins;
+}
+
+void ErmMetrics::CloseMove() {
+  if (!in_window_) return;
+  ErmMoveResult& m = moves_[move_count_ - 1];
+  m.reached = last_in_band_ && !in_move_;
+  if (m.reached) {
+    m.settle_time_s = last_violation_s_ < 0.0 ? 0.0 : last_violation_s_ + dt_ - m.command_s;
+  } else {
+    m.settle_time_s = -1.0;
+  }
+  in_window_ = false;
+  in_move_ = false;
+}
+
+void ErmMetrics::Finish() { CloseMove(); }
+
+bool ErmMetrics::AllMovesReached() const {
+  for (int i = 0; i < move_count_; ++i) {
+    if (!moves_[i].reached) return false;
+  }
+  return true;
+}
+
+double ErmMetrics::rms_alpha_dev_deg() const {
+  return hold_n_ == 0 ? 0.0 : std::sqrt(sum_a2_ / hold_n_) * kRadToDeg;
+}
+
+double ErmMetrics::rms_beta_dev_deg() const {
+  return hold_n_ == 0 ? 0.0 : std::sqrt(sum_b2_ / hold_n_) * kRadToDeg;
+}
+
+}  // namespace sim

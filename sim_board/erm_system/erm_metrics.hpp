@@ -1,0 +1,102 @@
+#pragma once
+// Scenario metrics of the ERM closed loop, judged on the plant's ground truth (true alpha,
+// beta, rho about the true fulcrum) against the controller's targets.  Plain C++, fixed sizes.
+//
+// Definitions (also in sim_board/scenarios/README.md):
+//   move        from a motion command (OnMotionCommand) until the controller is holding again
+//               and both true angles are within settle_band of the targets.
+//   settle      per move: time from its command to the last sample at which the error of
+//               alpha or beta exceeded settle_band before the end of the move's window (the
+//               next motion command or the end of the run), plus one sample; "reached" if the
+//               error is within the band at the end of the window.
+//   beta move   the command changed the beta target and not the alpha target (and the other
+//               way round): max |alpha - alpha target| over a beta move's samples is
+//               max_alpha_dev (and max_beta_dev over alpha moves).
+//   holding     the controller is in hold, no move is in progress, and the estimator has
+//               converged (from the end of the first move, or from hold_after_s if given):
+//               RMS of the true angle minus its target.
+//   insertion   the physical depth change since the last re-plan against the change the
+//               desired rho trajectory asked for: |(rho_true - rho_true_0) - (rho_d - rho_d_0)|.
+#include <cstdint>
+
+namespace sim {
+
+struct ErmMetricsSample {
+  double t_s = 0.0;
+  double alpha_rad = 0.0;  // true
+  double beta_rad = 0.0;
+  double rho_mm = 0.0;
+  double target_alpha_rad = 0.0;  // controller's targets
+  double target_beta_rad = 0.0;
+  double desired_rho_mm = 0.0;    // controller's desired rho (planning fulcrum)
+  uint32_t replans = 0;           // controller re-plan counter
+  bool holding = false;           // controller in hold
+};
+
+struct ErmMoveResult {
+  double command_s = 0.0;
+  double settle_time_s = -1.0;  // < 0: not reached
+  bool reached = false;
+  bool beta_move = false;
+  bool alpha_move = false;
+  double max_alpha_dev_deg = 0.0;
+  double max_beta_dev_deg = 0.0;
+};
+
+class ErmMetrics {
+ public:
+  static constexpr int kMaxMoves = 64;
+
+  explicit ErmMetrics(double settle_band_deg = 0.1, double hold_after_s = -1.0)
+      : band_rad_(settle_band_deg * kDegToRad), hold_after_s_(hold_after_s) {}
+
+  // A motion command was sent at t_s (voice, target, joystick, preset recall, stop).
+  void OnMotionCommand(double t_s);
+  void Add(const ErmMetricsSample& s);
+  // Closes the last move's window.
+  void Finish();
+
+  int move_count() const { return move_count_; }
+  const ErmMoveResult& move(int i) const { return moves_[i < 0 || i >= kMaxMoves ? 0 : i]; }
+  // The last move (a default, unreached result if there was none).
+  ErmMoveResult LastMove() const { return move_count_ > 0 ? moves_[move_count_ - 1] : ErmMoveResult{}; }
+  bool AllMovesReached() const;
+  double max_alpha_dev_deg() const { return max_alpha_dev_deg_; }
+  double max_beta_dev_deg() const { return max_beta_dev_deg_; }
+  double rms_alpha_dev_deg() const;
+  double rms_beta_dev_deg() const;
+  uint32_t hold_samples() const { return hold_n_; }
+  double max_insertion_error_mm() const { return max_insertion_mm_; }
+  double converged_from_s() const { return converged_s_; }
+
+  static constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
+  static constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
+
+ private:
+  void CloseMove();
+
+  double band_rad_;
+  double hold_after_s_;
+  ErmMoveResult moves_[kMaxMoves];
+  int move_count_ = 0;
+  bool in_window_ = false;     // a move's window is open (until the next command)
+  bool in_move_ = false;       // the move itself is in progress
+  bool classified_ = false;
+  double cmd_target_alpha_ = 0.0, cmd_target_beta_ = 0.0;
+  bool have_targets_ = false;
+  double last_target_alpha_ = 0.0, last_target_beta_ = 0.0;
+  double last_violation_s_ = -1.0;
+  double last_t_ = 0.0, dt_ = 0.0;
+  bool last_in_band_ = false;
+  double max_alpha_dev_deg_ = 0.0;
+  double max_beta_dev_deg_ = 0.0;
+  double converged_s_ = -1.0;
+  double sum_a2_ = 0.0, sum_b2_ = 0.0;
+  uint32_t hold_n_ = 0;
+  bool have_ref_ = false;
+  uint32_t ref_replans_ = 0;
+  double ref_rho_true_ = 0.0, ref_rho_d_ = 0.0;
+  double max_insertion_mm_ = 0.0;
+};
+
+}  // namespace sim

@@ -1,0 +1,206 @@
+#include "sim_board/erm_system/erm_system.hpp"
+
+#include <cstring>
+
+namespace sim {
+
+namespace {
+
+uint32_t FloatBits(float v) {
+  uint32_t u = 0;
+  std::memcpy(&u, &v, sizeof u);
+  return u;
+}
+
+void AddGains(erm_master::DriveSetup* d, const ErmDriveGains& g) {
+  const float v[4] = {g.kp, g.ki, g.kd, g.kff};
+  for (uint8_t i = 0; i < 4 && d->extra_count < erm_master::kMaxExtraSdo; ++i) {
+    erm_master::SdoWrite& w = d->extra[d->extra_count++];
+    w.index = 0x2000;
+    w.sub = static_cast<uint8_t>(i + 1);
+    w.size = 4;
+    w.value = FloatBits(v[i]);
+  }
+}
+
+}  // namespace
+
+ErmDriveGains ErmDefaultDriveGains(ErmJoint j) {
+  ErmDriveGains g;
+  if (j == ErmJoint::kD1) {
+    // 3 duty/mm, 30 duty/(mm s); feed-forward: full duty is 30.7 mm/s.
+    g.kp = 3000.0F;
+    g.ki = 30000.0F;
+    g.kd = 0.0F;
+    g.kff = 1000.0F / 30.7F;
+  } else {
+    // Full duty is 9.65 rad/s at the joint; kff carries kd too because the D term acts on the
+    // measured rate (it would brake by kd * v on a ramp).
+    g.kp = 60.0F;
+    g.ki = 600.0F;
+    g.kd = 1.5F;
+    g.kff = 1.0F / 9.65F + 1.5F;
+  }
+  return g;
+}
+
+const char* ErmTaskName(ErmTask t) {
+  switch (t) {
+    case kTaskMaster: return "master";
+    case kTaskDriveD1: return "drive_d1";
+    case kTaskDriveTheta2: return "drive_theta2";
+    case kTaskDriveTheta3: return "drive_theta3";
+    case kTaskWrist: return "wrist";
+    case kTaskPlant: return "plant";
+    default: return "?";
+  }
+}
+
+canopen::DriveNodeConfig ErmSystem::DriveConfigFor(const ErmSystemConfig& c, const ErmPlant& p, ErmJoint j) {
+  canopen::DriveNodeConfig d;
+  const int i = static_cast<int>(j);
+  d.node_id = kErmDriveIds[i];
+  d.serial = d.node_id;
+  d.hw.loop_hz = 1e6F / static_cast<float>(kErmSystemTickUs);
+  d.hw.encoder.counts_per_motor_rev = 2000;
+  d.hw.encoder.gear_ratio = static_cast<float>(c.plant.gear_ratio);
+  d.hw.encoder.max_delta_counts = 150;  // 1060 rad/s at 10 kHz is 34 counts a tick
+  // The raw counter reads 0 at the initial pose: the homing result makes positions absolute.
+  d.hw.encoder.offset_counts = -p.StartCounts(j);
+  d.hw.integral_limit = c.integral_limit;
+  if (j == ErmJoint::kD1) {
+    d.hw.encoder.units_per_output_rev = static_cast<float>(c.plant.lead_mm_per_rev) * 1e-3F;  // m
+    d.hw.hard_limit_margin = 0.005F;
+  } else {
+    d.hw.encoder.units_per_output_rev = 6.2831853F;
+    d.hw.hard_limit_margin = 0.05F;
+    d.hw.d_cutoff_hz = c.theta_d_cutoff_hz;
+  }
+  return d;
+}
+
+erm_master::ErmMasterConfig ErmSystem::MasterConfigFor(const ErmSystemConfig& c) {
+  erm_master::ErmMasterConfig m = c.master;
+  m.node_id = kErmMasterId;
+  m.wrist_id = kErmWristId;
+  for (int i = 0; i < 3; ++i) {
+    m.drives[i].node_id = kErmDriveIds[i];
+    if (c.add_default_gains) AddGains(&m.drives[i], ErmDefaultDriveGains(static_cast<ErmJoint>(i)));
+  }
+  return m;
+}
+
+ErmSystem::ErmSystem(const ErmSystemConfig& config, const hal::CycleCounter* cycles)
+    : config_(config),
+      cycles_(cycles),
+      plant_(config.plant),
+      drive_d1_(DriveConfigFor(config, plant_, ErmJoint::kD1), &port_drive_[0],
+                &plant_.Joint(ErmJoint::kD1).encoder, &plant_.Joint(ErmJoint::kD1).pwm,
+                &plant_.Joint(ErmJoint::kD1).brake),
+      drive_t2_(DriveConfigFor(config, plant_, ErmJoint::kTheta2), &port_drive_[1],
+                &plant_.Joint(ErmJoint::kTheta2).encoder, &plant_.Joint(ErmJoint::kTheta2).pwm,
+                &plant_.Joint(ErmJoint::kTheta2).brake),
+      drive_t3_(DriveConfigFor(config, plant_, ErmJoint::kTheta3), &port_drive_[2],
+                &plant_.Joint(ErmJoint::kTheta3).encoder, &plant_.Joint(ErmJoint::kTheta3).pwm,
+                &plant_.Joint(ErmJoint::kTheta3).brake),
+      drives_{&drive_d1_, &drive_t2_, &drive_t3_},
+      wrist_(kErmWristId, &port_wrist_),
+      master_(MasterConfigFor(config), &port_master_, &estop_) {
+  bus_.Attach(&port_master_);
+  for (auto& p : port_drive_) bus_.Attach(&p);
+  bus_.Attach(&port_wrist_);
+  bus_.Attach(&port_host_);
+  // The host listens to the master's telemetry only (SYNC and PDOs are not its business).
+  const CanFilter telemetry[2] = {{static_cast<uint16_t>(erm_master::kTelemetryPoseCobBase + kErmMasterId), 0x7FF},
+                                  {static_cast<uint16_t>(erm_master::kTelemetryStatusCobBase + kErmMasterId), 0x7FF}};
+  port_host_.SetFilters(telemetry, 2);
+  FeedWrist();
+  const uint64_t now = clock_.NowMicros();
+  master_.Boot(now);
+  for (canopen::DriveNode* d : drives_) d->Boot(now);
+  wrist_.Boot(now);
+}
+
+template <typename F>
+void ErmSystem::Timed(ErmTask t, F&& f) {
+  if (cycles_ == nullptr) {
+    f();
+    return;
+  }
+  const uint32_t c0 = cycles_->Cycles();
+  f();
+  const uint32_t c = cycles_->Cycles() - c0;  // wraps correctly on a 32-bit counter
+  ErmTaskStats& s = tasks_[t];
+  s.last_cycles = c;
+  if (c > s.max_cycles) s.max_cycles = c;
+  s.total_cycles += c;
+  ++s.runs;
+  const uint64_t budget = static_cast<uint64_t>(cycles_->CyclesPerSecond()) * kErmSystemTickUs / 1000000u;
+  if (c > budget) ++s.overruns;
+}
+
+void ErmSystem::FeedWrist() {
+  wrist_.SetAngles(static_cast<float>(plant_.WristEncoderAngle(ErmWristJoint::kTheta4)),
+                   static_cast<float>(plant_.WristEncoderAngle(ErmWristJoint::kTheta5)));
+}
+
+void ErmSystem::Step() {
+  const uint64_t now = clock_.NowMicros();
+  Timed(kTaskMaster, [&] { master_.Step(now); });
+  Timed(kTaskDriveD1, [&] { drive_d1_.Step(now); });
+  Timed(kTaskDriveTheta2, [&] { drive_t2_.Step(now); });
+  Timed(kTaskDriveTheta3, [&] { drive_t3_.Step(now); });
+  Timed(kTaskWrist, [&] { wrist_.Step(now); });
+  Timed(kTaskPlant, [&] { plant_.Step(static_cast<double>(kErmSystemTickUs) * 1e-6); });
+  FeedWrist();
+  DrainHost();
+  clock_.Advance(kErmSystemTickUs);
+}
+
+void ErmSystem::RunUntil(uint64_t t_us) {
+  while (clock_.NowMicros() < t_us) Step();
+}
+
+bool ErmSystem::RunUntilRunning(uint64_t max_us) {
+  const uint64_t end = clock_.NowMicros() + max_us;
+  while (master_.state() != erm_master::MasterState::kRun && clock_.NowMicros() < end) Step();
+  return master_.state() == erm_master::MasterState::kRun;
+}
+
+void ErmSystem::DrainHost() {
+  hal::CanFrame f;
+  while (port_host_.Receive(&f)) {
+    if (erm_master::DecodeTelemetryPose(f, kErmMasterId, &host_.pose) == erm_master::TelemetryDecode::kOk) {
+      host_.have_pose = true;
+      ++host_.pose_frames;
+    } else if (erm_master::DecodeTelemetryStatus(f, kErmMasterId, &host_.status) ==
+               erm_master::TelemetryDecode::kOk) {
+      host_.have_status = true;
+      ++host_.status_frames;
+    } else {
+      ++host_.other_frames;
+    }
+  }
+}
+
+bool ErmSystem::SendHost(const erm_master::HostCommand& c) {
+  const bool ok = port_host_.Send(erm_master::EncodeHostCommand(kErmMasterId, c));
+  if (ok) {
+    ++host_.commands_sent;
+  } else {
+    ++host_.send_failed;
+  }
+  return ok;
+}
+
+uint8_t ErmSystem::NextSeq() {
+  seq_ = static_cast<uint8_t>(seq_ == 255 ? 1 : seq_ + 1);
+  return seq_;
+}
+
+float ErmSystem::Duty(ErmJoint j) const {
+  const SimPwm& p = plant_.Joint(j).pwm;
+  return p.Enabled() ? p.duty() : 0.0F;
+}
+
+}  // namespace sim
