@@ -106,7 +106,9 @@ struct Rig {
       plant.Step(1e-4);
       FeedWrist();
       hal::CanFrame f;
-      while (p_host.Receive(&f)) host_rx.push_back(f);
+      while (p_host.Receive(&f)) {
+        if (record_host) host_rx.push_back(f);
+      }
     }
   }
   void Seconds(double s) { Ticks(static_cast<int>(s * 1e4 + 0.5)); }
@@ -150,6 +152,7 @@ struct Rig {
   erm_master::ErmMasterNode master;
   bool wrist_present;
   bool run_d1 = true, run_t2 = true, run_t3 = true;
+  bool record_host = true;  // false: no std::vector growth (the heap test)
   std::vector<hal::CanFrame> host_rx;
 };
 

@@ -394,3 +394,52 @@ TEST(ErmMaster, MasterObjectDictionaryOverSdo) {
   }
   CHECK_TRUE(aborted);
 }
+
+// Joystick with the dead-man held moves alpha at the commanded rate; releasing stops it; a
+// stream that stops is the controller's dead-man timeout (counted, motion stops).
+TEST(ErmMaster, JoystickMovesWhileDeadmanHeld) {
+  Rig r;
+  CHECK_TRUE(r.RunUntil(MasterState::kRun, 1.0));
+  r.Seconds(0.1);
+  const double a0 = TrueAlphaDeg(r), b0 = TrueBetaDeg(r);
+  for (int i = 0; i < 20; ++i) {  // 1 s at 50 ms
+    r.Host(HostCommand::Joystick(static_cast<uint8_t>(i), 127, 0, 0, true));
+    r.Seconds(0.05);
+  }
+  r.Host(HostCommand::Joystick(20, 0, 0, 0, false));
+  r.Seconds(1.0);
+  CHECK_FALSE(r.master.faults().Any());
+  const double a1 = TrueAlphaDeg(r);
+  CHECK_TRUE(a1 > a0 + 1.0);
+  DOUBLES_EQUAL(b0, TrueBetaDeg(r), 0.3);
+  r.Seconds(1.0);
+  DOUBLES_EQUAL(a1, TrueAlphaDeg(r), 0.05);  // stopped
+  // A stream that just stops (no release): the dead-man timeout stops it.
+  const uint32_t deadman = r.master.controller().state().rejections.Of(fw::Fault::kJoystickDeadman);
+  for (int i = 0; i < 5; ++i) {
+    r.Host(HostCommand::Joystick(static_cast<uint8_t>(30 + i), -127, 0, 0, true));
+    r.Seconds(0.05);
+  }
+  r.Seconds(1.0);
+  LONGS_EQUAL(deadman + 1, r.master.controller().state().rejections.Of(fw::Fault::kJoystickDeadman));
+  const double a2 = TrueAlphaDeg(r);
+  r.Seconds(1.0);
+  DOUBLES_EQUAL(a2, TrueAlphaDeg(r), 0.05);
+  CHECK_FALSE(r.master.faults().Any());
+}
+
+// Master-side insertion check on the measured depth: with a robot description whose limit is
+// shallower than the present depth (200 mm), the first period in Run latches kInsertionLimit
+// and the arm holds.
+TEST(ErmMaster, MeasuredInsertionBeyondTheLimitLatches) {
+  erm_master::ErmMasterConfig c = erm_test::MasterConfig();
+  c.controller.robot.max_insertion_mm = 180.0F;  // + 5 mm margin < 200 mm
+  Rig r(c);
+  CHECK_TRUE(r.RunUntil(MasterState::kFault, 1.0));
+  CHECK_TRUE(r.master.faults().Active(fw::Fault::kInsertionLimit));
+  LONGS_EQUAL(static_cast<int>(fw::Fault::kInsertionLimit), static_cast<int>(r.master.faults().First()));
+  const double t2 = r.Joint(J::kTheta2);
+  r.Seconds(0.5);
+  DOUBLES_EQUAL(t2, r.Joint(J::kTheta2), 2e-4);
+  CHECK_TRUE(AllEnabled(r));
+}
