@@ -468,7 +468,7 @@ ErmOutputs ErmController::HoldOutputs() const {
   return o;
 }
 
-ErmOutputs ErmController::PlannerTick(float /*dt*/) {
+ErmOutputs ErmController::PlannerTick() {
   ErmControllerState& s = state_;
   const float a = s.a_tick;
   const float inv_tau = 1.0F / s.tau_s;
@@ -554,7 +554,7 @@ ErmOutputs ErmController::Step(const ErmInputs& in, float dt) {
     s.ticks_to_pi = s.pi_ticks;
   }
   --s.ticks_to_pi;
-  return PlannerTick(dt);
+  return PlannerTick();
 }
 
 }  // namespace erm

@@ -183,7 +183,7 @@ class ErmController {
   void StopMotion();
   void AdvanceDesired(float dt);
   void PiSample(const ErmInputs& in);
-  ErmOutputs PlannerTick(float dt);
+  ErmOutputs PlannerTick();
   ErmOutputs HoldOutputs() const;
   float RhoMeasured(const Vec3<float>& w) const;
   float TipLeverMm() const;

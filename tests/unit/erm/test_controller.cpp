@@ -206,7 +206,6 @@ TEST(ErmController, VoiceWordTipDisplacementIsTheStep) {
 
 TEST(ErmController, BadCommandsAreRefusedCountedAndDoNotMove) {
   rig.Setup(200.0);
-  const erm::AxisState& rho = rig.Axis(erm::kRho);
   const float a = rig.Alpha(), b = rig.Beta();
   struct Bad {
     ErmCommand cmd;
@@ -238,7 +237,6 @@ TEST(ErmController, BadCommandsAreRefusedCountedAndDoNotMove) {
     CheckNoMotion(rig, 300);
   }
   CHECK(!rig.faults.Any());  // refusals are not faults
-  (void)rho;
   // Voice words that would cross a limit are refused as well: walk "in" to the insertion limit.
   for (int k = 0; k < 10; ++k) {
     rig.Send(ErmCommand::Voice("dentro"));
