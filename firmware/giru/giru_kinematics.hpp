@@ -167,6 +167,8 @@ inline IkStatus InverseGeometric(const T p[3], IkSolutions<T>* out) {
   T disc = xy2 - Z * Z;
   // Round-off at the boundary of the workspace: accept a few ulps below zero.
   const T tol = T(64) * std::numeric_limits<T>::epsilon() * (xy2 + Z * Z);
+  // px = py = 0 is reported unreachable too: on z0 only |p| = sqrt(R5^2 - R2^2) can be
+  // reached, with q1 free (a measure-zero set the arm must not be steered through).
   if (xy2 <= tol || disc < -tol) return IkStatus::kUnreachable;
   if (disc < T(0)) disc = T(0);
   const T root = std::sqrt(disc);

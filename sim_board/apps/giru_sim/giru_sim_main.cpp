@@ -1,8 +1,9 @@
-// giru_sim --scenario FILE [--log CSV] [--summary]
+// giru_sim --scenario FILE [--log CSV] [--summary] [--rate HZ]
 // Runs a GIRU haptic scenario (operator trajectory -> virtual cube -> computed-torque
 // control -> arm dynamics).  Exit 0 on success, 2 on bad arguments or a bad scenario file
 // (the message names the JSON path), 1 if the run faulted the plant.
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <iostream>
@@ -12,7 +13,8 @@
 
 namespace {
 int Usage() {
-  std::fprintf(stderr, "usage: giru_sim --scenario FILE [--log CSV] [--summary]\n");
+  std::fprintf(stderr, "usage: giru_sim --scenario FILE [--log CSV] [--summary] [--rate HZ]\n"
+                       "  --rate HZ  overrides control.rate_hz (100..100000)\n");
   return 2;
 }
 }  // namespace
@@ -20,11 +22,16 @@ int Usage() {
 int main(int argc, char** argv) {
   std::string scenario_path, log_path;
   bool summary = false;
+  double rate_hz = 0.0;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--scenario") == 0 && i + 1 < argc) {
       scenario_path = argv[++i];
     } else if (std::strcmp(argv[i], "--log") == 0 && i + 1 < argc) {
       log_path = argv[++i];
+    } else if (std::strcmp(argv[i], "--rate") == 0 && i + 1 < argc) {
+      char* end = nullptr;
+      rate_hz = std::strtod(argv[++i], &end);
+      if (end == nullptr || *end != '\0' || !(rate_hz >= 100.0 && rate_hz <= 100000.0)) return Usage();
     } else if (std::strcmp(argv[i], "--summary") == 0) {
       summary = true;
     } else {
@@ -38,6 +45,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "giru_sim: %s: %s\n", scenario_path.c_str(), error.c_str());
     return 2;
   }
+  if (rate_hz > 0.0) s.rate_hz = rate_hz;
   std::ofstream log;
   if (!log_path.empty()) {
     log.open(log_path);
