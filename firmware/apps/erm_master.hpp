@@ -80,6 +80,7 @@
 #include "firmware/core/fault.hpp"
 #include "firmware/erm/erm_controller.hpp"
 #include "hal/can_port.hpp"
+#include "hal/clock.hpp"
 #include "hal/digital_io.hpp"
 
 namespace erm_master {
@@ -305,6 +306,21 @@ class ErmMasterNode : private canopen::OdHooks {
   float theta5_rad_ = 0.0F;
   erm::ErmOutputs outputs_;
   int32_t hold_wire_[kDriveCount] = {0, 0, 0};
+};
+
+// Scheduler glue (as canopen::DriveNodeTask): a fw::TaskSpec whose context is an ErmMasterTask
+// runs node->Step(now) with now read from clock, the one place the clock is read.  Period: one
+// base tick of 100 us.  Budget: the SYNC step measured 6,583 instructions at most on the
+// emulated Cortex-M4F (bench erm_master_period); 12,000 cycles (71 us at 168 MHz) leaves room
+// for wait states and the CAN driver.
+constexpr uint32_t kErmMasterStepBudgetCycles = 12000;
+struct ErmMasterTask {
+  ErmMasterNode* node;
+  const hal::Clock* clock;
+  static void Run(void* context) {
+    auto* t = static_cast<ErmMasterTask*>(context);
+    t->node->Step(t->clock->NowMicros());
+  }
 };
 
 }  // namespace erm_master

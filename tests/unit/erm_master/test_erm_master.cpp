@@ -443,3 +443,31 @@ TEST(ErmMaster, MeasuredInsertionBeyondTheLimitLatches) {
   DOUBLES_EQUAL(t2, r.Joint(J::kTheta2), 2e-4);
   CHECK_TRUE(AllEnabled(r));
 }
+
+// A joint that cannot move (its drive's PWM limited to zero, the drive's own following-error
+// window opened wide): the controller's tracking check latches, the master surfaces it as the
+// first fault in telemetry and holds.
+TEST(ErmMaster, TrackingErrorIsSurfacedAndHolds) {
+  erm_master::ErmMasterConfig c = erm_test::MasterConfig();
+  c.following_window_theta_urad = 2000000;  // 2 rad: the drive will not trip first
+  erm_master::SdoWrite& w = c.drives[1].extra[c.drives[1].extra_count++];
+  w.index = 0x2001;  // PWM output limit
+  w.sub = 0;
+  w.size = 4;
+  w.value = erm_test::FloatBits(0.0F);
+  Rig r(c);
+  CHECK_TRUE(r.RunUntil(MasterState::kRun, 1.0));
+  r.Host(HostCommand::Target(1, static_cast<float>(TrueAlphaDeg(r) + 20.0), static_cast<float>(TrueBetaDeg(r)), 200.0F));
+  CHECK_TRUE(r.RunUntil(MasterState::kFault, 6.0));
+  const fw::Fault first = r.master.faults().First();
+  CHECK_TRUE(first == fw::Fault::kTrackingErrorAlpha || first == fw::Fault::kTrackingErrorBeta ||
+             first == fw::Fault::kTrackingErrorRho);
+  r.Seconds(0.1);
+  erm_master::TelemetryStatus st;
+  CHECK_TRUE(r.LastStatus(&st));
+  LONGS_EQUAL(static_cast<int>(first), st.first_fault);
+  const double t3 = r.Joint(J::kTheta3), d1 = r.Joint(J::kD1);
+  r.Seconds(0.5);
+  DOUBLES_EQUAL(t3, r.Joint(J::kTheta3), 2e-4);
+  DOUBLES_EQUAL(d1, r.Joint(J::kD1), 0.05);
+}
