@@ -67,7 +67,7 @@ CanStatus BxCan::Init(const BxCanConfig& config) {
   if (!WaitUntil([&] { return (msr & (CAN_MSR_INAK | CAN_MSR_SLAK)) == CAN_MSR_INAK; }, max_polls_, hook_)) {
     return CanStatus::kInitAckTimeout;
   }
-  mcr = CAN_MCR_INRQ | CAN_MCR_ABOM | CAN_MCR_TXFP | CAN_MCR_RFLM;
+  mcr = (mcr & CAN_MCR_DBF) | CAN_MCR_INRQ | CAN_MCR_ABOM | CAN_MCR_TXFP | CAN_MCR_RFLM;
   uint32_t btr = CanBtrValue(t);
   if (config.loopback) btr |= CAN_BTR_LBKM;
   if (config.silent) btr |= CAN_BTR_SILM;

@@ -114,7 +114,9 @@ ClockTreeResult ClockTree::Configure(const ClockTreeConfig& c) {
 
   // Regulator scale 1: required above 144 MHz (RM0090 5.1.4).
   Reg(rcc_, RCC_APB1ENR) = Reg(rcc_, RCC_APB1ENR) | RCC_APB1ENR_PWREN;
-  Reg(pwr_, PWR_CR) = Reg(pwr_, PWR_CR) | PWR_CR_VOS;
+  const uint32_t settle = Reg(rcc_, RCC_APB1ENR);  // errata ES0182: two cycles before PWR is usable
+  (void)settle;
+  Reg(pwr_, PWR_CR) = Reg(pwr_, PWR_CR) | PWR_CR_VOS;  // only while the PLL is off
 
   cr = (cr & ~RCC_CR_HSEBYP) | RCC_CR_HSEON;  // a crystal, not an external clock
   if (!WaitUntil([&] { return (cr & RCC_CR_HSERDY) != 0u; }, c.max_polls, hook_)) {
@@ -130,8 +132,12 @@ ClockTreeResult ClockTree::Configure(const ClockTreeConfig& c) {
 
   // Wait states before the clock goes up, and confirmed by reading back (RM0090 3.5.1).
   volatile uint32_t& acr = Reg(flash_, FLASH_ACR);
-  acr = FLASH_ACR_ICRST | FLASH_ACR_DCRST | (acr & FLASH_ACR_LATENCY_Msk);  // flush caches while off
-  acr = FLASH_ACR_PRFTEN | FLASH_ACR_ICEN | FLASH_ACR_DCEN | c.flash_wait_states;
+  // The caches may only be reset while disabled (RM0090 3.5.2): off, flush, release, on.
+  const uint32_t old_ws = acr & FLASH_ACR_LATENCY_Msk;
+  acr = old_ws;
+  acr = old_ws | FLASH_ACR_ICRST | FLASH_ACR_DCRST;
+  acr = c.flash_wait_states;
+  acr = c.flash_wait_states | FLASH_ACR_PRFTEN | FLASH_ACR_ICEN | FLASH_ACR_DCEN;
   if ((acr & FLASH_ACR_LATENCY_Msk) != c.flash_wait_states) {
     return FallBackToHsi(ClockStatus::kFlashLatency, c.max_polls);
   }

@@ -205,6 +205,7 @@ constexpr uint32_t CAN_MCR_AWUM = 1u << 5;
 constexpr uint32_t CAN_MCR_ABOM = 1u << 6;
 constexpr uint32_t CAN_MCR_TTCM = 1u << 7;
 constexpr uint32_t CAN_MCR_RESET = 1u << 15;
+constexpr uint32_t CAN_MCR_DBF = 1u << 16;  // reset 1: CAN frozen while a debugger halts the core
 constexpr uint32_t CAN_MSR = 0x004u;
 constexpr uint32_t CAN_MSR_INAK = 1u << 0;
 constexpr uint32_t CAN_MSR_SLAK = 1u << 1;

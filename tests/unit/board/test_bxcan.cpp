@@ -131,7 +131,8 @@ TEST(BxCan, InitHandshakeAndModeBits) {
   m.can.at(CAN_MCR) = 0x00010002u;  // reset value: SLEEP, DBF
   CHECK(can->Init() == board::CanStatus::kOk);
   UNSIGNED_LONGS_EQUAL(0x001A0002u, m.can.at(CAN_BTR));
-  UNSIGNED_LONGS_EQUAL(CAN_MCR_ABOM | CAN_MCR_TXFP | CAN_MCR_RFLM, m.can.at(CAN_MCR));
+  // ABOM, TXFP, RFLM; NART/AWUM/TTCM off; DBF kept at its reset value; INRQ and SLEEP released.
+  UNSIGNED_LONGS_EQUAL(CAN_MCR_DBF | CAN_MCR_ABOM | CAN_MCR_TXFP | CAN_MCR_RFLM, m.can.at(CAN_MCR));
   UNSIGNED_LONGS_EQUAL(0u, m.can.at(CAN_MSR) & (CAN_MSR_INAK | CAN_MSR_SLAK));
 }
 
