@@ -471,3 +471,28 @@ TEST(ErmMaster, TrackingErrorIsSurfacedAndHolds) {
   DOUBLES_EQUAL(t3, r.Joint(J::kTheta3), 2e-4);
   DOUBLES_EQUAL(d1, r.Joint(J::kD1), 0.05);
 }
+
+// A drive that reboots while running (lost its configuration and its enable): latched as a
+// heartbeat event; the host reset reconfigures that drive alone, restarts and re-enables.
+TEST(ErmMaster, RebootedDriveIsReconfiguredAfterReset) {
+  Rig r;
+  CHECK_TRUE(r.RunUntil(MasterState::kRun, 1.0));
+  const uint32_t transfers = r.master.counters().sdo_transfers;
+  r.t2.Boot(r.now);  // power glitch on drive 3
+  r.Ticks(1);
+  CHECK_TRUE(r.master.state() == MasterState::kFault);
+  CHECK_TRUE(r.master.faults().Active(fw::Fault::kDriveHeartbeatLost));
+  LONGS_EQUAL(1, r.master.counters().unexpected_bootups);
+  CHECK_FALSE(r.master.drive(1).configured);
+  r.Seconds(0.1);
+  r.Host(HostCommand::Simple(5, HostCommandType::kFaultReset));
+  CHECK_TRUE(r.RunUntil(MasterState::kRun, 1.0));
+  LONGS_EQUAL(transfers + 11, r.master.counters().sdo_transfers);
+  LONGS_EQUAL(50, r.t2.objects().hb_producer_ms);
+  CHECK_TRUE(AllEnabled(r));
+  const double a0 = TrueAlphaDeg(r);
+  r.Host(HostCommand::Voice(6, erm::VoiceWord::kLeft));
+  r.Seconds(4.0);
+  CHECK_FALSE(r.master.faults().Any());
+  CHECK_TRUE(TrueAlphaDeg(r) > a0 + 3.0);
+}
