@@ -13,4 +13,5 @@ target_compile_options(stm32f4_drivers_host PRIVATE ${FW_WARNINGS})
 fw_test(unit_board LABEL unit
         SOURCES test_clock_tree.cpp test_bxcan.cpp test_hbridge_pwm.cpp test_timer_encoder.cpp
                 test_iwdg.cpp test_gpio.cpp test_dwt.cpp test_board_pins.cpp test_systick.cpp
-        LIBS stm32f4_drivers_host fw_joint)
+                test_drive_on_stm32f4.cpp
+        LIBS stm32f4_drivers_host fw_joint fw_canopen)
