@@ -7,6 +7,14 @@
 // node never reads a clock, never blocks, never allocates.  Call Step(now_us) at a fixed rate
 // well above the SYNC rate (every 100 us in the lockstep simulation and the Linux process; a
 // timer interrupt on target).  PollCan and Tick share state without locks: one context.
+// The SYNC phase is set by Boot(now): SYNCs fall at now + k * sync_period_us.
+//
+// Units on the bus (canopen/pdo.hpp): the drives' positions are micro-units of their joint
+// unit, so the d1 drive must work in metres (encoder units_per_output_rev = lead in m: wire
+// micrometres, converted here to the controller's mm) and theta2/theta3 in rad (wire urad).
+// Lockstep use (tests/unit/erm_master/erm_rig.hpp): every 100 us, master.Step(now), each
+// drive's Step(now), the wrist node's Step(now), then the plant; host commands either as 0x201
+// frames on the bus or through SubmitHostCommand().
 //
 // Sequence (MasterState):
 //   kWaitBoot   wait for the boot-up (or a heartbeat) of every node: 2, 3, 4 and 5.  SYNC is
