@@ -1,9 +1,10 @@
 // STM32F4 driver bring-up image: every driver of this folder on the joint-drive pin map,
 // for a first power-up of a board.  CAN runs in loopback + silent mode (no bus needed) and
-// checks that a frame comes back; the H-bridge stays disabled (MOE = 0) with the brake
+// checks that a frame comes back through the CAN1_RX0 interrupt; the H-bridge stays disabled (MOE = 0) with the brake
 // engaged.  Results stay in g_bringup for a debugger: `arm-none-eabi-gdb -ex 'print g_bringup'`.
 #include "board/stm32f4/board_pins.hpp"
 #include "board/stm32f4/bxcan.hpp"
+#include "board/stm32f4/can1_irq.hpp"
 #include "board/stm32f4/clock_tree.hpp"
 #include "board/stm32f4/dwt_counter.hpp"
 #include "board/stm32f4/gpio.hpp"
@@ -72,6 +73,7 @@ int main() {
   if (cs == board::CanStatus::kOk) cs = can.SetFilters(nullptr, 0);
   g_bringup.can_status = static_cast<uint32_t>(cs);
   if (cs == board::CanStatus::kOk) {
+    board::InstallCan1Rx0Interrupt(&can);  // the looped-back frame arrives through CAN1_RX0
     hal::CanFrame f;
     f.id = 0x123;
     f.dlc = 2;
