@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """Plots of GIRU haptic runs (the paper's Fig. 9-12) from giru_sim CSV logs.
 
 usage: tools/plot_giru.py OUTDIR LOG.csv [LOG.csv ...] [--scenario FILE.json]

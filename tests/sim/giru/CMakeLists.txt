@@ -20,14 +20,8 @@ if(TARGET kin)
   set_tests_properties(sim_giru_kin_unreachable_exit3 sim_giru_kin_fk_ik PROPERTIES LABELS sim)
 endif()
 
-# tools/plot_giru.py on a test-2 log (only where a python3 with matplotlib exists).
-find_program(GIRU_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
-if(GIRU_PYTHON)
-  execute_process(COMMAND ${GIRU_PYTHON} -c "import matplotlib" RESULT_VARIABLE giru_mpl_rc
-                  OUTPUT_QUIET ERROR_QUIET)
-  if(giru_mpl_rc EQUAL 0)
-    add_test(NAME sim_giru_plots
-             COMMAND sh -c "$<TARGET_FILE:giru_sim> --scenario ${PROJECT_SOURCE_DIR}/sim_board/scenarios/giru_test2.json --log giru_test2.csv && ${GIRU_PYTHON} ${PROJECT_SOURCE_DIR}/tools/plot_giru.py giru_plots giru_test2.csv --scenario ${PROJECT_SOURCE_DIR}/sim_board/scenarios/giru_test2.json && test -s giru_plots/giru_test2_fig12_error.png")
-    set_tests_properties(sim_giru_plots PROPERTIES LABELS sim)
-  endif()
-endif()
+# tools/plot_giru.py on a test-2 log.  Debian's python3 (with python3-matplotlib from
+# tools/deps), not whatever python3 is first on PATH; a missing matplotlib fails the test.
+add_test(NAME sim_giru_plots
+         COMMAND sh -c "$<TARGET_FILE:giru_sim> --scenario ${PROJECT_SOURCE_DIR}/sim_board/scenarios/giru_test2.json --log giru_test2.csv && /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/plot_giru.py giru_plots giru_test2.csv --scenario ${PROJECT_SOURCE_DIR}/sim_board/scenarios/giru_test2.json && test -s giru_plots/giru_test2_fig12_error.png")
+set_tests_properties(sim_giru_plots PROPERTIES LABELS sim)
