@@ -611,7 +611,7 @@ void ErmMasterNode::Period(uint64_t now_us) {
   ++period_count_;
   const bool pdo_flow = state_ == MasterState::kEnable || state_ == MasterState::kRun ||
                         state_ == MasterState::kFault || state_ == MasterState::kDisabled;
-  for (int i = 0; i < kDriveCount; ++i) {
+  for (int i = 0; i < kNodes; ++i) {  // the drives and the wrist: stale data can't close the loop
     NodeView& n = nodes_[i];
     if (n.syncs_since_tpdo < 0xFFFFFFFFu) ++n.syncs_since_tpdo;
     if (state_ == MasterState::kRun && n.syncs_since_tpdo > config_.stale_tpdo_periods) {

@@ -68,7 +68,8 @@
 //   kRhoEstimateOutOfRange,               measured| at each PI sample; RLS estimate outside
 //   kRhoCovarianceBlowUp, kIkUnreachable, its range or numerically broken): not duplicated
 //   kMeasurementNotFinite                 here, surfaced through the shared latch
-//   kCommandTimeout                       no TPDO1 from a drive for stale_tpdo_periods SYNCs
+//   kCommandTimeout                       no TPDO1 from a drive or the wrist for
+//                                         stale_tpdo_periods SYNCs
 //                                         while running (the drive's data is too old to close
 //                                         the loop on)
 // Bad input, counted and never acted on (MasterCounters): host frames with DLC != 8 / RTR /
@@ -144,7 +145,7 @@ struct ErmMasterConfig {
   uint32_t enable_timeout_us = 1000000;
   uint32_t following_window_d1_um = 5000;       // 0x6065 of the d1 drive (5 mm)
   uint32_t following_window_theta_urad = 50000;  // 0x6065 of theta2/theta3 (50 mrad)
-  uint16_t stale_tpdo_periods = 5;     // a drive silent for this many SYNCs while running
+  uint16_t stale_tpdo_periods = 5;     // a drive or the wrist silent this many SYNCs while running
   float insertion_margin_mm = 5.0F;
   // Controller; control_period_s is overwritten with sync_period_us by Boot().
   erm::ErmControllerConfig controller;

@@ -496,3 +496,15 @@ TEST(ErmMaster, RebootedDriveIsReconfiguredAfterReset) {
   CHECK_FALSE(r.master.faults().Any());
   CHECK_TRUE(TrueAlphaDeg(r) > a0 + 3.0);
 }
+
+// The wrist stops publishing (NMT stop: its heartbeat goes on): its angles are stale, the loop
+// can't be closed on them -> kCommandTimeout within stale_tpdo_periods SYNCs.
+TEST(ErmMaster, StaleWristDataLatches) {
+  Rig r;
+  CHECK_TRUE(r.RunUntil(MasterState::kRun, 1.0));
+  r.HostRaw(canopen::EncodeNmt(canopen::NmtCommand::kStop, 5));
+  r.Seconds(0.014);  // 5 periods + 2 ms
+  CHECK_TRUE(r.master.faults().Active(fw::Fault::kCommandTimeout));
+  CHECK_FALSE(r.master.faults().Active(fw::Fault::kDriveHeartbeatLost));
+  CHECK_TRUE(r.master.state() == MasterState::kFault);
+}
