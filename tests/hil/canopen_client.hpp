@@ -48,11 +48,13 @@ class CanopenClient {
     *state = f.data[0];
     return true;
   }
-  // Waits until a heartbeat of `node` carries `state` (a few heartbeats may be in flight).
-  bool HeartbeatBecomes(uint8_t node, uint8_t state, int tries = 4) {
+  // Waits until a heartbeat of `node` carries `state`: heartbeats queued before the change
+  // (a starved test thread may find many) are read through, up to a deadline.
+  bool HeartbeatBecomes(uint8_t node, uint8_t state, int64_t timeout_us = 3 * kReplyUs / 2) {
+    const int64_t deadline = sim::MonotonicMicros() + timeout_us;
     uint8_t s = 0xFF;
-    for (int i = 0; i < tries; ++i) {
-      if (!NextHeartbeat(node, &s)) return false;
+    while (sim::MonotonicMicros() < deadline) {
+      if (!NextHeartbeat(node, &s, deadline - sim::MonotonicMicros())) return false;
       if (s == state) return true;
     }
     return false;

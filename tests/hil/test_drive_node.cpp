@@ -175,7 +175,7 @@ TEST(DriveNode, NmtCommandsAndTheHeartbeatStateByte) {
   CHECK(c->Nmt(0x81, kNode));  // reset node: boot-up again, then pre-operational
   hal::CanFrame f;
   CHECK(hil::WaitFor(&port, 0x700 + kNode, &f, hil::kReplyUs));
-  CHECK(c->HeartbeatBecomes(kNode, 0x7F, 6));
+  CHECK(c->HeartbeatBecomes(kNode, 0x7F));
   UNSIGNED_LONGS_EQUAL(1, Counter(4));  // 0x2010 sub 4: NMT for another node, ignored
 }
 

@@ -67,6 +67,7 @@ struct App {
   double tick_s;
   bool verbose;
   uint64_t next_report_us = 1000000;
+  bool reported_fault = false;
 };
 
 void Wake(void* ctx) {
@@ -81,13 +82,23 @@ bool Step(uint64_t now_us, void* ctx) {
   a->hw->pwm.InjectDriverFault(g_driver_fault != 0);
   a->node->Step(now_us);
   a->hw->StepPlant(a->tick_s);
-  if (a->verbose && now_us >= a->next_report_us) {
-    a->next_report_us += 1000000;
-    std::printf("t=%.1f nmt=0x%02x state=%s sw=0x%04x pos=%.6f duty=%.3f fault=%u\n",
+  // A status line every second, and at once when a fault appears (for HIL diagnostics).
+  const bool fault_now = a->node->faults().Any();
+  const bool fault_edge = fault_now && !a->reported_fault;
+  a->reported_fault = fault_now;
+  if (a->verbose && (now_us >= a->next_report_us || fault_edge)) {
+    if (now_us >= a->next_report_us) a->next_report_us += 1000000;
+    const can_nodes::LoopStats& ls = can_nodes::CurrentLoopStats();
+    std::printf("t=%.1f nmt=0x%02x state=%s sw=0x%04x pos=%.6f duty=%.3f fault=%u "
+                "sync_us=%u watchdog_us=%u late=%llu worst_lag_us=%llu skipped=%llu\n",
                 static_cast<double>(now_us) * 1e-6, static_cast<unsigned>(a->node->nmt_state()),
                 canopen::Cia402StateName(a->node->drive_state()), a->node->Statusword(),
                 a->hw->motor.JointPosition(), static_cast<double>(a->hw->pwm.duty()),
-                static_cast<unsigned>(a->node->faults().First()));
+                static_cast<unsigned>(a->node->faults().First()), a->node->SyncPeriodUs(),
+                a->node->WatchdogTimeoutUs(),
+                static_cast<unsigned long long>(ls.late_wakeups),
+                static_cast<unsigned long long>(ls.max_lateness_us),
+                static_cast<unsigned long long>(ls.skipped_ticks));
     std::fflush(stdout);
   }
   return true;

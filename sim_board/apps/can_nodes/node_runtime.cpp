@@ -100,9 +100,15 @@ bool ParseNodeOptions(int argc, char** argv, const char* usage, NodeOptions* o, 
   return true;
 }
 
+namespace {
+LoopStats g_stats;
+}
+const LoopStats& CurrentLoopStats() { return g_stats; }
+
 LoopStats RunLoop(const NodeOptions& o, LoopClock* clock, bool (*step)(uint64_t, void*), void* ctx,
                   void (*wake_fn)(void*)) {
-  LoopStats st;
+  LoopStats& st = g_stats;
+  st = LoopStats{};
   const uint64_t tick = o.tick_us;
   const uint64_t end_us =
       o.duration_s > 0.0 ? static_cast<uint64_t>(o.duration_s * 1e6) : UINT64_MAX;
@@ -135,6 +141,7 @@ LoopStats RunLoop(const NodeOptions& o, LoopClock* clock, bool (*step)(uint64_t,
       node_us += skip * tick;
     }
     if (wall_us > node_us + wake + tick) ++st.late_wakeups;
+    if (wall_us > node_us && wall_us - node_us > st.max_lateness_us) st.max_lateness_us = wall_us - node_us;
     if (wake_fn != nullptr) wake_fn(ctx);
     while (node_us <= wall_us && node_us < end_us) {
       clock->Set(node_us);

@@ -58,7 +58,11 @@ struct LoopStats {
   uint64_t wakeups = 0;
   uint64_t late_wakeups = 0;   // woke more than one wake period after the due time
   uint64_t skipped_ticks = 0;  // ticks dropped because the process fell > 100 ms behind
+  uint64_t max_lateness_us = 0;  // worst wall-time lag of a wake-up behind its due tick
 };
+
+// The statistics of the running loop (for status lines printed from inside step).
+const LoopStats& CurrentLoopStats();
 
 // Calls step(now_us) once per tick_us of node time.  Real-time mode keeps node time locked
 // to CLOCK_MONOTONIC with absolute clock_nanosleep wake-ups; free-run mode never sleeps.
