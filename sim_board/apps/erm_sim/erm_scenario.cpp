@@ -359,10 +359,14 @@ erm_master::HostCommand ToHost(const ScenarioCommand& c, uint8_t seq, const sim:
   switch (c.kind) {
     case CmdKind::kVoice: return HostCommand::Voice(seq, c.voice);
     case CmdKind::kTarget: {
-      // Absent coordinates keep the present target (the host's HMI shows it).
+      // Absent coordinates keep the present ones: the angles' present targets (what the HMI
+      // shows; read from the controller, a harness shortcut) and the depth the telemetry
+      // reports.  rho numbers are about the planning fulcrum, which the command re-plans to
+      // the latest estimate: the controller's old rho target may be about an older one.
       const erm::ErmControllerState& st = sys.master().controller().state();
       double a = st.axis[erm::kAlpha].target / kDeg, b = st.axis[erm::kBeta].target / kDeg;
-      double r = st.axis[erm::kRho].target;
+      double r = sys.host().have_pose ? erm_master::CmmToMm(sys.host().pose.rho_estimate_cmm)
+                                      : static_cast<double>(st.rls.rho_mm);
       if (c.relative) {
         a += c.alpha_deg;
         b += c.beta_deg;

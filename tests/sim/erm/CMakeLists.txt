@@ -1,0 +1,22 @@
+# The whole ERM closed loop (master, drives, wrist node, plant) on the in-process bus: the
+# issue's must-shows on the shipped scenarios, the scenario-file checks, and the heap guard.
+if(NOT TARGET erm_sim_lib)
+  return()
+endif()
+set(ERM_SCENARIO_DIR ${PROJECT_SOURCE_DIR}/sim_board/scenarios)
+fw_test(sim_erm_scenarios LABEL sim TIMEOUT 1200
+        SOURCES test_erm_scenarios.cpp test_scenario_files.cpp
+        LIBS erm_sim_lib)
+target_compile_definitions(sim_erm_scenarios PRIVATE ERM_SCENARIO_DIR="${ERM_SCENARIO_DIR}")
+
+# erm_sim itself: bad scenario files exit with status 2 and name the JSON path.
+add_test(NAME sim_erm_sim_bad_files
+         COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/erm_sim_bad_files.py $<TARGET_FILE:erm_sim>)
+set_tests_properties(sim_erm_sim_bad_files PROPERTIES LABELS sim TIMEOUT 120)
+
+# No heap during a scenario: the allocation counter interposes malloc (not under ASan).
+if(NOT FW_SANITIZE AND TARGET alloc_counter)
+  fw_test(sim_erm_no_heap LABEL sim TIMEOUT 600
+          SOURCES test_erm_system_no_heap.cpp $<TARGET_OBJECTS:alloc_counter>
+          LIBS sim_erm_system)
+endif()
