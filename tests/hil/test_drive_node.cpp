@@ -285,7 +285,8 @@ TEST(DriveNode, SilentMasterGivesEmcyAndFaultThenFaultReset) {
   std::printf("\nwatchdog EMCY seen %lld us after the last SYNC (drive limit 10 ms)\n",
               static_cast<long long>(emcy_after_us));
   // The 10 ms bound is the drive's, on its own clock, asserted in simulated time by the unit
-  // tests; over vcan the same order of magnitude, with room for a slow, shared UML guest.
+  // tests.  In wall time add drive_node's hold-back (10 ms while the bus is silent, see
+  // node_runtime.hpp) and a wake-up: ~21 ms; the bound leaves room for a slow, shared UML guest.
   CHECK(emcy_after_us < 250000);
 
   Tpdo t;

@@ -17,7 +17,7 @@ namespace {
 
 const char* kUsage =
     "usage: drive_node --bus IFACE --node N [--joint rotary|linear] [--serial S]\n"
-    "       [--tick-us T (100)] [--wake-us W (1000)] [--free-run] [--duration S] [--verbose]\n"
+    "       [--tick-us T (100)] [--wake-us W (1000)] [--holdback-us H (10000)] [--free-run] [--duration S] [--verbose]\n"
     "A CiA 402 CSP drive on a simulated motor.  ERM: node 2 = d1 (linear), 3, 4 = theta2, theta3.\n"
     "SIGUSR1 / SIGUSR2 set / clear the simulated gate-driver fault input.\n";
 
@@ -70,10 +70,10 @@ struct App {
   bool reported_fault = false;
 };
 
-void Wake(void* ctx) {
+uint64_t Wake(void* ctx) {
   auto* a = static_cast<App*>(ctx);
   a->port->SetTimeBase(a->clock->origin_mono_us(), a->free_run);
-  a->port->Refill();
+  return a->port->Refill();
 }
 
 bool Step(uint64_t now_us, void* ctx) {

@@ -79,6 +79,10 @@ bool ParseNodeOptions(int argc, char** argv, const char* usage, NodeOptions* o, 
       o->duration_s = std::strtod(v, &end);
       if (end == v || *end != '\0' || !(o->duration_s >= 0.0)) return fail("bad --duration", v);
       ++i;
+    } else if (a == "--holdback-us") {
+      if (!v || !ParseU32(v, &u) || u > 100000) return fail("--holdback-us needs 0..100000, got", v);
+      o->holdback_us = u;
+      ++i;
     } else if (a == "--free-run") {
       o->free_run = true;
     } else if (a == "--verbose" || a == "-v") {
@@ -106,7 +110,7 @@ LoopStats g_stats;
 const LoopStats& CurrentLoopStats() { return g_stats; }
 
 LoopStats RunLoop(const NodeOptions& o, LoopClock* clock, bool (*step)(uint64_t, void*), void* ctx,
-                  void (*wake_fn)(void*)) {
+                  uint64_t (*wake_fn)(void*)) {
   LoopStats& st = g_stats;
   st = LoopStats{};
   const uint64_t tick = o.tick_us;
@@ -140,18 +144,26 @@ LoopStats RunLoop(const NodeOptions& o, LoopClock* clock, bool (*step)(uint64_t,
       st.skipped_ticks += skip;
       node_us += skip * tick;
     }
-    if (wall_us > node_us + wake + tick) ++st.late_wakeups;
+    // Frames become readable a little after their kernel time stamp (the receive softirq can
+    // run late on a loaded host or UML).  Node time therefore advances only to the newest
+    // frame seen (the receive path is FIFO: everything older has arrived) or to wall time
+    // minus the hold-back, whichever is later, so a frame is never found after the node has
+    // already run the ticks it belongs to.  Frame-driven replies (TPDO on SYNC, SDO) are not
+    // delayed by this; only purely time-driven events are, by at most the hold-back.
+    const uint64_t newest = wake_fn != nullptr ? wake_fn(ctx) : wall_us;
+    uint64_t horizon = wall_us > o.holdback_us ? wall_us - o.holdback_us : 0;
+    if (newest > horizon) horizon = newest < wall_us ? newest : wall_us;
+    if (horizon > node_us + wake + tick) ++st.late_wakeups;
     if (wall_us > node_us && wall_us - node_us > st.max_lateness_us) st.max_lateness_us = wall_us - node_us;
-    if (wake_fn != nullptr) wake_fn(ctx);
-    while (node_us <= wall_us && node_us < end_us) {
+    while (node_us <= horizon && node_us < end_us) {
       clock->Set(node_us);
       if (!step(node_us, ctx)) return st;
       ++st.ticks;
       node_us += tick;
     }
     ++st.wakeups;
-    // Next wake-up on the wake grid (absolute: no drift).
-    const uint64_t next_wake = (node_us + wake - 1) / wake * wake;
+    // Next wake-up on the wall-time wake grid (absolute: no drift).
+    const uint64_t next_wake = (wall_us / wake + 1) * wake;
     SleepUntilNs(t0 + static_cast<int64_t>(next_wake) * 1000);
   }
   return st;

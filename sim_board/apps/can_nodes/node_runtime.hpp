@@ -14,6 +14,8 @@ namespace can_nodes {
 //   --tick-us T       the node's step period in microseconds (default: the node's)
 //   --wake-us W       real-time mode: wake every W us and run the ticks that fell due, each
 //                     with its own time stamp (default 1000; 0 = wake for every tick)
+//   --holdback-us H   real-time mode: node time may trail wall time by up to H us while
+//                     no newer frame has been read (default 10000; see RunLoop)
 //   --free-run        do not sleep: simulated time runs as fast as the CPU allows
 //   --duration S      exit after S seconds of node time (default: until SIGTERM/SIGINT)
 //   --verbose         print a status line every second of node time
@@ -22,6 +24,7 @@ struct NodeOptions {
   int node = -1;
   uint32_t tick_us = 0;
   uint32_t wake_us = 1000;
+  uint32_t holdback_us = 10000;
   bool free_run = false;
   double duration_s = 0.0;
   bool verbose = false;
@@ -68,8 +71,10 @@ const LoopStats& CurrentLoopStats();
 // to CLOCK_MONOTONIC with absolute clock_nanosleep wake-ups; free-run mode never sleeps.
 // Returns when g_stop is set, step returns false, or the duration has elapsed.
 // `wake(ctx)`, if given, runs once before each burst of ticks (real time) or once per wake_us
-// of node time (free-run): the place to move received frames in with one system call.
+// of node time (free-run): the place to move received frames in with one system call.  It
+// returns the node time of the newest frame received so far (0: none), which lets node time
+// run up to it even within the hold-back.
 LoopStats RunLoop(const NodeOptions& o, LoopClock* clock, bool (*step)(uint64_t now_us, void* ctx),
-                  void* ctx, void (*wake)(void* ctx) = nullptr);
+                  void* ctx, uint64_t (*wake)(void* ctx) = nullptr);
 
 }  // namespace can_nodes

@@ -23,13 +23,17 @@ class PacedSocketPort final : public hal::CanPort {
     release_all_ = release_all;
   }
   void SetNodeTime(uint64_t node_us) { node_us_ = node_us; }
-  void Refill() {
+  // Moves what the socket has into the queue; returns the node time of the newest frame
+  // received so far (0 if none yet).
+  uint64_t Refill() {
     Item it;
     int64_t arrival = 0;
     while (!rx_.Full() && socket_->ReceiveTimed(&it.frame, &arrival)) {
       it.node_us = arrival > origin_us_ ? static_cast<uint64_t>(arrival - origin_us_) : 0;
+      if (it.node_us > newest_us_) newest_us_ = it.node_us;
       rx_.Push(it);
     }
+    return newest_us_;
   }
 
   bool Send(const hal::CanFrame& frame) override { return socket_->Send(frame); }
@@ -53,6 +57,7 @@ class PacedSocketPort final : public hal::CanPort {
   fw::RingBuffer<Item, 512> rx_;
   int64_t origin_us_ = 0;
   uint64_t node_us_ = 0;
+  uint64_t newest_us_ = 0;
   bool release_all_ = false;
 };
 

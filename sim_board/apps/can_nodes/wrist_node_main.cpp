@@ -15,7 +15,7 @@ namespace {
 
 const char* kUsage =
     "usage: wrist_node --bus IFACE [--node N (5)] [--theta4 RAD] [--theta5 RAD] [--sway-hz F]\n"
-    "       [--tick-us T (1000)] [--wake-us W] [--free-run] [--duration S] [--verbose]\n"
+    "       [--tick-us T (1000)] [--wake-us W] [--holdback-us H] [--free-run] [--duration S] [--verbose]\n"
     "Publishes theta4, theta5 (INTEGER32 micro-radians) in TPDO1 0x180+N at every SYNC.\n";
 
 struct Extra {
@@ -44,10 +44,10 @@ struct App {
   uint64_t next_report_us = 1000000;
 };
 
-void Wake(void* ctx) {
+uint64_t Wake(void* ctx) {
   auto* a = static_cast<App*>(ctx);
   a->port->SetTimeBase(a->clock->origin_mono_us(), a->free_run);
-  a->port->Refill();
+  return a->port->Refill();
 }
 
 bool Step(uint64_t now_us, void* ctx) {
