@@ -3,6 +3,11 @@
 //   * the bridge is enabled only in Operation enabled / Quick stop active;
 //   * in Fault the duty is zero, the bridge disabled and the brake engaged;
 //   * after a Tick, a latched fault always means CiA 402 Fault.
+// Input records (op byte, then its operands):
+//   op&3 == 0  a frame (id chosen by (op>>2)&7 from kIds, 7 = id from the input), see ReadFrame
+//   op&3 == 1  1 + ((op>>2)&15) joint ticks of 100 us
+//   op&3 == 2  hardware inputs: bit 2 encoder fault, 3 driver fault, 4 CAN tx full, 5 bus-off
+//   op&3 == 3  bit 2 set: time jump of U16 microseconds then one Step; else encoder += I8
 #include <cstdio>
 #include <cstdlib>
 
@@ -95,7 +100,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         break;
       }
       case 1: {
-        const int ticks = r.U8();
+        // A few 100 us joint ticks (bounded, so inputs stay fast to execute; long silences
+        // come from the time jump below).
+        const int ticks = 1 + ((op >> 2) & 0x0F);
         for (int i = 0; i < ticks; ++i) {
           node.Step(now += 100);
           CheckOutputs(node, pwm, brake);
@@ -110,7 +117,14 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         port.state = (op & 0x20) != 0 ? hal::CanBusState::kBusOff : hal::CanBusState::kErrorActive;
         break;
       default:
-        enc.raw += static_cast<uint32_t>(static_cast<int8_t>(r.U8()));
+        if ((op & 0x04) != 0) {
+          // Time jump: up to 65 ms pass before the next Step (watchdog, heartbeat timeouts).
+          node.Step(now += r.U16());
+          CheckOutputs(node, pwm, brake);
+          if (node.faults().Any()) fuzz::Require(node.drive_state() == S::kFault);
+        } else {
+          enc.raw += static_cast<uint32_t>(static_cast<int8_t>(r.U8()));
+        }
         break;
     }
   }
