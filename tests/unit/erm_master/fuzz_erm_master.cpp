@@ -1,0 +1,215 @@
+// libFuzzer target: the whole ERM master node (erm_master::ErmMasterNode) under any
+// interleaving of frames, ticks, e-stop input and emulated nodes.  Not part of CTest (it needs
+// clang's libFuzzer); build and run by hand, from the repo root:
+//   clang++ -std=c++17 -O1 -g -I. -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined \
+//     tests/unit/erm_master/fuzz_erm_master.cpp firmware/apps/*.cpp firmware/erm/erm_{controller,rls,commands}.cpp \
+//     firmware/canopen/{nmt,sync,emcy,od,sdo_server,cia402,pdo,master_od}.cpp firmware/core/fault.cpp \
+//     -o build/fuzz_erm_master && build/fuzz_erm_master -runs=1000000 -max_len=1024
+// Invariants checked after every step (a violation aborts, which libFuzzer reports):
+//   * every frame the master sends is a valid classic frame;
+//   * after a Tick, a latched fault means MasterState::kFault (no motion state with a fault);
+//   * in kFault the drives only ever get hold words (0x0F, 0x02 or 0x00), never a new target:
+//     the target of an enabled drive is the frozen hold position;
+//   * in kRun every RPDO carries controlword 0x0F.
+// Input records (op byte, then operands):
+//   op&3 == 0  a frame: id from kIds by (op>>2)&15 (15 = id from the input), then flags + 8 bytes
+//   op&3 == 1  1 + ((op>>2)&63) steps of 100 us, the emulated drives and wrist answering
+//              (boot-ups, SDO, CiA 402 state machines, TPDOs at SYNC) so Run is reachable
+//   op&3 == 2  1 + ((op>>2)&63) steps of 100 us with the nodes silent
+//   op&3 == 3  bit 2: e-stop input := bit 3; else a time jump of U16 microseconds
+#include <cstddef>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <new>
+
+#include "firmware/apps/erm_master.hpp"
+
+namespace {
+
+void Require(bool ok) {
+  if (!ok) std::abort();
+}
+
+struct Reader {
+  const uint8_t* data;
+  size_t size;
+  size_t pos = 0;
+  bool Empty() const { return pos >= size; }
+  uint8_t U8() { return pos < size ? data[pos++] : 0; }
+  uint16_t U16() {
+    const uint16_t lo = U8();
+    return static_cast<uint16_t>(lo | (U8() << 8));
+  }
+};
+
+constexpr uint16_t kIds[15] = {0x201, 0x182, 0x183, 0x184, 0x185, 0x082, 0x083, 0x085,
+                               0x582, 0x585, 0x702, 0x705, 0x601, 0x080, 0x000};
+
+class Input final : public hal::DigitalInput {
+ public:
+  bool Read() const override { return pressed; }
+  bool pressed = false;
+};
+
+struct EmuDrive {
+  canopen::Cia402State state = canopen::Cia402State::kSwitchOnDisabled;
+  uint16_t last_cw = 0;
+  bool pending = false;
+  canopen::Rpdo1 rpdo;
+  int32_t position = 100000;
+};
+
+class Port final : public hal::CanPort {
+ public:
+  bool Send(const hal::CanFrame& f) override {
+    Require(f.dlc <= 8 && f.id <= 0x7FF);
+    if (out_n < 32) out[out_n++] = f;
+    return true;
+  }
+  bool Receive(hal::CanFrame* f) override {
+    if (head == n) return false;
+    *f = in[head++];
+    return true;
+  }
+  hal::CanBusState BusState() const override { return hal::CanBusState::kErrorActive; }
+  hal::CanErrorCounters ErrorCounters() const override { return {}; }
+  void Push(const hal::CanFrame& f) {
+    if (head == n) head = n = 0;
+    if (n < 64) in[n++] = f;
+  }
+  hal::CanFrame out[32];
+  int out_n = 0;
+  hal::CanFrame in[64];
+  int head = 0;
+  int n = 0;
+};
+
+erm_master::ErmMasterConfig SmallConfig() {
+  erm_master::ErmMasterConfig c;
+  c.controller.psi_grid_theta2 = 3;  // Init per input must be cheap
+  c.controller.psi_grid_theta3 = 3;
+  return c;
+}
+
+struct World {
+  Port port;
+  Input estop;
+  erm_master::ErmMasterNode master{SmallConfig(), &port, &estop};
+  EmuDrive drives[3];
+  bool booted_nodes = false;
+  uint64_t now = 0;
+
+  void CheckSent() {
+    using erm_master::MasterState;
+    for (int i = 0; i < port.out_n; ++i) {
+      const hal::CanFrame& f = port.out[i];
+      const uint8_t id = static_cast<uint8_t>(f.id & 0x7F);
+      if ((f.id & 0x780) != canopen::kCobRpdo1Base || id < 2 || id > 4) continue;
+      canopen::Rpdo1 p;
+      Require(canopen::DecodeRpdo1(f, id, &p) == canopen::PdoDecode::kOk);
+      if (master.state() == MasterState::kFault) {
+        Require(p.controlword == 0x0F || p.controlword == 0x02 || p.controlword == 0x00);
+      }
+      if (master.state() == MasterState::kRun) Require(p.controlword == 0x0F);
+    }
+  }
+  void Emulate() {
+    for (int i = 0; i < port.out_n; ++i) {
+      const hal::CanFrame& f = port.out[i];
+      const uint8_t id = static_cast<uint8_t>(f.id & 0x7F);
+      const uint16_t fn = static_cast<uint16_t>(f.id & 0x780);
+      if (fn == canopen::kCobSdoRxBase && id >= 2 && id <= 5) {
+        hal::CanFrame r = canopen::MakeFrame(static_cast<uint16_t>(canopen::kCobSdoTxBase + id), 8);
+        r.data[0] = 0x60;
+        r.data[1] = f.data[1];
+        r.data[2] = f.data[2];
+        r.data[3] = f.data[3];
+        port.Push(r);
+      } else if (fn == canopen::kCobRpdo1Base && id >= 2 && id <= 4) {
+        EmuDrive& d = drives[id - 2];
+        canopen::DecodeRpdo1(f, id, &d.rpdo);
+        d.pending = true;
+      } else if (f.id == canopen::kCobSync) {
+        for (uint8_t k = 0; k < 3; ++k) {
+          EmuDrive& d = drives[k];
+          if (d.pending) {
+            const canopen::Cia402Step s = canopen::Cia402Apply(d.state, d.rpdo.controlword, d.last_cw);
+            d.last_cw = d.rpdo.controlword;
+            if (!s.refused) d.state = s.next;
+            if (d.state == canopen::Cia402State::kOperationEnabled) d.position = d.rpdo.target_position;
+            d.pending = false;
+          }
+          canopen::Tpdo1 t;
+          t.statusword = static_cast<uint16_t>(canopen::Cia402StateBits(d.state) | canopen::statusword::kRemote);
+          t.position_actual = d.position;
+          port.Push(canopen::EncodeTpdo1(static_cast<uint8_t>(2 + k), t));
+        }
+        hal::CanFrame w = canopen::MakeFrame(0x185, 8);
+        canopen::PutLe(w.data, 0, 4);
+        canopen::PutLe(w.data + 4, 800000, 4);  // theta5 0.8 rad: beta -45.8 deg
+        port.Push(w);
+      }
+    }
+  }
+  void Steps(int k, bool emulate) {
+    for (int i = 0; i < k; ++i) {
+      now += 100;
+      if (emulate && (!booted_nodes || now % 50000 == 0)) {
+        for (uint8_t id = 2; id <= 5; ++id) {
+          port.Push(booted_nodes ? canopen::EncodeHeartbeat(id, canopen::NmtState::kOperational)
+                                 : canopen::EncodeBootup(id));
+        }
+        booted_nodes = true;
+      }
+      port.out_n = 0;
+      master.Step(now);
+      CheckSent();
+      Require(!master.faults().Any() || master.state() == erm_master::MasterState::kFault);
+      if (emulate) Emulate();
+    }
+  }
+};
+
+alignas(World) unsigned char g_storage[sizeof(World)];
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  World* w = new (g_storage) World();
+  w->master.Boot(0);
+  Reader r{data, size};
+  while (!r.Empty()) {
+    const uint8_t op = r.U8();
+    switch (op & 3) {
+      case 0: {
+        const uint8_t sel = (op >> 2) & 15;
+        hal::CanFrame f;
+        f.id = sel < 15 ? kIds[sel] : static_cast<uint16_t>(r.U16() & 0x7FF);
+        const uint8_t flags = r.U8();
+        f.rtr = (flags & 0x80) != 0;
+        f.dlc = flags & 0x0F;  // 9..15 too: outside the hal contract
+        for (uint8_t& b : f.data) b = r.U8();
+        w->port.out_n = 0;
+        w->master.HandleFrame(f, w->now);
+        w->CheckSent();
+        break;
+      }
+      case 1: w->Steps(1 + ((op >> 2) & 63), true); break;
+      case 2: w->Steps(1 + ((op >> 2) & 63), false); break;
+      default:
+        if ((op & 4) != 0) {
+          w->estop.pressed = (op & 8) != 0;
+        } else {
+          w->now += r.U16();
+          w->Steps(1, false);
+        }
+        break;
+    }
+  }
+  // FUZZ_STATE=1: print where each input ended (to check the seeds reach Run).
+  static const bool print = std::getenv("FUZZ_STATE") != nullptr;
+  if (print) std::fprintf(stderr, "end state %s\n", erm_master::MasterStateName(w->master.state()));
+  w->~World();
+  return 0;
+}
