@@ -543,3 +543,52 @@ TEST(DriveNode, LeavingOperationEnabledIsSafeImmediately) {
     CHECK_TRUE(r.Safe());
   }
 }
+
+TEST(DriveNode, CommunicationCyclePeriodOverridesTheMeasuredOne) {
+  Rig r;
+  LONGS_EQUAL(10000, r.node.WatchdogTimeoutUs());  // nothing known yet: 0x2002
+  r.Enable();
+  LONGS_EQUAL(3000, r.node.WatchdogTimeoutUs());  // 3 x the measured 1 ms
+  CHECK_TRUE(r.Sdo(SdoDownloadRequest(kId, 0x1006, 0, 2000, 4)).kind == SdoReply::kDownloadOk);
+  LONGS_EQUAL(2000, r.node.SyncPeriodUs());
+  LONGS_EQUAL(6000, r.node.WatchdogTimeoutUs());
+  CHECK_TRUE(r.Sdo(SdoDownloadRequest(kId, 0x1006, 0, 200, 4)).kind == SdoReply::kDownloadOk);
+  LONGS_EQUAL(1000, r.node.WatchdogTimeoutUs());  // floor of 1 ms
+  CHECK_TRUE(r.Sdo(SdoDownloadRequest(kId, 0x2002, 0, 5000, 4)).kind == SdoReply::kDownloadOk);
+  CHECK_TRUE(r.Sdo(SdoDownloadRequest(kId, 0x1006, 0, 4000, 4)).kind == SdoReply::kDownloadOk);
+  LONGS_EQUAL(5000, r.node.WatchdogTimeoutUs());  // capped by 0x2002
+}
+
+TEST(DriveNode, HeartbeatObjectsAreLive) {
+  Rig r;
+  // Producer off.
+  CHECK_TRUE(r.Sdo(SdoDownloadRequest(kId, 0x1017, 0, 0, 2)).kind == SdoReply::kDownloadOk);
+  r.can.Clear();
+  r.Ticks(5000);
+  LONGS_EQUAL(0, r.can.SentWithId(0x702).size());
+  // Consumer off: the master's heartbeat stopping is then not a fault.
+  CHECK_TRUE(r.Sdo(SdoDownloadRequest(kId, 0x1016, 1, 0, 4)).kind == SdoReply::kDownloadOk);
+  r.Send(Frame(0x701, {0x05}));
+  r.Ticks(5000);
+  CHECK_FALSE(r.node.faults().Any());
+  // Consumer on another master id with 50 ms.
+  CHECK_TRUE(r.Sdo(SdoDownloadRequest(kId, 0x1016, 1, 0x00070032, 4)).kind == SdoReply::kDownloadOk);
+  r.Send(Frame(0x707, {0x05}));
+  r.Ticks(500);
+  CHECK_FALSE(r.node.faults().Any());
+  r.Ticks(10);
+  CHECK_TRUE(r.node.faults().Active(fw::Fault::kMasterHeartbeatLost));
+}
+
+TEST(DriveNode, SyncCounterByte) {
+  Rig r;
+  r.Nmt(NmtCommand::kStart);
+  r.can.Clear();
+  r.Send(Frame(0x080, {7}));
+  r.Ticks(1);
+  LONGS_EQUAL(1, r.can.SentWithId(0x182).size());  // a SYNC with a counter is a SYNC
+  r.Send(Frame(0x080, {0}));                        // counter 0 is not allowed
+  r.Ticks(1);
+  LONGS_EQUAL(1, r.can.SentWithId(0x182).size());
+  LONGS_EQUAL(1, r.node.counter(kCntBadDlc));
+}
