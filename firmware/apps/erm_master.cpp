@@ -282,6 +282,7 @@ void ErmMasterNode::OnHeartbeat(const hal::CanFrame& f, uint64_t now_us) {
     ++counters_.unexpected_bootups;
     n.configured = false;
     n.pdo_seen = false;
+    n.drive_state = canopen::Cia402State::kSwitchOnDisabled;  // where a booted drive is
     Latch(fw::Fault::kDriveHeartbeatLost);
   }
   n.booted = true;
@@ -609,8 +610,6 @@ void ErmMasterNode::RunController() {
 
 void ErmMasterNode::Period(uint64_t now_us) {
   ++period_count_;
-  const bool pdo_flow = state_ == MasterState::kEnable || state_ == MasterState::kRun ||
-                        state_ == MasterState::kFault || state_ == MasterState::kDisabled;
   for (int i = 0; i < kNodes; ++i) {  // the drives and the wrist: stale data can't close the loop
     NodeView& n = nodes_[i];
     if (n.syncs_since_tpdo < 0xFFFFFFFFu) ++n.syncs_since_tpdo;
@@ -642,43 +641,45 @@ void ErmMasterNode::Period(uint64_t now_us) {
     FreezeHold();
     EnterState(MasterState::kFault, now_us);
   }
-  if (pdo_flow) SendDriveRpdos();
+  SendDriveRpdos();
   if (period_count_ % config_.telemetry_divider == 0) SendTelemetry();
 }
 
 void ErmMasterNode::SendDriveRpdos() {
-  int32_t target[kDriveCount];
-  uint16_t word[kDriveCount];
-  for (int i = 0; i < kDriveCount; ++i) {
-    const NodeView& n = nodes_[i];
-    target[i] = n.position_wire;  // default: where the drive is, so nothing moves
-    switch (state_) {
-      case MasterState::kEnable: word[i] = EnableStep(n.drive_state, n.last_controlword); break;
-      case MasterState::kRun: word[i] = cw::kEnableOperation; break;
-      case MasterState::kFault:
-        word[i] = FaultHoldWord(n.drive_state);
-        target[i] = hold_wire_[i];
-        break;
-      default: word[i] = cw::kShutdown; break;  // kDisabled
-    }
-  }
-  if (state_ == MasterState::kRun && !outputs_.hold) {
-    target[kDriveD1] = canopen::ToWirePosition(outputs_.position.d1_mm * 1.0e-3F);  // mm -> m -> um
-    target[kDriveTheta2] = canopen::ToWirePosition(outputs_.position.theta2_rad);
-    target[kDriveTheta3] = canopen::ToWirePosition(outputs_.position.theta3_rad);
-  } else if (state_ == MasterState::kRun) {
-    const erm::ArmJoints<float>& p = outputs_.position;  // the controller's held setpoint
-    target[kDriveD1] = canopen::ToWirePosition(p.d1_mm * 1.0e-3F);
-    target[kDriveTheta2] = canopen::ToWirePosition(p.theta2_rad);
-    target[kDriveTheta3] = canopen::ToWirePosition(p.theta3_rad);
-  }
+  if (state_ == MasterState::kOff || state_ == MasterState::kWaitBoot) return;
+  // The controller's setpoints (the held one when it holds).
+  const erm::ArmJoints<float>& q = outputs_.position;
+  const int32_t run_target[kDriveCount] = {canopen::ToWirePosition(q.d1_mm * 1.0e-3F),  // mm -> m -> um
+                                           canopen::ToWirePosition(q.theta2_rad),
+                                           canopen::ToWirePosition(q.theta3_rad)};
   for (int i = 0; i < kDriveCount; ++i) {
     NodeView& n = nodes_[i];
+    const bool powered = n.drive_state == Cia402State::kOperationEnabled || n.drive_state == Cia402State::kQuickStopActive;
     canopen::Rpdo1 p;
-    p.controlword = word[i];
-    p.target_position = target[i];
-    n.last_controlword = word[i];
-    n.last_target_wire = target[i];
+    p.target_position = n.position_wire;  // default: where the drive is, so nothing moves
+    switch (state_) {
+      case MasterState::kEnable: p.controlword = EnableStep(n.drive_state, n.last_controlword); break;
+      case MasterState::kRun:
+        p.controlword = cw::kEnableOperation;
+        p.target_position = run_target[i];
+        break;
+      case MasterState::kDisabled: p.controlword = cw::kShutdown; break;
+      case MasterState::kConfigure:
+      case MasterState::kStart:
+        // After a fault reset the healthy drives are still enabled: keep feeding their
+        // command watchdog with the hold while the others are reconfigured.  Drives that are
+        // not powered (first boot, rebooted) get nothing until kEnable.
+        if (!powered) continue;
+        p.controlword = FaultHoldWord(n.drive_state);
+        p.target_position = hold_wire_[i];
+        break;
+      default:  // kFault
+        p.controlword = FaultHoldWord(n.drive_state);
+        p.target_position = hold_wire_[i];
+        break;
+    }
+    n.last_controlword = p.controlword;
+    n.last_target_wire = p.target_position;
     Send(canopen::EncodeRpdo1(n.node_id, p));
   }
 }

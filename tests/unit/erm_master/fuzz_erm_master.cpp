@@ -8,8 +8,8 @@
 // Invariants checked after every step (a violation aborts, which libFuzzer reports):
 //   * every frame the master sends is a valid classic frame;
 //   * after a Tick, a latched fault means MasterState::kFault (no motion state with a fault);
-//   * in kFault the drives only ever get hold words (0x0F, 0x02 or 0x00), never a new target:
-//     the target of an enabled drive is the frozen hold position;
+//   * in kFault the drives only ever get hold words (0x0F, 0x02 or 0x00) and a target that
+//     stays the same for as long as the fault lasts (the frozen hold position);
 //   * in kRun every RPDO carries controlword 0x0F.
 // Input records (op byte, then operands):
 //   op&3 == 0  a frame: id from kIds by (op>>2)&15 (15 = id from the input), then flags + 8 bytes
@@ -100,8 +100,12 @@ struct World {
   bool booted_nodes = false;
   uint64_t now = 0;
 
+  int32_t hold[3] = {0, 0, 0};
+  bool have_hold[3] = {false, false, false};
+
   void CheckSent() {
     using erm_master::MasterState;
+    if (master.state() != MasterState::kFault) have_hold[0] = have_hold[1] = have_hold[2] = false;
     for (int i = 0; i < port.out_n; ++i) {
       const hal::CanFrame& f = port.out[i];
       const uint8_t id = static_cast<uint8_t>(f.id & 0x7F);
@@ -110,6 +114,10 @@ struct World {
       Require(canopen::DecodeRpdo1(f, id, &p) == canopen::PdoDecode::kOk);
       if (master.state() == MasterState::kFault) {
         Require(p.controlword == 0x0F || p.controlword == 0x02 || p.controlword == 0x00);
+        // The hold target is frozen for as long as the fault lasts.
+        if (have_hold[id - 2]) Require(p.target_position == hold[id - 2]);
+        hold[id - 2] = p.target_position;
+        have_hold[id - 2] = true;
       }
       if (master.state() == MasterState::kRun) Require(p.controlword == 0x0F);
     }
