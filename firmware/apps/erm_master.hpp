@@ -47,8 +47,11 @@
 //               controller holds.  Faulted drives stay in Fault (the drive itself has already
 //               cut its PWM and engaged its brake).  Host fault reset: refused while the e-stop
 //               input is active; otherwise the latch (shared with the controller) is cleared,
-//               nodes that rebooted are reconfigured, then kEnable resets faulted drives (bit-7
-//               edge) and re-enables them; the controller re-initialises from the measurement.
+//               nodes that rebooted are reconfigured (kConfigure, kStart: the drives still
+//               enabled keep getting the hold so their command watchdog stays fed), then kEnable
+//               resets faulted drives (bit-7 edge) and re-enables them; the controller
+//               re-initialises from the measurement.  Other faults of nodes that stay silent
+//               end in kBootTimeout at kStart.
 //   kDisabled   after a host disable: controlword 0x06 (Ready to switch on: power stage off,
 //               brakes engaged) with targets = actual positions; host enable -> kEnable.
 //
@@ -57,7 +60,7 @@
 //   kBootTimeout, kSdoConfigFailed        as above
 //   kDriveHeartbeatLost                   a node's heartbeat consumer timed out (a drive or the
 //                                         wrist, once heard), or a node booted again unasked
-//   kDriveFault                           a drive's statusword shows Fault outside kEnable, or
+//   kDriveFault                           a drive's statusword shows Fault in kRun, or
 //                                         an EMCY other than "error reset" from any node
 //   kEmergencyStop                        the e-stop input (hal::DigitalInput, true = pressed)
 //   kInsertionLimit                       measured insertion depth (optic length - rho about
