@@ -50,8 +50,8 @@
 //               nodes that rebooted are reconfigured (kConfigure, kStart: the drives still
 //               enabled keep getting the hold so their command watchdog stays fed), then kEnable
 //               resets faulted drives (bit-7 edge) and re-enables them; the controller
-//               re-initialises from the measurement.  Other faults of nodes that stay silent
-//               end in kBootTimeout at kStart.
+//               re-initialises from the measurement.  A node still silent after the reset
+//               ends in kBootTimeout at kStart.
 //   kDisabled   after a host disable: controlword 0x06 (Ready to switch on: power stage off,
 //               brakes engaged) with targets = actual positions; host enable -> kEnable.
 //
