@@ -48,6 +48,135 @@ def images():
     return result
 
 
+def erm_sim_figures():
+    """sim_speed_x and can_bus_load.* from erm_sim on the 60 s ERM scenario (host preset).
+
+    sim_speed_x: simulated seconds per wall second of the whole system (master at its SYNC rate,
+    drives, wrist node and plant at 10 kHz, in lockstep); sim_speed_x_cpu the same per CPU
+    second of the process (what it would be on an idle machine).  can_bus_load: computed from
+    the ERM PDO map with the worst-case stuffed frame length (sim_board/can/can_bits.hpp) at the
+    default SYNC rate over 1 Mbit/s, and measured by counting the frames' bits on the
+    in-process bus while running."""
+    subprocess.run(["cmake", "--preset", "host"], cwd=ROOT, check=True, stdout=subprocess.DEVNULL)
+    subprocess.run(["cmake", "--build", "--preset", "host", "-j", os.environ.get("JOBS", "2"), "--target", "erm_sim"],
+                   cwd=ROOT, check=True, stdout=subprocess.DEVNULL)
+    binary = os.path.join(ROOT, "build/host/bin/erm_sim")
+    scenario = os.path.join(ROOT, "sim_board/scenarios/session_60s.json")
+    out = subprocess.run([binary, "--scenario", scenario, "--summary"], capture_output=True, text=True, timeout=900)
+    if out.returncode != 0:
+        sys.exit("bench: erm_sim failed:\n" + out.stderr)
+    j = json.loads(out.stdout)
+    load = j["can_bus_load"]
+    return {
+        "sim_speed_x": round(j["sim_time_s"] / j["wall_time_s"], 1),
+        "sim_speed_x_cpu": round(j["sim_time_s"] / max(j["cpu_time_s"], 1e-9), 1),
+        "can_bus_load": {
+            "computed_worst_case": round(load["computed_worst_case"], 4),
+            "measured": round(load["measured"], 4),
+            "sync_hz": load["sync_hz"],
+        },
+    }
+
+
+# ---- STM32F4 node images and the whole-ERM PIL (issue 6) ----
+# Targets from issue 6: image sizes (RAM counts the stack reservation), the master's control
+# period and the joint PID tick in instructions, and the sum at the default rates as a
+# fraction of a 168 MHz core.
+NODE_IMAGES = {
+    "erm_master_stm32f4": {"flash_limit": 128 * 1024, "ram_limit": 32 * 1024},
+    "joint_drive_stm32f4": {"flash_limit": 64 * 1024, "ram_limit": 16 * 1024},
+}
+CORE_HZ = 168e6
+TICK_HZ = 10000.0   # master Step and drive Step rate (100 us)
+SYNC_HZ = 500.0     # ERM control period (ErmMasterConfig default, fig14)
+
+
+def _symbol(elf, name):
+    out = subprocess.run(["arm-none-eabi-nm", elf], capture_output=True, text=True, check=True).stdout
+    for line in out.splitlines():
+        w = line.split()
+        if len(w) == 3 and w[2] == name:
+            return int(w[0], 16)
+    return None
+
+
+def stm32f4_nodes(instr, m4f_dir=None, mps2_dir=None):
+    """Sizes, stack and per-task instructions of the STM32F4 node images, and the CPU load.
+
+    instr: the bench image's figures (target_instructions()).  Task counts per period come
+    from pil_erm_fig14 (the whole ERM in closed loop on the emulated M4F: master, drives with
+    their CAN work on the SYNC ticks, wrist); CPU load assumes one cycle per instruction.
+    """
+    m4f_dir = m4f_dir or os.path.join(ROOT, "build/cortex-m4f")
+    mps2_dir = mps2_dir or os.path.join(ROOT, "build/mps2-an386")
+    out = {"images": {}, "checks": {}}
+    for name, lim in NODE_IMAGES.items():
+        elf = os.path.join(m4f_dir, "bin", name + ".elf")
+        report = elf[:-4] + ".report.json"
+        if not os.path.exists(report):
+            out["images"][name] = {"missing": True}
+            out["checks"][name] = False
+            continue
+        with open(report) as f:
+            r = json.load(f)
+        lo, hi = _symbol(elf, "_sstack"), _symbol(elf, "_estack")
+        r["stack_reserved_bytes"] = (hi - lo) if lo is not None and hi is not None else None
+        r["has_map"] = os.path.exists(elf[:-4] + ".map")
+        r.update(lim)
+        r["ok"] = (r["flash_bytes"] <= lim["flash_limit"] and r["ram_bytes"] <= lim["ram_limit"]
+                   and r["stack_reserved_bytes"] is not None and r["stack_bytes"] <= r["stack_reserved_bytes"]
+                   and r["has_map"])
+        out["images"][name] = r
+        out["checks"][name] = r["ok"]
+
+    elf = os.path.join(mps2_dir, "bin", "pil_erm_fig14.elf")
+    tasks = {}
+    if os.path.exists(elf):
+        run = subprocess.run(QEMU + [elf], capture_output=True, text=True, timeout=900)
+        for line in (run.stdout + run.stderr).splitlines():
+            w = line.split()
+            if len(w) == 8 and w[0] == "task":
+                tasks[w[1]] = {"runs": int(w[3]), "mean": int(w[5]), "max": int(w[7])}
+        out["pil_exit_status"] = run.returncode
+    out["pil_tasks"] = tasks
+    load = {}
+    if "erm_master_period" in tasks and "erm_master_idle" in tasks:
+        load["master"] = (tasks["erm_master_period"]["mean"] * SYNC_HZ
+                          + tasks["erm_master_idle"]["mean"] * (TICK_HZ - SYNC_HZ)) / CORE_HZ
+    if "drive_sync_tick" in tasks and "drive_tick" in tasks:
+        load["drive"] = (tasks["drive_sync_tick"]["mean"] * SYNC_HZ
+                         + tasks["drive_tick"]["mean"] * (TICK_HZ - SYNC_HZ)) / CORE_HZ
+    out["cpu_load_168mhz"] = load
+    for k, v in load.items():
+        out["checks"]["cpu_load_" + k + "_under_10pct"] = v < 0.10
+    master_period = instr.get("erm_master_period", {}).get("mean")
+    if master_period is None and "erm_master_period" in tasks:
+        master_period = tasks["erm_master_period"]["mean"]
+    out["checks"]["master_period_le_6000"] = master_period is not None and master_period <= 6000
+    pid = instr.get("joint_pid_tick", {}).get("mean")
+    out["checks"]["joint_pid_tick_le_400"] = pid is not None and pid <= 400
+    return out
+
+
+def print_stm32f4_nodes(n):
+    print("\nSTM32F4 node images (issue 6 targets; RAM includes the stack reservation)")
+    print(f"  {'image':22s} {'flash B':>8s} {'limit':>7s} {'RAM B':>7s} {'limit':>7s} {'stack B':>8s} {'reserved':>9s}")
+    for name, r in sorted(n["images"].items()):
+        if r.get("missing"):
+            print(f"  {name:22s} missing")
+            continue
+        print(f"  {name:22s} {r['flash_bytes']:8d} {r['flash_limit']:7d} {r['ram_bytes']:7d} {r['ram_limit']:7d}"
+              f" {r['stack_bytes']:8d} {r['stack_reserved_bytes']:9d}  {'ok' if r['ok'] else 'OVER'}")
+    if n["pil_tasks"]:
+        print("  per task in the whole-ERM PIL (pil_erm_fig14, instructions per call while running)")
+        for k, t in sorted(n["pil_tasks"].items()):
+            print(f"    {k:24s} {t['mean']:9d} mean {t['max']:9d} max  ({t['runs']} calls)")
+    for k, v in sorted(n["cpu_load_168mhz"].items()):
+        print(f"  cpu_load_168mhz.{k:8s} {100 * v:6.2f} %  (target < 10 %)")
+    for k, v in sorted(n["checks"].items()):
+        print(f"  check {k:36s} {'ok' if v else 'FAIL'}")
+
+
 def main():
     as_json = "--json" in sys.argv[1:]
     build("cortex-m4f")
@@ -58,6 +187,10 @@ def main():
         "target_instructions_max": {k: v["max"] for k, v in instr.items()},
         "images": images(),
     }
+    nodes = stm32f4_nodes(instr)
+    result["stm32f4_nodes"] = nodes
+    result["cpu_load_168mhz"] = nodes["cpu_load_168mhz"]
+    result.update(erm_sim_figures())
     if as_json:
         print(json.dumps(result, indent=2, sort_keys=True))
         return
@@ -71,6 +204,12 @@ def main():
     print(f"  {'image':28s} {'flash B':>9s} {'RAM B':>9s} {'stack B':>9s}")
     for name, r in sorted(result["images"].items()):
         print(f"  {name:28s} {r['flash_bytes']:9d} {r['ram_bytes']:9d} {r['stack_bytes']:9d}")
+    print_stm32f4_nodes(nodes)
+    load = result["can_bus_load"]
+    print("\nERM virtual board (erm_sim, sim_board/scenarios/session_60s.json)")
+    print(f"  sim_speed_x {result['sim_speed_x']} (target >= 30; per CPU second {result['sim_speed_x_cpu']})")
+    print(f"  can_bus_load at {load['sync_hz']:.0f} Hz SYNC, 1 Mbit/s: computed worst case "
+          f"{100 * load['computed_worst_case']:.1f} %, measured {100 * load['measured']:.1f} % (target <= 50 %)")
 
 
 if __name__ == "__main__":

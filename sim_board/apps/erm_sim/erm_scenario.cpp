@@ -1,6 +1,7 @@
 #include "sim_board/apps/erm_sim/erm_scenario.hpp"
 
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <fstream>
 #include <set>
@@ -10,6 +11,10 @@
 #include "sim_board/can/can_bits.hpp"
 #include "sim_board/erm/erm_geometry.hpp"
 #include "sim_board/hal_sim/host_cycle_counter.hpp"
+
+#if defined(__x86_64__) || defined(__i386__)
+#include <x86intrin.h>
+#endif
 
 namespace erm_sim {
 
@@ -206,6 +211,35 @@ ScenarioCommand ParseCommand(const json& c, const std::string& p) {
   }
   return cmd;
 }
+
+// The CPU's time-stamp counter where there is one: a read costs a few ns where
+// clock_gettime costs ~25 (timing every node step with it took a fifth of the run).  Its rate is
+// calibrated once against the steady clock, so CyclesPerSecond() converts to time.
+class TscCycleCounter final : public hal::CycleCounter {
+ public:
+  TscCycleCounter() {
+#if defined(__x86_64__) || defined(__i386__)
+    const auto t0 = std::chrono::steady_clock::now();
+    const uint64_t c0 = __rdtsc();
+    while (std::chrono::steady_clock::now() - t0 < std::chrono::milliseconds(10)) {
+    }
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    hz_ = static_cast<uint32_t>(std::fmin(4.0e9, static_cast<double>(__rdtsc() - c0) / s));
+#endif
+  }
+  bool available() const { return hz_ != 0; }
+  uint32_t Cycles() const override {
+#if defined(__x86_64__) || defined(__i386__)
+    return static_cast<uint32_t>(__rdtsc());
+#else
+    return 0;
+#endif
+  }
+  uint32_t CyclesPerSecond() const override { return hz_; }
+
+ private:
+  uint32_t hz_ = 0;
+};
 
 }  // namespace
 
@@ -417,9 +451,13 @@ const char* kCsvHeader =
 RunResult RunScenario(const Scenario& s, const RunOptions& o) {
   RunResult r;
   r.metrics = sim::ErmMetrics(s.settle_band_deg, s.hold_after_s);
-  sim::HostCycleCounter cycles;
-  auto sys = std::make_unique<sim::ErmSystem>(s.system, o.time_tasks ? &cycles : nullptr);
+  sim::HostCycleCounter host_clock;
+  TscCycleCounter tsc;
+  const hal::CycleCounter* cycles = nullptr;
+  if (o.time_tasks) cycles = tsc.available() ? static_cast<const hal::CycleCounter*>(&tsc) : &host_clock;
+  auto sys = std::make_unique<sim::ErmSystem>(s.system, cycles);
   const auto wall0 = std::chrono::steady_clock::now();
+  const std::clock_t cpu0 = std::clock();
   const uint64_t end_us = static_cast<uint64_t>(std::llround(s.duration_s * 1e6));
   const uint64_t joy_repeat_us = static_cast<uint64_t>(std::llround(s.joystick_repeat_s * 1e6));
   size_t next = 0;
@@ -507,6 +545,7 @@ RunResult RunScenario(const Scenario& s, const RunOptions& o) {
   r.metrics.Finish();
   r.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   r.sim_time_s = sys->time_s();
+  r.cpu_time_s = static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
   if (r.run_start_s >= 0.0) {
     r.bus_load = sim::CanBusLoad(sys->bus().stats().bits - bus_bits0, sys->now_us() - bus_t0, 1000000u);
   }
@@ -545,7 +584,8 @@ RunResult RunScenario(const Scenario& s, const RunOptions& o) {
   }
   j["overruns"] = overruns;
   j["tasks"] = tasks;
-  j["task_cycle_unit"] = "host_ns";
+  j["task_cycle_unit"] = cycles == &tsc ? "host_tsc" : "host_ns";
+  j["task_cycles_per_s"] = cycles != nullptr ? cycles->CyclesPerSecond() : 0u;
   json moves = json::array();
   for (int i = 0; i < r.metrics.move_count(); ++i) {
     const sim::ErmMoveResult& m = r.metrics.move(i);
@@ -577,6 +617,7 @@ RunResult RunScenario(const Scenario& s, const RunOptions& o) {
                        {"sync_hz", sync_hz}};
   j["sim_time_s"] = r.sim_time_s;
   j["wall_time_s"] = r.wall_time_s;
+  j["cpu_time_s"] = r.cpu_time_s;  // this process's CPU time: the speed on a machine shared with others
   r.commands_refused = mcn.host_rejected;
   return r;
 }

@@ -73,6 +73,7 @@ struct RunResult {
   nlohmann::json summary;
   sim::ErmMetrics metrics;
   double wall_time_s = 0.0;
+  double cpu_time_s = 0.0;
   double sim_time_s = 0.0;
   double run_start_s = -1.0;  // master reached kRun
   float bus_load = 0.0F;      // measured on the in-process bus while running
