@@ -242,16 +242,17 @@ void ControllerStep(const ControllerConfig& c, ControllerState* s, const Control
     s->R_ref = ExpSo3(w * dt) * s->R_ref;
     Reorthonormalise(&s->R_ref);
   }
+  // The planner's trajectory is authoritative (only its feedback is limited); the integrated
+  // references are dragged along instead.
+  const bool drag = s->mode != Mode::kPlanner;
   Vec3F ep = s->p_ref - pose.p;
-  if (ClampNorm(&ep, c.max_lead_m)) s->p_ref = pose.p + ep;
+  if (ClampNorm(&ep, c.max_lead_m) && drag) s->p_ref = pose.p + ep;
   Vec3F eo = OrientationError(s->R_ref, pose.R);
-  if (ClampNorm(&eo, c.max_lead_rad)) {
-    s->R_ref = ExpSo3(eo) * pose.R;
-  }
+  if (ClampNorm(&eo, c.max_lead_rad) && drag) s->R_ref = ExpSo3(eo) * pose.R;
   out->p_ref = s->p_ref;
   out->R_ref = s->R_ref;
-  out->position_error_m = ep.norm();
-  out->orientation_error_rad = eo.norm();
+  out->position_error_m = (s->p_ref - pose.p).norm();
+  out->orientation_error_rad = OrientationError(s->R_ref, pose.R).norm();
 
   // 4. Closed-loop IK.
   TwistF pdot;

@@ -65,7 +65,7 @@ struct IkResult {
 // minima at +-pi/2 (paper Fig. 3), and a q^8 joint-limit term on every joint, normalised
 // so that it reaches k0 at the joint limit.
 template <typename T>
-void DefaultPotentials(IkConfig<T>* c, T k_sinc = T(0.25), T k_limit = T(0.05)) {
+void DefaultPotentials(IkConfig<T>* c, T k_sinc = T(1.0), T k_limit = T(1.0)) {
   for (int i = 0; i < kJoints; ++i) {
     PotentialConfig<T>& p = c->potential[i];
     const T lim = JointLimit<T>(i);

@@ -1,0 +1,10 @@
+# Runs EXE --scenario FILE; passes iff the exit status is 2 and stderr names EXPECT.
+execute_process(COMMAND ${EXE} --scenario ${FILE} --summary RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+if(NOT rc EQUAL 2)
+  message(FATAL_ERROR "exit status ${rc}, expected 2 (stderr: ${err})")
+endif()
+string(FIND "${err}" "${EXPECT}" pos)
+if(pos EQUAL -1)
+  message(FATAL_ERROR "stderr does not name ${EXPECT}: ${err}")
+endif()
+message(STATUS "ok: ${err}")
