@@ -42,3 +42,21 @@ endforeach()
 configure_file(bench/bench_modules.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/bench_modules.cpp)
 list(APPEND BENCH_SOURCES ${CMAKE_CURRENT_BINARY_DIR}/bench_modules.cpp)
 fw_image(bench LINKER_SCRIPT ${MPS2_LD} SOURCES ${BENCH_SOURCES} LIBS ${BENCH_LIBS})
+
+# The whole ERM system on the emulated MCU, running fig14 (tests/target/erm).  The scenario
+# file becomes C++ constants at build time (no JSON parser on target); the host test
+# generates the same header from the same file.
+if(TARGET sim_erm_system)
+  set(ERM_PIL_SCENARIO ${PROJECT_SOURCE_DIR}/sim_board/scenarios/fig14.json)
+  set(ERM_PIL_GEN_DIR ${CMAKE_CURRENT_BINARY_DIR}/gen)
+  set(ERM_PIL_HEADER ${ERM_PIL_GEN_DIR}/board/mps2_an386/erm_pil/erm_fig14_scenario.hpp)
+  add_custom_command(OUTPUT ${ERM_PIL_HEADER}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${ERM_PIL_GEN_DIR}/board/mps2_an386/erm_pil
+    COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/erm_pil/gen_erm_scenario.py ${ERM_PIL_SCENARIO} ${ERM_PIL_HEADER}
+    DEPENDS ${ERM_PIL_SCENARIO} ${CMAKE_CURRENT_SOURCE_DIR}/erm_pil/gen_erm_scenario.py
+    VERBATIM)
+  fw_image(pil_erm_fig14 LINKER_SCRIPT ${MPS2_LD}
+           SOURCES pil_erm_fig14.cpp erm_pil/erm_pil_scenario.cpp ${ERM_PIL_HEADER}
+           LIBS mps2_board sim_erm_system)
+  target_include_directories(pil_erm_fig14 PRIVATE ${ERM_PIL_GEN_DIR})
+endif()

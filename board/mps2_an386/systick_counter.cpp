@@ -8,6 +8,7 @@ volatile uint32_t* const kSystRvr = reinterpret_cast<volatile uint32_t*>(0xE000E
 volatile uint32_t* const kSystCvr = reinterpret_cast<volatile uint32_t*>(0xE000E018u);
 constexpr uint32_t kReload = 0x00FFFFFFu;
 volatile uint32_t g_wraps = 0;
+uint32_t g_last_counts = 0;  // the last count returned (thread context only)
 }  // namespace
 
 void SysTickCounter::OnWrap() { g_wraps = g_wraps + 1u; }
@@ -30,7 +31,12 @@ uint32_t SysTickCounter::Cycles() const {
     v = *kSystCvr;
     w2 = g_wraps;
   } while (w1 != w2);
-  const uint32_t counts = w1 * (kReload + 1u) + (kReload - v);
+  uint32_t counts = w1 * (kReload + 1u) + (kReload - v);
+  // Under -icount QEMU can show the reloaded CVR before the wrap interrupt has run (timers
+  // are processed at translation-block boundaries): the count then steps back by one reload.
+  // Count that wrap here; once the interrupt runs the plain sum agrees again.
+  if (counts < g_last_counts && g_last_counts - counts <= kReload + 1u) counts += kReload + 1u;
+  g_last_counts = counts;
   return counts * kInstructionsPerCount;
 }
 

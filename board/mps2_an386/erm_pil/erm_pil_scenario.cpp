@@ -1,0 +1,135 @@
+#include "board/mps2_an386/erm_pil/erm_pil_scenario.hpp"
+
+#include <cmath>
+
+#include "firmware/core/fault.hpp"
+
+namespace erm_pil {
+
+namespace {
+constexpr double kDeg = 3.14159265358979323846 / 180.0;  // as erm_scenario.cpp
+
+uint32_t ActiveCount(const fw::FaultLatch& l) {
+  uint32_t n = 0;
+  for (int i = 1; i <= fw::kMaxFaultNumber; ++i) {
+    if (l.Active(static_cast<fw::Fault>(i))) ++n;
+  }
+  return n;
+}
+}  // namespace
+
+const char* PilTaskName(PilTask t) {
+  switch (t) {
+    case kMasterPeriod: return "erm_master_period";
+    case kMasterIdle: return "erm_master_idle";
+    case kDriveSyncTick: return "drive_sync_tick";
+    case kDriveTick: return "drive_tick";
+    case kWrist: return "wrist_step";
+    case kPlant: return "plant_step";
+    default: return "?";
+  }
+}
+
+// Mirrors erm_sim::ParseScenario for the keys gen_erm_scenario.py accepts.
+sim::ErmSystemConfig SystemConfig(const Scenario& s) {
+  sim::ErmSystemConfig c;
+  sim::ErmPlantConfig& pc = c.plant;
+  pc.fulcrum_mm = {s.fulcrum_mm[0], s.fulcrum_mm[1], s.fulcrum_mm[2]};
+  pc.alpha0_rad = s.alpha0_deg * kDeg;
+  pc.beta0_rad = s.beta0_deg * kDeg;
+  pc.rho0_mm = s.rho0_mm;
+  pc.elbow_sign = s.elbow;
+  c.master.controller.rho_initial_mm = static_cast<float>(pc.rho0_mm + s.rho_estimate_error_mm);
+  c.master.sync_period_us = static_cast<uint32_t>(std::lround(1e6 / s.sync_hz));
+  c.master.telemetry_divider = static_cast<uint8_t>(s.telemetry_divider);
+  return c;
+}
+
+uint32_t LogPeriodUs(const Scenario& s) {
+  uint32_t us = static_cast<uint32_t>(std::lround(s.log_period_ms * 1000.0));
+  us = (us / sim::kErmSystemTickUs) * sim::kErmSystemTickUs;
+  return us == 0 ? sim::kErmSystemTickUs : us;
+}
+
+void Run(const Scenario& s, sim::ErmSystem* sys, Result* r) {
+  sim::ErmMetrics metrics(s.settle_band_deg, s.hold_after_s);
+  const uint64_t end_us = static_cast<uint64_t>(std::llround(s.duration_s * 1e6));
+  const uint32_t log_us = LogPeriodUs(s);
+  const uint32_t sync_us = sys->master().config().sync_period_us;
+  int next = 0;
+  bool running = false;
+  while (sys->now_us() < end_us) {
+    const uint64_t now = sys->now_us();
+    const double t = static_cast<double>(now) * 1e-6;
+    while (next < s.command_count && static_cast<uint64_t>(std::llround(s.commands[next].time_s * 1e6)) <= now) {
+      const ScenarioCommand& c = s.commands[next++];
+      metrics.OnMotionCommand(t);
+      // As erm_sim's ToHost: absent coordinates keep the present angle targets and the
+      // telemetry's depth.
+      const erm::ErmControllerState& st = sys->master().controller().state();
+      double a = static_cast<double>(st.axis[erm::kAlpha].target) / kDeg;
+      double b = static_cast<double>(st.axis[erm::kBeta].target) / kDeg;
+      double rho = sys->host().have_pose ? static_cast<double>(erm_master::CmmToMm(sys->host().pose.rho_estimate_cmm))
+                                         : static_cast<double>(st.rls.rho_mm);
+      if (c.has_alpha) a = c.alpha_deg;
+      if (c.has_beta) b = c.beta_deg;
+      if (c.has_rho) rho = c.rho_mm;
+      sys->SendHost(erm_master::HostCommand::Target(sys->NextSeq(), static_cast<float>(a), static_cast<float>(b),
+                                                    static_cast<float>(rho)));
+    }
+    sys->Step();
+    if (running) {
+      const bool sync_tick = now % sync_us == 0;  // SYNC phase from Boot(0)
+      r->tasks[sync_tick ? kMasterPeriod : kMasterIdle].Add(sys->task(sim::kTaskMaster).last_cycles);
+      for (int k = sim::kTaskDriveD1; k <= sim::kTaskDriveTheta3; ++k) {
+        r->tasks[sync_tick ? kDriveSyncTick : kDriveTick].Add(sys->task(static_cast<sim::ErmTask>(k)).last_cycles);
+      }
+      r->tasks[kWrist].Add(sys->task(sim::kTaskWrist).last_cycles);
+      r->tasks[kPlant].Add(sys->task(sim::kTaskPlant).last_cycles);
+    }
+    const bool run_now = sys->master().state() == erm_master::MasterState::kRun;
+    if (run_now && !running && r->run_start_s < 0.0) r->run_start_s = sys->time_s();
+    running = running || run_now;
+    if (running && sys->now_us() % log_us == 0) {
+      const erm::ErmControllerState& st = sys->master().controller().state();
+      const sim::ErmSpherical tr = sys->plant().TrueSpherical();
+      sim::ErmMetricsSample m;
+      m.t_s = sys->time_s();
+      m.alpha_rad = tr.alpha_rad;
+      m.beta_rad = tr.beta_rad;
+      m.rho_mm = tr.rho_mm;
+      m.target_alpha_rad = static_cast<double>(st.axis[erm::kAlpha].target);
+      m.target_beta_rad = static_cast<double>(st.axis[erm::kBeta].target);
+      m.desired_rho_mm = static_cast<double>(st.axis[erm::kRho].desired);
+      m.replans = st.replans;
+      m.holding = st.mode == erm::ErmMode::kHold;
+      metrics.Add(m);
+    }
+  }
+  metrics.Finish();
+
+  const erm::ErmControllerState& st = sys->master().controller().state();
+  const sim::ErmSpherical tr = sys->plant().TrueSpherical();
+  const sim::ErmMoveResult last = metrics.LastMove();
+  r->final_alpha_deg = tr.alpha_rad / kDeg;
+  r->final_beta_deg = tr.beta_rad / kDeg;
+  r->final_rho_mm = tr.rho_mm;
+  r->target_beta_deg = static_cast<double>(st.axis[erm::kBeta].target) / kDeg;
+  r->reached = last.reached;
+  r->settle_time_s = last.reached ? last.settle_time_s : -1.0;
+  r->max_alpha_dev_deg = metrics.max_alpha_dev_deg();
+  r->max_beta_dev_deg = metrics.max_beta_dev_deg();
+  r->move_count = metrics.move_count();
+  r->beta_move = metrics.move_count() > 0 && metrics.move(0).beta_move;
+  r->rho_estimate_mm = st.rls.rho_mm;
+  r->rho_true_mm = tr.rho_mm;
+  r->master_faults = ActiveCount(sys->master().faults());
+  r->first_master_fault = static_cast<uint16_t>(sys->master().faults().First());
+  r->drive_faults = 0;
+  for (int i = 0; i < 3; ++i) r->drive_faults += ActiveCount(sys->drive(i).faults());
+  r->master_state = static_cast<uint32_t>(sys->master().state());
+  r->commands_sent = sys->host().commands_sent;
+  r->host_rejected = sys->master().counters().host_rejected;
+}
+
+}  // namespace erm_pil
