@@ -22,6 +22,14 @@ int64_t MonotonicMicros() {
   return static_cast<int64_t>(ts.tv_sec) * 1000000 + ts.tv_nsec / 1000;
 }
 
+int64_t RealtimeToMonotonicOffsetMicros() {
+  timespec rt{};
+  timespec mono{};
+  clock_gettime(CLOCK_REALTIME, &rt);
+  clock_gettime(CLOCK_MONOTONIC, &mono);
+  return (static_cast<int64_t>(mono.tv_sec) - rt.tv_sec) * 1000000 + (mono.tv_nsec - rt.tv_nsec) / 1000;
+}
+
 void ApplyCanErrorFrame(const can_frame& f, CanErrorState* s) {
   ++s->error_frames;
   const canid_t cls = f.can_id & CAN_ERR_MASK;
@@ -120,6 +128,12 @@ bool SocketCanPort::AcceptAll() {
   return setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_FILTER, &all, sizeof(all)) == 0;
 }
 
+bool SocketCanPort::SetReceiveBuffer(int bytes) {
+  if (fd_ < 0 || bytes <= 0) return false;
+  if (setsockopt(fd_, SOL_SOCKET, SO_RCVBUFFORCE, &bytes, sizeof(bytes)) == 0) return true;
+  return setsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &bytes, sizeof(bytes)) == 0;
+}
+
 bool SocketCanPort::SetReceiveOwn(bool on) {
   if (fd_ < 0) return false;
   int v = on ? 1 : 0;
@@ -160,13 +174,21 @@ bool SocketCanPort::SendRaw(const can_frame& f) {
 bool SocketCanPort::Receive(hal::CanFrame* frame) { return ReceiveImpl(frame, nullptr); }
 
 bool SocketCanPort::ReceiveTimed(hal::CanFrame* frame, int64_t* arrival_mono_us) {
-  *arrival_mono_us = 0;  // stays 0 only if the kernel gave no time stamp
-  return ReceiveImpl(frame, arrival_mono_us);
+  int64_t stamp = 0;
+  if (!ReceiveImpl(frame, &stamp)) return false;
+  *arrival_mono_us = stamp != 0 ? stamp + RealtimeToMonotonicOffsetMicros() : MonotonicMicros();
+  return true;
 }
 
-bool SocketCanPort::ReceiveImpl(hal::CanFrame* frame, int64_t* arrival_mono_us) {
+bool SocketCanPort::ReceiveRealtimeStamped(hal::CanFrame* frame, int64_t* stamp_realtime_us) {
+  *stamp_realtime_us = 0;
+  return ReceiveImpl(frame, stamp_realtime_us);
+}
+
+bool SocketCanPort::ReceiveImpl(hal::CanFrame* frame, int64_t* stamp_realtime_us) {
   if (fd_ < 0) return false;
   for (;;) {
+    if (stamp_realtime_us != nullptr) *stamp_realtime_us = 0;
     can_frame f{};
     iovec iov{&f, sizeof(f)};
     alignas(cmsghdr) char control[CMSG_SPACE(sizeof(uint32_t)) + CMSG_SPACE(sizeof(timespec))];
@@ -186,16 +208,10 @@ bool SocketCanPort::ReceiveImpl(hal::CanFrame* frame, int64_t* arrival_mono_us) 
         std::memcpy(&drops, CMSG_DATA(c), sizeof(drops));
         stats_.kernel_drops = drops;  // the kernel reports a running total
       } else if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SCM_TIMESTAMPNS &&
-                 arrival_mono_us != nullptr) {
+                 stamp_realtime_us != nullptr) {
         timespec stamp{};
         std::memcpy(&stamp, CMSG_DATA(c), sizeof(stamp));
-        timespec rt{};
-        timespec mono{};
-        clock_gettime(CLOCK_REALTIME, &rt);
-        clock_gettime(CLOCK_MONOTONIC, &mono);
-        const int64_t age_us = (static_cast<int64_t>(rt.tv_sec) - stamp.tv_sec) * 1000000 +
-                               (rt.tv_nsec - stamp.tv_nsec) / 1000;
-        *arrival_mono_us = static_cast<int64_t>(mono.tv_sec) * 1000000 + mono.tv_nsec / 1000 - age_us;
+        *stamp_realtime_us = static_cast<int64_t>(stamp.tv_sec) * 1000000 + stamp.tv_nsec / 1000;
       }
     }
     if (n != static_cast<ssize_t>(sizeof(can_frame))) {
@@ -211,7 +227,6 @@ bool SocketCanPort::ReceiveImpl(hal::CanFrame* frame, int64_t* arrival_mono_us) 
       ++stats_.rx_eff_dropped;
       continue;
     }
-    if (arrival_mono_us != nullptr && *arrival_mono_us == 0) *arrival_mono_us = MonotonicMicros();
     const bool rtr = (f.can_id & CAN_RTR_FLAG) != 0;
     const uint8_t len = f.len > 8 ? 8 : f.len;
     *frame = hal::CanFrame{};

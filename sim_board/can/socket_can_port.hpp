@@ -63,6 +63,9 @@ class SocketCanPort final : public hal::CanPort {
   // no data frames (error frames still arrive).  AcceptAll() restores the default.
   bool SetFilters(const CanFilter* filters, size_t count);
   bool AcceptAll();
+  // Kernel receive queue size in bytes (SO_RCVBUFFORCE where permitted, else SO_RCVBUF): a
+  // reader that may be descheduled for a while keeps its frames instead of counting drops.
+  bool SetReceiveBuffer(int bytes);
   // Also receive the frames this socket sends (CAN_RAW_RECV_OWN_MSGS); off by default.
   bool SetReceiveOwn(bool on);
 
@@ -71,6 +74,9 @@ class SocketCanPort final : public hal::CanPort {
   // Receive() that also gives the kernel's arrival time of the frame on CLOCK_MONOTONIC's
   // scale, microseconds (taken from SO_TIMESTAMPNS, converted from CLOCK_REALTIME).
   bool ReceiveTimed(hal::CanFrame* frame, int64_t* arrival_mono_us);
+  // Receive() with the kernel's raw CLOCK_REALTIME arrival stamp in microseconds (0 if none):
+  // no clock reads per frame, for callers that convert many stamps with one offset.
+  bool ReceiveRealtimeStamped(hal::CanFrame* frame, int64_t* stamp_realtime_us);
   hal::CanBusState BusState() const override { return err_.state; }
   hal::CanErrorCounters ErrorCounters() const override;
 
@@ -90,7 +96,7 @@ class SocketCanPort final : public hal::CanPort {
   const CanErrorState& error_state() const { return err_; }
 
  private:
-  bool ReceiveImpl(hal::CanFrame* frame, int64_t* arrival_mono_us);
+  bool ReceiveImpl(hal::CanFrame* frame, int64_t* stamp_realtime_us);
 
   int fd_ = -1;
   std::string ifname_;
@@ -100,5 +106,7 @@ class SocketCanPort final : public hal::CanPort {
 
 // Monotonic time in microseconds (CLOCK_MONOTONIC), the time base of the host executables.
 int64_t MonotonicMicros();
+// CLOCK_MONOTONIC minus CLOCK_REALTIME, microseconds: adds to a kernel stamp to make it monotonic.
+int64_t RealtimeToMonotonicOffsetMicros();
 
 }  // namespace sim

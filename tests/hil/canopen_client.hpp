@@ -4,6 +4,8 @@
 #include <atomic>
 #include <cstdint>
 #include <thread>
+#include <utility>
+#include <vector>
 
 #include "tests/hil/hil_support.hpp"
 
@@ -99,7 +101,10 @@ class CanopenClient {
 // thread waits on replies.  Stop() makes the master go silent.
 class CyclicMaster {
  public:
-  CyclicMaster(uint8_t node, uint32_t period_us) : node_(node), period_us_(period_us) {}
+  CyclicMaster(uint8_t node, uint32_t period_us) : nodes_{node}, period_us_(period_us) {}
+  // One RPDO1 to each of `nodes`, then SYNC.
+  CyclicMaster(std::vector<uint8_t> nodes, uint32_t period_us)
+      : nodes_(std::move(nodes)), period_us_(period_us) {}
   ~CyclicMaster() { Stop(); }
   bool Start();
   void Stop();
@@ -113,10 +118,12 @@ class CyclicMaster {
   // Longest interval between two SYNCs actually sent since Start(): when the host starved
   // this thread beyond the drive's watchdog, the master *was* silent and a trip is right.
   int64_t max_gap_us() const { return max_gap_us_; }
+  // Frames the master's socket refused (kernel queue full) since Start().
+  uint32_t send_failures() const { return send_failures_; }
 
  private:
   void Run();
-  uint8_t node_;
+  std::vector<uint8_t> nodes_;
   uint32_t period_us_;
   sim::SocketCanPort port_;
   std::thread thread_;
@@ -126,6 +133,7 @@ class CyclicMaster {
   std::atomic<int64_t> last_sync_us_{0};
   std::atomic<uint32_t> syncs_{0};
   std::atomic<int64_t> max_gap_us_{0};
+  std::atomic<uint32_t> send_failures_{0};
 };
 
 }  // namespace hil

@@ -130,6 +130,7 @@ bool CyclicMaster::Start() {
   run_ = true;
   max_gap_us_ = 0;
   last_sync_us_ = 0;
+  send_failures_ = 0;
   thread_ = std::thread([this] { Run(); });
   return true;
 }
@@ -149,8 +150,10 @@ void CyclicMaster::Run() {
   timespec next{};
   clock_gettime(CLOCK_MONOTONIC, &next);
   while (run_) {
-    c.Rpdo1(node_, cw_, target_);
-    c.Sync();
+    for (uint8_t n : nodes_) {
+      if (!c.Rpdo1(n, cw_, target_)) ++send_failures_;
+    }
+    if (!c.Sync()) ++send_failures_;
     const int64_t t = sim::MonotonicMicros();
     if (last_sync_us_ != 0 && t - last_sync_us_ > max_gap_us_) max_gap_us_ = t - last_sync_us_;
     last_sync_us_ = t;

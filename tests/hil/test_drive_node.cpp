@@ -61,7 +61,8 @@ TEST_GROUP(DriveNode) {
     drive.Stop();
     hil::Drain(&port);
     if (!drive.Start(hil::BinPath("drive_node"),
-                     {"--bus", hil::Interface(), "--node", std::to_string(kNode), "--verbose"})) {
+                     {"--bus", hil::Interface(), "--node", std::to_string(kNode), "--verbose",
+                      "--accept-all"})) {
       *why = "cannot start drive_node";
       return false;
     }

@@ -18,7 +18,7 @@ TEST_GROUP(WristNode) {
     CHECK_TEXT(port.Open(hil::Interface(), &err), err.c_str());
     c = new hil::CanopenClient(&port);
     CHECK(wrist.Start(hil::BinPath("wrist_node"),
-                      {"--bus", hil::Interface(), "--theta4", "0.25", "--theta5", "-0.5"}));
+                      {"--bus", hil::Interface(), "--theta4", "0.25", "--theta5", "-0.5", "--accept-all"}));
     hal::CanFrame f;
     CHECK_TEXT(hil::WaitFor(&port, 0x700 + kNode, &f, 10000000), wrist.Log().c_str());
     UNSIGNED_LONGS_EQUAL(0x00, f.data[0]);  // boot-up

@@ -16,7 +16,7 @@
 namespace {
 
 const char* kUsage =
-    "usage: drive_node --bus IFACE --node N [--joint rotary|linear] [--serial S]\n"
+    "usage: drive_node --bus IFACE --node N [--joint rotary|linear] [--serial S] [--accept-all]\n"
     "       [--tick-us T (100)] [--wake-us W (1000)] [--holdback-us H (10000)] [--free-run] [--duration S] [--verbose]\n"
     "A CiA 402 CSP drive on a simulated motor.  ERM: node 2 = d1 (linear), 3, 4 = theta2, theta3.\n"
     "SIGUSR1 / SIGUSR2 set / clear the simulated gate-driver fault input.\n";
@@ -122,6 +122,14 @@ int main(int argc, char** argv) {
   if (!port.Open(o.bus.c_str(), &err)) {
     std::fprintf(stderr, "drive_node: %s\n", err.c_str());
     return 1;
+  }
+  if (!o.accept_all) {
+    // NMT, SYNC, our RPDO1 and SDO requests, every heartbeat (0x1016 may name any producer).
+    const uint16_t id = static_cast<uint16_t>(o.node);
+    const sim::CanFilter filters[] = {{0x000, 0x7FF}, {0x080, 0x7FF},
+                                      {static_cast<uint16_t>(0x200 + id), 0x7FF},
+                                      {static_cast<uint16_t>(0x600 + id), 0x7FF}, {0x700, 0x780}};
+    port.SetFilters(filters, sizeof filters / sizeof filters[0]);
   }
   sim::SimJointHardware hw(MotorFor(linear));
 

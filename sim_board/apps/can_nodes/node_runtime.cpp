@@ -83,6 +83,8 @@ bool ParseNodeOptions(int argc, char** argv, const char* usage, NodeOptions* o, 
       if (!v || !ParseU32(v, &u) || u > 100000) return fail("--holdback-us needs 0..100000, got", v);
       o->holdback_us = u;
       ++i;
+    } else if (a == "--accept-all") {
+      o->accept_all = true;
     } else if (a == "--free-run") {
       o->free_run = true;
     } else if (a == "--verbose" || a == "-v") {

@@ -16,6 +16,9 @@ namespace can_nodes {
 //                     with its own time stamp (default 1000; 0 = wake for every tick)
 //   --holdback-us H   real-time mode: node time may trail wall time by up to H us while
 //                     no newer frame has been read (default 10000; see RunLoop)
+//   --accept-all      no receive filter on the socket (default: only the frames the node
+//                     consumes, as a CAN controller's acceptance filter would; with
+//                     --accept-all the node itself sees and counts every foreign frame)
 //   --free-run        do not sleep: simulated time runs as fast as the CPU allows
 //   --duration S      exit after S seconds of node time (default: until SIGTERM/SIGINT)
 //   --verbose         print a status line every second of node time
@@ -26,6 +29,7 @@ struct NodeOptions {
   uint32_t wake_us = 1000;
   uint32_t holdback_us = 10000;
   bool free_run = false;
+  bool accept_all = false;
   double duration_s = 0.0;
   bool verbose = false;
 };

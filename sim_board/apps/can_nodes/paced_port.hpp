@@ -27,8 +27,16 @@ class PacedSocketPort final : public hal::CanPort {
   // received so far (0 if none yet).
   uint64_t Refill() {
     Item it;
-    int64_t arrival = 0;
-    while (!rx_.Full() && socket_->ReceiveTimed(&it.frame, &arrival)) {
+    int64_t stamp = 0;
+    bool have_offset = false;
+    int64_t offset = 0;
+    while (!rx_.Full() && socket_->ReceiveRealtimeStamped(&it.frame, &stamp)) {
+      // One clock read per refill, not per frame: system calls are what is slow under UML.
+      if (!have_offset) {
+        offset = sim::RealtimeToMonotonicOffsetMicros();
+        have_offset = true;
+      }
+      const int64_t arrival = stamp != 0 ? stamp + offset : sim::MonotonicMicros();
       it.node_us = arrival > origin_us_ ? static_cast<uint64_t>(arrival - origin_us_) : 0;
       if (it.node_us > newest_us_) newest_us_ = it.node_us;
       rx_.Push(it);

@@ -14,7 +14,7 @@
 namespace {
 
 const char* kUsage =
-    "usage: wrist_node --bus IFACE [--node N (5)] [--theta4 RAD] [--theta5 RAD] [--sway-hz F]\n"
+    "usage: wrist_node --bus IFACE [--node N (5)] [--theta4 RAD] [--theta5 RAD] [--sway-hz F] [--accept-all]\n"
     "       [--tick-us T (1000)] [--wake-us W] [--holdback-us H] [--free-run] [--duration S] [--verbose]\n"
     "Publishes theta4, theta5 (INTEGER32 micro-radians) in TPDO1 0x180+N at every SYNC.\n";
 
@@ -83,6 +83,12 @@ int main(int argc, char** argv) {
   if (!port.Open(o.bus.c_str(), &err)) {
     std::fprintf(stderr, "wrist_node: %s\n", err.c_str());
     return 1;
+  }
+  if (!o.accept_all) {
+    const uint16_t id = static_cast<uint16_t>(o.node);
+    const sim::CanFilter filters[] = {{0x000, 0x7FF}, {0x080, 0x7FF},
+                                      {static_cast<uint16_t>(0x600 + id), 0x7FF}};
+    port.SetFilters(filters, sizeof filters / sizeof filters[0]);
   }
   can_nodes::LoopClock clock;
   can_nodes::PacedSocketPort buffered(&port);
