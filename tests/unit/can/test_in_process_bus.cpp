@@ -1,4 +1,5 @@
 #include "CppUTest/TestHarness.h"
+#include "sim_board/can/buffered_port.hpp"
 #include "sim_board/can/in_process_bus.hpp"
 
 namespace {
@@ -178,4 +179,24 @@ TEST(InProcessBus, PortsDetachOnDestructionAndCapacityIsFixed) {
   size_t attached = 0;
   for (auto& p : extra) attached += bus.Attach(&p) ? 1u : 0u;
   UNSIGNED_LONGS_EQUAL(sim::InProcessCanBus::kMaxPorts - 3, attached);
+}
+
+TEST(InProcessBus, BufferedPortTakesFramesInOneGoAndLosesNone) {
+  sim::BufferedCanPort<4> buffered(&b);
+  for (uint16_t i = 0; i < 6; ++i) CHECK(a.Send(Frame(static_cast<uint16_t>(0x100 + i), 1)));
+  hal::CanFrame r;
+  CHECK_FALSE(buffered.Receive(&r));          // nothing until a refill
+  UNSIGNED_LONGS_EQUAL(4, buffered.Refill());  // its capacity
+  UNSIGNED_LONGS_EQUAL(2, b.Pending());        // the rest waits in the inner port
+  for (uint16_t i = 0; i < 4; ++i) {
+    CHECK(buffered.Receive(&r));
+    UNSIGNED_LONGS_EQUAL(0x100 + i, r.id);
+  }
+  UNSIGNED_LONGS_EQUAL(2, buffered.Refill());
+  CHECK(buffered.Receive(&r));
+  UNSIGNED_LONGS_EQUAL(0x104, r.id);
+  CHECK(buffered.Send(Frame(0x300, 0)));  // sends go straight through
+  CHECK(a.Receive(&r));
+  UNSIGNED_LONGS_EQUAL(0x300, r.id);
+  UNSIGNED_LONGS_EQUAL(0, b.ErrorCounters().rx_overruns);
 }
