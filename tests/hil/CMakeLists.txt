@@ -40,3 +40,11 @@ endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_erm_bus.cpp AND TARGET drive_node AND TARGET wrist_node)
   hil_test(hil_erm_bus SOURCES test_erm_bus.cpp DEPENDS drive_node wrist_node)
 endif()
+# The ERM with separate processes over vcan (erm_sim --bus forks erm_robot) against the
+# in-process run of the same scenario.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_erm_sim_bus.cpp AND TARGET erm_sim AND TARGET erm_robot)
+  find_package(nlohmann_json 3 REQUIRED)
+  hil_test(hil_erm_sim_bus SOURCES test_erm_sim_bus.cpp LIBS nlohmann_json::nlohmann_json
+           DEPENDS erm_sim erm_robot TIMEOUT 600)
+  target_compile_definitions(hil_erm_sim_bus PRIVATE ERM_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim_board/scenarios")
+endif()

@@ -1,14 +1,24 @@
 #pragma once
-// erm_sim --bus IFACE: the master in this process, the robot (drives, wrist node, plant) in a
-// child process (erm_robot), over a SocketCAN interface.
+// erm_sim --bus IFACE: the master (node 1) and the host in this process, the robot (drives,
+// wrist node, plant: erm_robot) in a child process, over a SocketCAN interface, in lockstep:
+// the master steps every 100 us as in-process; after each SYNC it waits for the robot's batch
+// marker (the robot has stepped its world for that SYNC period and its frames are all in), so
+// the run is as deterministic as the in-process one.  Host commands are handed to the master's
+// receive queue as encoded 0x201 frames; telemetry is decoded from what the master sends.
+// The plant's ground truth comes back from the robot in a file at the end (--truth), and the
+// metrics are computed from it and the master's samples at the same times.
+#include <cstdint>
 #include <string>
 
 #include "sim_board/apps/erm_sim/erm_scenario.hpp"
 
 namespace erm_sim {
 
+// "Batch done" frame of the robot (not CANopen: an id no ERM node uses; never given to a node).
+constexpr uint16_t kLockstepMarkerId = 0x7F0;
+
 // argv0: this executable's path (erm_robot is looked for beside it).  False with *error set if
-// the interface or the robot process could not be used.
+// the interface or the robot process could not be used.  No CSV log in this mode.
 bool RunScenarioOnBus(const Scenario& s, const std::string& bus, const char* argv0, const RunOptions& o,
                       RunResult* r, std::string* error);
 

@@ -1,0 +1,188 @@
+// erm_robot --bus IFACE --scenario FILE.json [--seed N] [--truth FILE.json]
+// The ERM "robot" process of erm_sim's separate-process mode: the three joint drives (nodes 2,
+// 3, 4), the passive-wrist encoder node (5) and the robot-and-patient plant of the scenario,
+// on one SocketCAN interface, paced by the master's SYNC in lockstep:
+//   at start: boot the nodes, run the first SYNC period [0, P), send the batch marker;
+//   at each SYNC n: the frames received up to and including it go to the nodes at the first
+//   tick, the 10 kHz world runs [nP, (n+1)P), its frames go out as they are produced, then the
+//   batch marker (COB-ID kLockstepMarkerId) says "done";
+//   at the scenario's end: write the plant's ground truth (--truth) and exit 0.
+// The nodes share an in-process bus inside this process (they see each other's frames, as on
+// a real bus); a gateway port joins it to the socket.
+#include <cinttypes>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <memory>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "firmware/canopen/drive_node.hpp"
+#include "sim_board/apps/can_nodes/node_runtime.hpp"
+#include "sim_board/apps/can_nodes/wrist_encoder_node.hpp"
+#include "sim_board/apps/erm_sim/erm_bus_mode.hpp"
+#include "sim_board/apps/erm_sim/erm_scenario.hpp"
+#include "sim_board/can/in_process_bus.hpp"
+#include "sim_board/can/socket_can_port.hpp"
+
+namespace {
+
+const char* kUsage =
+    "usage: erm_robot --bus IFACE --scenario FILE.json [--seed N] [--truth FILE.json]\n"
+    "The ERM drives, wrist node and plant, stepped one SYNC period per SYNC (erm_sim --bus).\n";
+
+struct Extra {
+  std::string scenario;
+  std::string truth;
+  long long seed = -1;
+};
+
+bool ParseExtra(const std::string& name, const char* v, void* ctx) {
+  auto* e = static_cast<Extra*>(ctx);
+  if (v == nullptr) return false;
+  if (name == "--scenario") {
+    e->scenario = v;
+    return true;
+  }
+  if (name == "--truth") {
+    e->truth = v;
+    return true;
+  }
+  if (name == "--seed") {
+    char* end = nullptr;
+    e->seed = std::strtoll(v, &end, 10);
+    return end != v && *end == '\0' && e->seed >= 0;
+  }
+  return false;
+}
+
+struct Robot {
+  explicit Robot(const sim::ErmSystemConfig& c)
+      : plant(c.plant),
+        d1(sim::ErmSystem::DriveConfigFor(c, plant, sim::ErmJoint::kD1), &p[0],
+           &plant.Joint(sim::ErmJoint::kD1).encoder, &plant.Joint(sim::ErmJoint::kD1).pwm,
+           &plant.Joint(sim::ErmJoint::kD1).brake),
+        t2(sim::ErmSystem::DriveConfigFor(c, plant, sim::ErmJoint::kTheta2), &p[1],
+           &plant.Joint(sim::ErmJoint::kTheta2).encoder, &plant.Joint(sim::ErmJoint::kTheta2).pwm,
+           &plant.Joint(sim::ErmJoint::kTheta2).brake),
+        t3(sim::ErmSystem::DriveConfigFor(c, plant, sim::ErmJoint::kTheta3), &p[2],
+           &plant.Joint(sim::ErmJoint::kTheta3).encoder, &plant.Joint(sim::ErmJoint::kTheta3).pwm,
+           &plant.Joint(sim::ErmJoint::kTheta3).brake),
+        wrist(sim::kErmWristId, &p[3]) {
+    for (auto& port : p) bus.Attach(&port);
+    bus.Attach(&gateway);
+    FeedWrist();
+  }
+  void FeedWrist() {
+    wrist.SetAngles(static_cast<float>(plant.WristEncoderAngle(sim::ErmWristJoint::kTheta4)),
+                    static_cast<float>(plant.WristEncoderAngle(sim::ErmWristJoint::kTheta5)));
+  }
+  void Boot(uint64_t now) {
+    d1.Boot(now);
+    t2.Boot(now);
+    t3.Boot(now);
+    wrist.Boot(now);
+  }
+  // One 100 us tick, exactly as sim::ErmSystem::Step does for these nodes.
+  void Tick(uint64_t now) {
+    d1.Step(now);
+    t2.Step(now);
+    t3.Step(now);
+    wrist.Step(now);
+    plant.Step(static_cast<double>(sim::kErmSystemTickUs) * 1e-6);
+    FeedWrist();
+  }
+
+  sim::InProcessCanBus bus;
+  sim::InProcessCanPort<128> p[4];
+  sim::InProcessCanPort<256> gateway;
+  sim::ErmPlant plant;
+  canopen::DriveNode d1, t2, t3;
+  can_nodes::WristEncoderNode wrist;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  can_nodes::NodeOptions opt;
+  opt.node = sim::kErmDriveIds[0];  // the nodes' ids are fixed (2, 3, 4, 5)
+  Extra extra;
+  if (!can_nodes::ParseNodeOptions(argc, argv, kUsage, &opt, ParseExtra, &extra)) return 2;
+  if (extra.scenario.empty()) {
+    std::fprintf(stderr, "erm_robot: --scenario is required\n%s", kUsage);
+    return 2;
+  }
+  erm_sim::Scenario s;
+  try {
+    s = erm_sim::LoadScenarioFile(extra.scenario, extra.seed);
+  } catch (const erm_sim::ScenarioError& e) {
+    std::fprintf(stderr, "erm_robot: %s\n", e.message.c_str());
+    return 2;
+  }
+  can_nodes::InstallStopHandlers();
+  sim::SocketCanPort sock;
+  std::string err;
+  if (!sock.Open(opt.bus.c_str(), &err)) {
+    std::fprintf(stderr, "erm_robot: %s: %s\n", opt.bus.c_str(), err.c_str());
+    return 1;
+  }
+  auto robot = std::make_unique<Robot>(s.system);
+  const uint32_t period = s.system.master.sync_period_us;
+  const uint64_t end_us = static_cast<uint64_t>(std::llround(s.duration_s * 1e6));
+  nlohmann::json samples = nlohmann::json::array();
+  uint64_t now = 0;
+  uint32_t batch = 0;
+  auto forward = [&] {
+    hal::CanFrame f;
+    while (robot->gateway.Receive(&f)) sock.Send(f);
+  };
+  auto run_batch = [&](uint64_t until) {
+    for (; now < until; now += sim::kErmSystemTickUs) {
+      robot->Tick(now);
+      forward();
+      if ((now + sim::kErmSystemTickUs) % s.log_period_us == 0) {
+        const sim::ErmSpherical t = robot->plant.TrueSpherical();
+        samples.push_back({robot->plant.time_s(), t.alpha_rad, t.beta_rad, t.rho_mm});
+      }
+    }
+    hal::CanFrame m{};
+    m.id = erm_sim::kLockstepMarkerId;
+    m.dlc = 4;
+    std::memcpy(m.data, &batch, 4);
+    sock.Send(m);
+    ++batch;
+  };
+  robot->Boot(0);
+  forward();
+  run_batch(period);
+  int status = 0;
+  while (now < end_us && !can_nodes::g_stop) {
+    // Frames up to and including the next SYNC, all given to the nodes at its tick.
+    bool sync = false;
+    hal::CanFrame f;
+    while (!sync && !can_nodes::g_stop) {
+      if (!sock.ReceiveWait(&f, 10000000)) {
+        std::fprintf(stderr, "erm_robot: no SYNC for 10 s at t = %.4f s\n", static_cast<double>(now) * 1e-6);
+        status = 1;
+        break;
+      }
+      robot->gateway.Send(f);
+      sync = f.id == 0x080;
+    }
+    if (status != 0) break;
+    run_batch(now + period);
+  }
+  if (!extra.truth.empty()) {
+    const sim::ErmSpherical t = robot->plant.TrueSpherical();
+    nlohmann::json j = {{"samples", samples},
+                        {"final", {t.alpha_rad, t.beta_rad, t.rho_mm}},
+                        {"saturated", robot->plant.Saturated()},
+                        {"peak_speed_fraction", robot->plant.PeakSpeedFraction()},
+                        {"time_s", robot->plant.time_s()},
+                        {"batches", batch}};
+    std::ofstream out(extra.truth);
+    out << j.dump();
+  }
+  return status;
+}

@@ -1,0 +1,66 @@
+// The ERM over a real SocketCAN interface with separate processes: erm_sim --bus runs the
+// master and forks erm_robot (drives, wrist node, plant), paced by SYNC in lockstep.  The fig14
+// scenario must match the in-process lockstep run within 0.05 deg.
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "CppUTest/TestHarness.h"
+#include "tests/hil/hil_support.hpp"
+
+namespace {
+
+// Runs a command, returns its stdout; *status = exit status.
+std::string Run(const std::string& cmd, int* status) {
+  std::string out;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (p == nullptr) {
+    *status = -1;
+    return out;
+  }
+  char buf[4096];
+  size_t n = 0;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
+  const int st = pclose(p);
+  *status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return out;
+}
+
+nlohmann::json Summary(const std::string& extra) {
+  const std::string cmd = hil::BinPath("erm_sim") + " --scenario " + ERM_SCENARIO_DIR + "/fig14.json --summary" + extra;
+  int status = 0;
+  const std::string out = Run(cmd, &status);
+  if (status != 0) FAIL(("erm_sim failed (" + std::to_string(status) + "): " + cmd).c_str());
+  return nlohmann::json::parse(out);
+}
+
+double Deg(const nlohmann::json& j, const char* pose, const char* k) { return j[pose][k].get<double>(); }
+
+}  // namespace
+
+TEST_GROUP(ErmSimBus){};
+
+TEST(ErmSimBus, Fig14MatchesTheInProcessRun) {
+  const nlohmann::json a = Summary("");
+  const nlohmann::json b = Summary(std::string(" --bus ") + hil::Interface());
+  std::printf("\nin-process: alpha %.5f beta %.5f deg, settle %.3f s; over %s: alpha %.5f beta %.5f deg, settle %.3f s\n",
+              Deg(a, "final", "alpha_deg"), Deg(a, "final", "beta_deg"), a["settle_time_s"].get<double>(),
+              hil::Interface(), Deg(b, "final", "alpha_deg"), Deg(b, "final", "beta_deg"),
+              b["settle_time_s"].get<double>());
+  STRCMP_EQUAL("bus", b["mode"].get<std::string>().c_str());
+  CHECK_TRUE(b["faults"].empty());
+  // The robot stepped one batch per SYNC: 500 Hz for 6 s, plus its first period.
+  LONGS_EQUAL(3000, b["robot_batches"].get<int>());
+  DOUBLES_EQUAL(Deg(a, "final", "alpha_deg"), Deg(b, "final", "alpha_deg"), 0.05);
+  DOUBLES_EQUAL(Deg(a, "final", "beta_deg"), Deg(b, "final", "beta_deg"), 0.05);
+  DOUBLES_EQUAL(a["final"]["rho_mm"].get<double>(), b["final"]["rho_mm"].get<double>(), 0.1);
+  DOUBLES_EQUAL(a["max_alpha_dev_deg"].get<double>(), b["max_alpha_dev_deg"].get<double>(), 0.05);
+  DOUBLES_EQUAL(a["settle_time_s"].get<double>(), b["settle_time_s"].get<double>(), 0.05);
+  DOUBLES_EQUAL(a["rho_estimate_mm"].get<double>(), b["rho_estimate_mm"].get<double>(), 0.5);
+  // And the must-shows hold in this mode too.
+  CHECK_TRUE(b["settle_time_s"].get<double>() <= 3.5);
+  CHECK_TRUE(b["max_alpha_dev_deg"].get<double>() <= 0.6);
+  CHECK_FALSE(b["saturated"].get<bool>());
+}
