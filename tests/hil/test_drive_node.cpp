@@ -353,3 +353,22 @@ TEST(DriveNode, PwmDriverFaultInputGivesEmcy) {
   UNSIGNED_LONGS_EQUAL(0x5400, emcy.data[0] | (emcy.data[1] << 8));
   UNSIGNED_LONGS_EQUAL(20, emcy.data[3]);  // fw::Fault::kPwmDriverFault
 }
+
+TEST(DriveNode, MasterHeartbeatLossGivesEmcyAfterTheConsumerTime) {
+  Start();
+  // 0x1016 default: master node 1, 200 ms.  Monitoring starts at the first heartbeat.
+  hil::Drain(&port);
+  const int64_t t0 = sim::MonotonicMicros();
+  CHECK(port.Send(hil::Frame(0x701, {0x05})));
+  hal::CanFrame f;
+  CHECK(hil::WaitFor(&port, kEmcy, &f, hil::kReplyUs));
+  const int64_t after_us = sim::MonotonicMicros() - t0;
+  UNSIGNED_LONGS_EQUAL(0x8130, f.data[0] | (f.data[1] << 8));
+  UNSIGNED_LONGS_EQUAL(23, f.data[3]);  // fw::Fault::kMasterHeartbeatLost
+  std::printf("\nheartbeat-loss EMCY %lld us after the master's only heartbeat (consumer time 200 ms)\n",
+              static_cast<long long>(after_us));
+  CHECK(after_us >= 200000);  // never early: the drive's clock cannot run ahead of the wall
+  Tpdo t;
+  CHECK(SyncTpdo(&t));
+  CHECK(SwIs(t.sw, "fault"));
+}
