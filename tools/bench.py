@@ -67,12 +67,22 @@ def erm_sim_figures():
         sys.exit("bench: erm_sim failed:\n" + out.stderr)
     j = json.loads(out.stdout)
     load = j["can_bus_load"]
+    # The same count on vcan with separate processes (erm_sim --bus, fig14), through
+    # tools/vcan-run (User-Mode Linux where the kernel has no vcan); None if that is unavailable.
+    measured_vcan = None
+    vcan = subprocess.run([os.path.join(ROOT, "tools/vcan-run"), "-q", "--timeout", "400", "--", binary, "--scenario",
+                           os.path.join(ROOT, "sim_board/scenarios/fig14.json"), "--summary", "--bus", "vcan0"],
+                          capture_output=True, text=True, timeout=500)
+    for line in vcan.stdout.splitlines():
+        if vcan.returncode == 0 and line.startswith("{"):
+            measured_vcan = round(json.loads(line)["can_bus_load"]["measured"], 4)
     return {
         "sim_speed_x": round(j["sim_time_s"] / j["wall_time_s"], 1),
         "sim_speed_x_cpu": round(j["sim_time_s"] / max(j["cpu_time_s"], 1e-9), 1),
         "can_bus_load": {
             "computed_worst_case": round(load["computed_worst_case"], 4),
             "measured": round(load["measured"], 4),
+            "measured_vcan": measured_vcan,
             "sync_hz": load["sync_hz"],
         },
     }
@@ -146,6 +156,12 @@ def stm32f4_nodes(instr, m4f_dir=None, mps2_dir=None):
     if "drive_sync_tick" in tasks and "drive_tick" in tasks:
         load["drive"] = (tasks["drive_sync_tick"]["mean"] * SYNC_HZ
                          + tasks["drive_tick"]["mean"] * (TICK_HZ - SYNC_HZ)) / CORE_HZ
+    # The same sums from the bench image's isolated measurements (fake bus, no plant).
+    if "drive_step_10khz" in instr:
+        load["drive_bench"] = instr["drive_step_10khz"]["mean"] * TICK_HZ / CORE_HZ
+    if "erm_master_period" in instr and "erm_master_idle" in instr:
+        load["master_bench"] = (instr["erm_master_period"]["mean"] * SYNC_HZ
+                                + instr["erm_master_idle"]["mean"] * (TICK_HZ - SYNC_HZ)) / CORE_HZ
     out["cpu_load_168mhz"] = load
     for k, v in load.items():
         out["checks"]["cpu_load_" + k + "_under_10pct"] = v < 0.10
@@ -209,7 +225,9 @@ def main():
     print("\nERM virtual board (erm_sim, sim_board/scenarios/session_60s.json)")
     print(f"  sim_speed_x {result['sim_speed_x']} (target >= 30; per CPU second {result['sim_speed_x_cpu']})")
     print(f"  can_bus_load at {load['sync_hz']:.0f} Hz SYNC, 1 Mbit/s: computed worst case "
-          f"{100 * load['computed_worst_case']:.1f} %, measured {100 * load['measured']:.1f} % (target <= 50 %)")
+          f"{100 * load['computed_worst_case']:.1f} %, measured {100 * load['measured']:.1f} % in-process, "
+          f"{'-' if load['measured_vcan'] is None else format(100 * load['measured_vcan'], '.1f') + ' %'} on vcan "
+          "(target <= 50 %)")
 
 
 if __name__ == "__main__":

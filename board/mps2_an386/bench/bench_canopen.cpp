@@ -4,6 +4,7 @@
 // drive_tick:     one DriveNode::Tick(): the 10 kHz joint loop plus the command watchdog,
 //                 heartbeat consumer and fault bookkeeping, in Operation enabled.
 // drive_sdo_read: one SDO upload (0x6064) answered.
+// drive_step_10khz: one DriveNode::Step() per 100 us tick at a 500 Hz SYNC, mean over whole SYNC periods.
 // Hardware is a set of trivial in-file fakes: the bus and the encoder cost nothing here, so
 // the counts are the firmware's own.
 #include "board/mps2_an386/bench/bench.hpp"
@@ -91,6 +92,10 @@ void Tick(void* ctx) {
   auto* b = static_cast<DriveBench*>(ctx);
   b->node.Tick(b->now);
 }
+void StepOnce(void* ctx) {
+  auto* b = static_cast<DriveBench*>(ctx);
+  b->node.Step(b->now);
+}
 }  // namespace
 
 void RunBenchCanopen(bench::Reporter& r) {
@@ -122,6 +127,19 @@ void RunBenchCanopen(bench::Reporter& r) {
   poll.Report("drive_can_poll");
   tick.Report("drive_tick");
   (void)r;
+  // drive_step_10khz: DriveNode::Step() (PollCan + Tick) on every 100 us tick with the ERM's
+  // 500 Hz SYNC (RPDO1 + SYNC queued every 20th tick): the drive's whole load per tick, CAN
+  // included, continuing the same slow ramp.
+  bench::Accumulator step;
+  for (int32_t k = 0; k < 200; ++k) {
+    b.Cycle(0x0F, x0 + 10 * (300 + k));
+    for (int i = 0; i < 20; ++i) {
+      b.now += 100;
+      step.Time(StepOnce, &b);
+    }
+  }
+  step.Report(b.node.drive_state() == canopen::Cia402State::kOperationEnabled ? "drive_step_10khz"
+                                                                               : "drive_step_10khz_NOT_ENABLED");
   // SDO upload of the position actual value, answered at once.
   bench::Accumulator sdo;
   for (int k = 0; k < 100; ++k) {
