@@ -58,7 +58,7 @@ def erm_sim_figures():
     default SYNC rate over 1 Mbit/s, and measured by counting the frames' bits on the
     in-process bus while running."""
     subprocess.run(["cmake", "--preset", "host"], cwd=ROOT, check=True, stdout=subprocess.DEVNULL)
-    subprocess.run(["cmake", "--build", "--preset", "host", "-j", os.environ.get("JOBS", "2"), "--target", "erm_sim"],
+    subprocess.run(["cmake", "--build", "--preset", "host", "-j", os.environ.get("JOBS", "2"), "--target", "erm_sim", "erm_robot"],
                    cwd=ROOT, check=True, stdout=subprocess.DEVNULL)
     binary = os.path.join(ROOT, "build/host/bin/erm_sim")
     scenario = os.path.join(ROOT, "sim_board/scenarios/session_60s.json")

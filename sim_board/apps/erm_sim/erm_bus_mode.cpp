@@ -12,6 +12,7 @@
 
 #include "firmware/apps/erm_master.hpp"
 #include "firmware/core/ring_buffer.hpp"
+#include "sim_board/can/can_bits.hpp"
 #include "sim_board/can/socket_can_port.hpp"
 #include "sim_board/hal_sim/sim_hal.hpp"
 
@@ -31,6 +32,7 @@ class MasterPort final : public hal::CanPort {
   explicit MasterPort(sim::SocketCanPort* s) : sock_(s) {}
   bool Send(const hal::CanFrame& f) override {
     Tap(f);
+    Count(f);
     return sock_->Send(f);
   }
   bool Receive(hal::CanFrame* f) override { return rx_.Pop(f); }
@@ -44,14 +46,25 @@ class MasterPort final : public hal::CanPort {
     while (true) {
       const int64_t left = end - sim::MonotonicMicros();
       if (left <= 0 || !sock_->ReceiveWait(&f, left)) return false;
-      if (f.id == kLockstepMarkerId) return true;
+      if (f.id == kLockstepMarkerId) return true;  // not ERM traffic: not counted
+      Count(f);
       rx_.Push(f);
     }
   }
   bool sync_sent = false;
   sim::ErmHostView host;
+  // Every frame on the interface but the markers (this socket sees all but its own, which it
+  // counts as it sends them), at their worst-case stuffed length, while counting is on.
+  bool counting = false;
+  uint64_t bits = 0;
+  uint32_t frames = 0;
 
  private:
+  void Count(const hal::CanFrame& f) {
+    if (!counting) return;
+    bits += sim::CanFrameBitsWorstCase(f);
+    ++frames;
+  }
   void Tap(const hal::CanFrame& f) {
     if (f.id == 0x080) sync_sent = true;
     if (erm_master::DecodeTelemetryPose(f, sim::kErmMasterId, &host.pose) == erm_master::TelemetryDecode::kOk) {
@@ -129,6 +142,7 @@ bool RunScenarioOnBus(const Scenario& s, const std::string& bus, const char* arg
   size_t next = 0;
   uint8_t seq = 0;
   bool running = false;
+  uint64_t count_from_us = 0;
   for (uint64_t now = 0; now < end_us; now += sim::kErmSystemTickUs) {
     while (next < s.commands.size() && static_cast<uint64_t>(std::llround(s.commands[next].time_s * 1e6)) <= now) {
       const ScenarioCommand& c = s.commands[next++];
@@ -180,7 +194,11 @@ bool RunScenarioOnBus(const Scenario& s, const std::string& bus, const char* arg
       return false;
     }
     running = running || master->state() == erm_master::MasterState::kRun;
-    if (running && r->run_start_s < 0.0) r->run_start_s = static_cast<double>(now + sim::kErmSystemTickUs) * 1e-6;
+    if (running && r->run_start_s < 0.0) {
+      r->run_start_s = static_cast<double>(now + sim::kErmSystemTickUs) * 1e-6;
+      port.counting = true;
+      count_from_us = now + sim::kErmSystemTickUs;
+    }
     const uint64_t t_after = now + sim::kErmSystemTickUs;
     if (running && t_after % s.log_period_us == 0) {
       const erm::ErmControllerState& st = master->controller().state();
@@ -261,6 +279,13 @@ bool RunScenarioOnBus(const Scenario& s, const std::string& bus, const char* arg
   j["master_state"] = erm_master::MasterStateName(master->state());
   j["run_start_s"] = r->run_start_s;
   j["robot_batches"] = t["batches"];
+  const double sync_hz = 1e6 / s.system.master.sync_period_us;
+  r->bus_load = sim::CanBusLoad(port.bits, end_us > count_from_us ? end_us - count_from_us : 0, 1000000u);
+  j["can_bus_load"] = {{"measured", r->bus_load},
+                       {"frames", port.frames},
+                       {"computed_worst_case", ComputedWorstCaseLoad(sync_hz, s.system.master.telemetry_divider,
+                                                                     1000.0 / s.system.master.node_heartbeat_ms)},
+                       {"sync_hz", sync_hz}};
   j["sim_time_s"] = r->sim_time_s;
   j["wall_time_s"] = r->wall_time_s;
   if (status != 0) {
