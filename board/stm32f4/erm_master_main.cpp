@@ -17,6 +17,7 @@
 #include "board/stm32f4/can1_irq.hpp"
 #include "board/stm32f4/clock_tree.hpp"
 #include "board/stm32f4/dwt_counter.hpp"
+#include "board/stm32f4/erm_node_config.hpp"
 #include "board/stm32f4/gpio.hpp"
 #include "board/stm32f4/iwdg.hpp"
 #include "board/stm32f4/node_common.hpp"
@@ -100,6 +101,7 @@ int main() {
 
   g_cycles.Start();
   g_config.node_id = ERM_MASTER_NODE_ID;
+  board::AddErmDriveGains(&g_config);
   static erm_master::ErmMasterNode node(g_config, &g_can, &g_estop);
   static erm_master::ErmMasterTask task{&node, &g_tick};
   g_scheduler.AddTask({"erm_master_step", 1, 0, erm_master::kErmMasterStepBudgetCycles,

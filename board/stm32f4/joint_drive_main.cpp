@@ -19,6 +19,7 @@
 #include "board/stm32f4/can1_irq.hpp"
 #include "board/stm32f4/clock_tree.hpp"
 #include "board/stm32f4/dwt_counter.hpp"
+#include "board/stm32f4/erm_node_config.hpp"
 #include "board/stm32f4/gpio.hpp"
 #include "board/stm32f4/hbridge_pwm.hpp"
 #include "board/stm32f4/iwdg.hpp"
@@ -37,7 +38,7 @@ namespace {
 
 constexpr uint8_t kDefaultNodeId = JOINT_DRIVE_NODE_ID;
 static_assert(kDefaultNodeId >= 2 && kDefaultNodeId <= 4, "ERM drives are nodes 2 (d1), 3 (theta2), 4 (theta3)");
-constexpr uint32_t kTickHz = 10000;
+constexpr uint32_t kTickHz = board::kErmNodeTickHz;
 // Drive step budget: PollCan with a SYNC + RPDO1 + TPDO1 and the joint tick together measure
 // about 1,600 instructions on the emulated M4F (bench drive_can_poll + drive_tick); 8,400
 // cycles is half the 100 us tick at 168 MHz, room for flash wait states and the CAN driver.
@@ -66,28 +67,6 @@ class GatedBridge final : public hal::PwmChannel {
   board::HBridgePwm* pwm_;
   board::GpioOutput* enable_;
 };
-
-// The ERM joints' hardware facts (sim_board/erm_system DriveConfigFor uses the same encoder,
-// gear and lead): 2000 counts/motor rev, gear 111; d1 on a 20 mm lead screw in metres.
-canopen::DriveNodeConfig ConfigFor(uint8_t id) {
-  canopen::DriveNodeConfig c;
-  c.node_id = id;
-  c.serial = id;
-  c.hw.loop_hz = static_cast<float>(kTickHz);
-  c.hw.encoder.counts_per_motor_rev = 2000;
-  c.hw.encoder.gear_ratio = 111.0F;
-  c.hw.encoder.max_delta_counts = 150;  // 1060 rad/s at 10 kHz is 34 counts a tick
-  if (id == 2) {
-    c.hw.encoder.units_per_output_rev = 0.020F;  // m per output rev
-    c.hw.hard_limit_margin = 0.005F;
-  } else {
-    c.hw.encoder.units_per_output_rev = 6.2831853F;
-    c.hw.hard_limit_margin = 0.05F;
-    c.hw.d_cutoff_hz = 100.0F;
-  }
-  c.hw.integral_limit = 0.2F;
-  return c;
-}
 
 }  // namespace
 
@@ -176,7 +155,7 @@ int main() {
   board::InstallCan1Rx0Interrupt(&g_can);
 
   g_cycles.Start();
-  static canopen::DriveNode node(ConfigFor(id), &g_can, &g_encoder, &g_bridge, &g_brake);
+  static canopen::DriveNode node(board::ErmDriveNodeConfig(id), &g_can, &g_encoder, &g_bridge, &g_brake);
   static canopen::DriveNodeTask task{&node, &g_tick};
   g_scheduler.AddTask({"drive_step", 1, 0, kStepBudgetCycles, canopen::DriveNodeTask::Run, &task});
   g_scheduler.SetSafeStateHook(SafeState, nullptr);

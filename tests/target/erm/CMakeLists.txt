@@ -22,3 +22,6 @@ fw_test(target_erm_pil LABEL target TIMEOUT 900
 target_include_directories(target_erm_pil PRIVATE ${ERM_PIL_GEN_DIR})
 target_compile_definitions(target_erm_pil PRIVATE MPS2_BIN="${ERM_PIL_IMAGE_DIR}"
                            ERM_PIL_SCENARIO_FILE="${ERM_PIL_SCENARIO}")
+
+# The STM32F4 node images' ERM settings against the simulation's (host only, no QEMU).
+fw_test(target_erm_node_config LABEL unit SOURCES test_erm_node_config.cpp LIBS sim_erm_system)

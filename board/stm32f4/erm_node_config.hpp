@@ -1,0 +1,59 @@
+#pragma once
+// The ERM's per-node settings the two STM32F4 node images need beyond the firmware defaults:
+// the joint drives' hardware facts (encoder, gear, lead, limits margin) and the PID gains the
+// master writes to them at configuration.  Header-only and board-independent so the host
+// test (tests/target/erm/test_erm_node_config.cpp) checks them against the whole-ERM
+// simulation's (sim_board/erm_system: DriveConfigFor, ErmDefaultDriveGains), which were
+// verified on the plant.
+#include <cstdint>
+#include <cstring>
+
+#include "firmware/apps/erm_master.hpp"
+#include "firmware/canopen/drive_node.hpp"
+
+namespace board {
+
+constexpr uint32_t kErmNodeTickHz = 10000;  // drive loop and master step rate
+
+// Drive node ids: 2 d1 (lead screw, metres), 3 theta2, 4 theta3 (rad).  The encoder count at
+// power-on is the joint's zero (no homing in the image: offset 0).
+inline canopen::DriveNodeConfig ErmDriveNodeConfig(uint8_t id) {
+  canopen::DriveNodeConfig c;
+  c.node_id = id;
+  c.serial = id;
+  c.hw.loop_hz = static_cast<float>(kErmNodeTickHz);
+  c.hw.encoder.counts_per_motor_rev = 2000;
+  c.hw.encoder.gear_ratio = 111.0F;
+  c.hw.encoder.max_delta_counts = 150;  // 1060 rad/s at 10 kHz is 34 counts a tick
+  c.hw.integral_limit = 0.2F;
+  if (id == 2) {
+    c.hw.encoder.units_per_output_rev = 20.0F * 1e-3F;  // 20 mm lead, in m
+    c.hw.hard_limit_margin = 0.005F;
+  } else {
+    c.hw.encoder.units_per_output_rev = 6.2831853F;
+    c.hw.hard_limit_margin = 0.05F;
+    c.hw.d_cutoff_hz = 100.0F;
+  }
+  return c;
+}
+
+// PID gains (0x2000/1..4 as REAL32 bit patterns) appended to each drive's extra SDO writes.
+inline void AddErmDriveGains(erm_master::ErmMasterConfig* c) {
+  for (int i = 0; i < erm_master::kDriveCount; ++i) {
+    const bool d1 = i == erm_master::kDriveD1;
+    // d1: 3 duty/mm, 30 duty/(mm s), feed-forward full duty at 30.7 mm/s; theta: full duty at
+    // 9.65 rad/s, kff carrying kd (the D term acts on the measured rate).
+    const float g[4] = {d1 ? 3000.0F : 60.0F, d1 ? 30000.0F : 600.0F, d1 ? 0.0F : 1.5F,
+                        d1 ? 1000.0F / 30.7F : 1.0F / 9.65F + 1.5F};
+    erm_master::DriveSetup& d = c->drives[i];
+    for (uint8_t k = 0; k < 4 && d.extra_count < erm_master::kMaxExtraSdo; ++k) {
+      erm_master::SdoWrite& w = d.extra[d.extra_count++];
+      w.index = 0x2000;
+      w.sub = static_cast<uint8_t>(k + 1);
+      w.size = 4;
+      std::memcpy(&w.value, &g[k], sizeof w.value);
+    }
+  }
+}
+
+}  // namespace board
