@@ -20,7 +20,7 @@ namespace {
 
 const char* kUsage =
     "usage: erm_master --bus IFACE [--node N (1)] [--sync-hz 500|1000 (500)] [--telemetry-div N (10)]\n"
-    "       [--plant-gains] [--boot-timeout-s S (5)]\n"
+    "       [--plant-gains] [--boot-timeout-s S (5)] [--accept-all]\n"
     "       [--tick-us T (100)] [--wake-us W (1000)] [--free-run] [--duration S] [--verbose]\n"
     "The ERM master: waits for drives 2, 3, 4 and wrist 5, configures them by SDO, starts and\n"
     "enables them, then runs the ERM controller at each SYNC.  --plant-gains writes the PID gain\n"
@@ -95,10 +95,10 @@ struct App {
   uint64_t next_report_us = 1000000;
 };
 
-void Wake(void* ctx) {
+uint64_t Wake(void* ctx) {
   auto* a = static_cast<App*>(ctx);
   a->port->SetTimeBase(a->clock->origin_mono_us(), a->free_run);
-  a->port->Refill();
+  return a->port->Refill();
 }
 
 bool Step(uint64_t now_us, void* ctx) {
@@ -138,6 +138,17 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "erm_master: %s\n", err.c_str());
     return 1;
   }
+  if (!o.accept_all) {
+    // What the master consumes, as a CAN controller's acceptance filter: host commands and
+    // SDO requests to us; from every node EMCY (0x081..0x0FF), TPDO1 (0x181..0x1FF), SDO
+    // replies (0x581..0x5FF) and heartbeats (0x701..0x77F).  Mask 0x780 takes the function code.
+    const uint16_t id = static_cast<uint16_t>(o.node);
+    const sim::CanFilter filters[] = {{static_cast<uint16_t>(0x200 + id), 0x7FF},
+                                      {static_cast<uint16_t>(0x600 + id), 0x7FF},
+                                      {0x080, 0x780}, {0x180, 0x780}, {0x580, 0x780}, {0x700, 0x780}};
+    port.SetFilters(filters, sizeof filters / sizeof filters[0]);
+  }
+  port.SetReceiveBuffer(1 << 20);
   // Static: the node holds the controller and its workspace tables (a firmware-sized object).
   static erm_master::ErmMasterConfig cfg;
   cfg.node_id = static_cast<uint8_t>(o.node);
