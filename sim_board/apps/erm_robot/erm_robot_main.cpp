@@ -20,6 +20,7 @@
 
 #include "firmware/canopen/drive_node.hpp"
 #include "sim_board/apps/can_nodes/node_runtime.hpp"
+#include "sim_board/apps/can_nodes/paced_port.hpp"
 #include "sim_board/apps/can_nodes/wrist_encoder_node.hpp"
 #include "sim_board/apps/erm_sim/erm_bus_mode.hpp"
 #include "sim_board/apps/erm_sim/erm_scenario.hpp"
@@ -29,17 +30,25 @@
 namespace {
 
 const char* kUsage =
-    "usage: erm_robot --bus IFACE --scenario FILE.json [--seed N] [--truth FILE.json]\n"
-    "The ERM drives, wrist node and plant, stepped one SYNC period per SYNC (erm_sim --bus).\n";
+    "usage: erm_robot --bus IFACE --scenario FILE.json [--seed N] [--truth FILE.json] [--realtime]\n"
+    "       [--wake-us W] [--holdback-us H]\n"
+    "The ERM drives, wrist node and plant, stepped one SYNC period per SYNC (erm_sim --bus), or\n"
+    "with --realtime at 10 kHz locked to the monotonic clock until SIGTERM.\n";
 
 struct Extra {
   std::string scenario;
   std::string truth;
   long long seed = -1;
+  bool realtime = false;
 };
 
 bool ParseExtra(const std::string& name, const char* v, void* ctx) {
   auto* e = static_cast<Extra*>(ctx);
+  if (name == "--realtime") {  // a flag: consumed when asked without a value
+    if (v != nullptr) return false;
+    e->realtime = true;
+    return true;
+  }
   if (v == nullptr) return false;
   if (name == "--scenario") {
     e->scenario = v;
@@ -102,6 +111,37 @@ struct Robot {
   can_nodes::WristEncoderNode wrist;
 };
 
+// Real-time mode: the world at 10 kHz locked to CLOCK_MONOTONIC by can_nodes::RunLoop, frames
+// released at their arrival tick by can_nodes::PacedSocketPort.
+struct RealTime {
+  Robot* robot;
+  can_nodes::PacedSocketPort* port;
+  can_nodes::LoopClock* clock;
+  bool free_run;
+  uint32_t log_period_us;
+  nlohmann::json* samples;
+};
+
+uint64_t RtWake(void* ctx) {
+  auto* a = static_cast<RealTime*>(ctx);
+  a->port->SetTimeBase(a->clock->origin_mono_us(), a->free_run);
+  return a->port->Refill();
+}
+
+bool RtStep(uint64_t now, void* ctx) {
+  auto* a = static_cast<RealTime*>(ctx);
+  a->port->SetNodeTime(now);
+  hal::CanFrame f;
+  while (a->port->Receive(&f)) a->robot->gateway.Send(f);
+  a->robot->Tick(now);
+  while (a->robot->gateway.Receive(&f)) a->port->Send(f);
+  if ((now + sim::kErmSystemTickUs) % a->log_period_us == 0) {
+    const sim::ErmSpherical t = a->robot->plant.TrueSpherical();
+    a->samples->push_back({a->robot->plant.time_s(), t.alpha_rad, t.beta_rad, t.rho_mm});
+  }
+  return true;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -153,10 +193,23 @@ int main(int argc, char** argv) {
     sock.Send(m);
     ++batch;
   };
-  robot->Boot(0);
-  forward();
-  run_batch(period);
   int status = 0;
+  int64_t origin_mono_us = 0;
+  if (extra.realtime) {
+    can_nodes::PacedSocketPort paced(&sock);
+    can_nodes::LoopClock clock;
+    RealTime rt{robot.get(), &paced, &clock, opt.free_run, s.log_period_us, &samples};
+    opt.tick_us = sim::kErmSystemTickUs;
+    opt.duration_s = 0.0;  // until erm_sim's SIGTERM
+    robot->Boot(0);
+    can_nodes::RunLoop(opt, &clock, RtStep, &rt, RtWake);
+    origin_mono_us = clock.origin_mono_us();
+    now = end_us;  // skip the lockstep loop
+  } else {
+    robot->Boot(0);
+    forward();
+    run_batch(period);
+  }
   while (now < end_us && !can_nodes::g_stop) {
     // Frames up to and including the next SYNC, all given to the nodes at its tick.
     bool sync = false;
@@ -180,7 +233,8 @@ int main(int argc, char** argv) {
                         {"saturated", robot->plant.Saturated()},
                         {"peak_speed_fraction", robot->plant.PeakSpeedFraction()},
                         {"time_s", robot->plant.time_s()},
-                        {"batches", batch}};
+                        {"batches", batch},
+                        {"origin_mono_us", origin_mono_us}};
     std::ofstream out(extra.truth);
     out << j.dump();
   }

@@ -12,6 +12,8 @@
 
 #include "firmware/apps/erm_master.hpp"
 #include "firmware/core/ring_buffer.hpp"
+#include "sim_board/apps/can_nodes/node_runtime.hpp"
+#include "sim_board/apps/can_nodes/paced_port.hpp"
 #include "sim_board/can/can_bits.hpp"
 #include "sim_board/can/socket_can_port.hpp"
 #include "sim_board/hal_sim/sim_hal.hpp"
@@ -35,7 +37,14 @@ class MasterPort final : public hal::CanPort {
     Count(f);
     return sock_->Send(f);
   }
-  bool Receive(hal::CanFrame* f) override { return rx_.Pop(f); }
+  bool Receive(hal::CanFrame* f) override {
+    if (rx_.Pop(f)) return true;
+    if (paced_ == nullptr || !paced_->Receive(f)) return false;
+    Count(*f);
+    return true;
+  }
+  // Real-time mode: frames come through a PacedSocketPort (released at their arrival tick).
+  void SetPaced(can_nodes::PacedSocketPort* p) { paced_ = p; }
   hal::CanBusState BusState() const override { return sock_->BusState(); }
   hal::CanErrorCounters ErrorCounters() const override { return sock_->ErrorCounters(); }
   void Inject(const hal::CanFrame& f) { rx_.Push(f); }
@@ -77,6 +86,7 @@ class MasterPort final : public hal::CanPort {
     }
   }
   sim::SocketCanPort* sock_;
+  can_nodes::PacedSocketPort* paced_ = nullptr;
   fw::RingBuffer<hal::CanFrame, 1024> rx_;
 };
 
@@ -86,6 +96,38 @@ struct MasterSample {
   uint32_t replans;
   bool holding;
 };
+
+// The same frame the in-process host sends for a command (see ToHost in erm_scenario.cpp).
+erm_master::HostCommand HostFor(const ScenarioCommand& c, uint8_t seq, const erm_master::ErmMasterNode& master,
+                                const sim::ErmHostView& host) {
+  erm_master::HostCommand h;
+  const erm::ErmControllerState& st = master.controller().state();
+  switch (c.kind) {
+    case CmdKind::kVoice: h = erm_master::HostCommand::Voice(seq, c.voice); break;
+    case CmdKind::kTarget: {
+      double a = st.axis[erm::kAlpha].target / kDeg, b = st.axis[erm::kBeta].target / kDeg;
+      double rr = host.have_pose ? erm_master::CmmToMm(host.pose.rho_estimate_cmm) : static_cast<double>(st.rls.rho_mm);
+      if (c.relative) {
+        a += c.alpha_deg;
+        b += c.beta_deg;
+        rr += c.rho_mm;
+      } else {
+        if (c.has_alpha) a = c.alpha_deg;
+        if (c.has_beta) b = c.beta_deg;
+        if (c.has_rho) rr = c.rho_mm;
+      }
+      h = erm_master::HostCommand::Target(seq, static_cast<float>(a), static_cast<float>(b), static_cast<float>(rr));
+      break;
+    }
+    case CmdKind::kPresetSave: h = erm_master::HostCommand::PresetSave(seq, static_cast<uint8_t>(c.slot)); break;
+    case CmdKind::kPresetRecall: h = erm_master::HostCommand::PresetRecall(seq, static_cast<uint8_t>(c.slot)); break;
+    case CmdKind::kReset: h = erm_master::HostCommand::Simple(seq, erm_master::HostCommandType::kFaultReset); break;
+    case CmdKind::kEnable: h = erm_master::HostCommand::Simple(seq, erm_master::HostCommandType::kEnable); break;
+    case CmdKind::kDisable: h = erm_master::HostCommand::Simple(seq, erm_master::HostCommandType::kDisable); break;
+    default: h = erm_master::HostCommand::Simple(seq, erm_master::HostCommandType::kStop); break;
+  }
+  return h;
+}
 
 std::string RobotPath(const char* argv0) {
   std::string p = argv0;
@@ -97,7 +139,6 @@ std::string RobotPath(const char* argv0) {
 
 bool RunScenarioOnBus(const Scenario& s, const std::string& bus, const char* argv0, const RunOptions& o,
                       RunResult* r, std::string* error) {
-  (void)o;
   sim::SocketCanPort sock;
   if (!sock.Open(bus.c_str(), error)) return false;
   const std::string truth = "/tmp/erm_robot_truth_" + std::to_string(getpid()) + ".json";
@@ -110,6 +151,7 @@ bool RunScenarioOnBus(const Scenario& s, const std::string& bus, const char* arg
   if (child == 0) {
     std::vector<std::string> args = {robot, "--bus", bus, "--scenario", s.file, "--truth", truth,
                                      "--seed", std::to_string(s.seed)};
+    if (o.realtime) args.push_back("--realtime");
     std::vector<char*> argv;
     for (auto& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);
@@ -130,8 +172,9 @@ bool RunScenarioOnBus(const Scenario& s, const std::string& bus, const char* arg
   MasterPort port(&sock);
   sim::SimDigitalInput estop;
   auto master = std::make_unique<erm_master::ErmMasterNode>(sim::ErmSystem::MasterConfigFor(s.system), &port, &estop);
-  // The robot's first batch (boot-ups, [0, P)) before the master's first tick.
-  if (!port.WaitMarker(10000000)) {
+  // Lockstep: the robot's first batch (boot-ups, [0, P)) comes before the master's first tick.
+  // Real time: the robot's boot-ups wait in this socket's queue until the loop starts.
+  if (!o.realtime && !port.WaitMarker(10000000)) {
     kill_child();
     *error = "the robot process did not start (no batch marker within 10 s)";
     return false;
@@ -143,7 +186,8 @@ bool RunScenarioOnBus(const Scenario& s, const std::string& bus, const char* arg
   uint8_t seq = 0;
   bool running = false;
   uint64_t count_from_us = 0;
-  for (uint64_t now = 0; now < end_us; now += sim::kErmSystemTickUs) {
+  // One 100 us tick of the master and its host; false (and *error) if the run must stop.
+  auto tick = [&](uint64_t now) {
     while (next < s.commands.size() && static_cast<uint64_t>(std::llround(s.commands[next].time_s * 1e6)) <= now) {
       const ScenarioCommand& c = s.commands[next++];
       if (c.kind == CmdKind::kEstop) {
@@ -152,44 +196,14 @@ bool RunScenarioOnBus(const Scenario& s, const std::string& bus, const char* arg
       }
       if (c.kind == CmdKind::kJoystick) {
         *error = "joystick segments are not supported with --bus yet";
-        kill_child();
         return false;
       }
       seq = static_cast<uint8_t>(seq == 255 ? 1 : seq + 1);
-      // The same frame the in-process host sends (see ToHost in erm_scenario.cpp).
-      erm_master::HostCommand h;
-      const erm::ErmControllerState& st = master->controller().state();
-      switch (c.kind) {
-        case CmdKind::kVoice: h = erm_master::HostCommand::Voice(seq, c.voice); break;
-        case CmdKind::kTarget: {
-          double a = st.axis[erm::kAlpha].target / kDeg, b = st.axis[erm::kBeta].target / kDeg;
-          double rr = port.host.have_pose ? erm_master::CmmToMm(port.host.pose.rho_estimate_cmm)
-                                          : static_cast<double>(st.rls.rho_mm);
-          if (c.relative) {
-            a += c.alpha_deg;
-            b += c.beta_deg;
-            rr += c.rho_mm;
-          } else {
-            if (c.has_alpha) a = c.alpha_deg;
-            if (c.has_beta) b = c.beta_deg;
-            if (c.has_rho) rr = c.rho_mm;
-          }
-          h = erm_master::HostCommand::Target(seq, static_cast<float>(a), static_cast<float>(b), static_cast<float>(rr));
-          break;
-        }
-        case CmdKind::kPresetSave: h = erm_master::HostCommand::PresetSave(seq, static_cast<uint8_t>(c.slot)); break;
-        case CmdKind::kPresetRecall: h = erm_master::HostCommand::PresetRecall(seq, static_cast<uint8_t>(c.slot)); break;
-        case CmdKind::kReset: h = erm_master::HostCommand::Simple(seq, erm_master::HostCommandType::kFaultReset); break;
-        case CmdKind::kEnable: h = erm_master::HostCommand::Simple(seq, erm_master::HostCommandType::kEnable); break;
-        case CmdKind::kDisable: h = erm_master::HostCommand::Simple(seq, erm_master::HostCommandType::kDisable); break;
-        default: h = erm_master::HostCommand::Simple(seq, erm_master::HostCommandType::kStop); break;
-      }
-      port.Inject(erm_master::EncodeHostCommand(sim::kErmMasterId, h));
+      port.Inject(erm_master::EncodeHostCommand(sim::kErmMasterId, HostFor(c, seq, *master, port.host)));
     }
     port.sync_sent = false;
     master->Step(now);
-    if (port.sync_sent && !port.WaitMarker(10000000)) {
-      kill_child();
+    if (!o.realtime && port.sync_sent && !port.WaitMarker(10000000)) {
       *error = "the robot process stopped answering at t = " + std::to_string(static_cast<double>(now) * 1e-6) + " s";
       return false;
     }
@@ -204,6 +218,58 @@ bool RunScenarioOnBus(const Scenario& s, const std::string& bus, const char* arg
       const erm::ErmControllerState& st = master->controller().state();
       samples.push_back({static_cast<double>(t_after) * 1e-6, st.axis[erm::kAlpha].target, st.axis[erm::kBeta].target,
                          st.axis[erm::kRho].desired, st.replans, st.mode == erm::ErmMode::kHold});
+    }
+    return true;
+  };
+  int64_t master_origin_us = 0;
+  if (o.realtime) {
+    // Real time: 100 us ticks locked to CLOCK_MONOTONIC (can_nodes::RunLoop), frames handed to
+    // the master at their arrival tick.  Deterministic no longer: the host's scheduling shows.
+    can_nodes::PacedSocketPort paced(&sock);
+    port.SetPaced(&paced);
+    can_nodes::LoopClock clock;
+    can_nodes::NodeOptions opt;
+    opt.bus = bus;
+    opt.node = sim::kErmMasterId;
+    opt.tick_us = sim::kErmSystemTickUs;
+    opt.duration_s = s.duration_s;
+    // The master is the time source (SYNC): it runs at wall time, never held back waiting for
+    // newer frames as the answering nodes are (RunLoop's hold-back).
+    opt.holdback_us = 0;
+    struct Ctx {
+      decltype(tick)* tick_fn;
+      can_nodes::PacedSocketPort* paced;
+      can_nodes::LoopClock* clock;
+      bool failed;
+    } ctx{&tick, &paced, &clock, false};
+    auto step = [](uint64_t now, void* c) {
+      auto* x = static_cast<Ctx*>(c);
+      x->paced->SetNodeTime(now);
+      if (!(*x->tick_fn)(now)) {
+        x->failed = true;
+        return false;
+      }
+      return true;
+    };
+    auto wake = [](void* c) -> uint64_t {
+      auto* x = static_cast<Ctx*>(c);
+      x->paced->SetTimeBase(x->clock->origin_mono_us(), false);
+      return x->paced->Refill();
+    };
+    can_nodes::RunLoop(opt, &clock, step, &ctx, wake);
+    master_origin_us = clock.origin_mono_us();
+    port.SetPaced(nullptr);
+    kill(child, SIGTERM);  // the robot runs until told
+    if (ctx.failed) {
+      kill_child();
+      return false;
+    }
+  } else {
+    for (uint64_t now = 0; now < end_us; now += sim::kErmSystemTickUs) {
+      if (!tick(now)) {
+        kill_child();
+        return false;
+      }
     }
   }
   int status = 0;
@@ -228,8 +294,11 @@ bool RunScenarioOnBus(const Scenario& s, const std::string& bus, const char* arg
   }
   size_t ci = 0, ti = 0;
   const json& ts = t["samples"];
+  // Robot node time -> master node time (0 in lockstep, where both start together).
+  const double shift_s =
+      o.realtime ? static_cast<double>(t["origin_mono_us"].get<int64_t>() - master_origin_us) * 1e-6 : 0.0;
   for (const MasterSample& m : samples) {
-    while (ti < ts.size() && ts[ti][0].get<double>() < m.t_s - 1e-7) ++ti;
+    while (ti < ts.size() && ts[ti][0].get<double>() + shift_s < m.t_s - 1e-7) ++ti;
     if (ti >= ts.size()) break;
     while (ci < cmd_times.size() && cmd_times[ci] < m.t_s - 1e-7) r->metrics.OnMotionCommand(cmd_times[ci++]);
     sim::ErmMetricsSample x;
@@ -250,7 +319,7 @@ bool RunScenarioOnBus(const Scenario& s, const std::string& bus, const char* arg
   const sim::ErmMoveResult last = r->metrics.LastMove();
   json& j = r->summary;
   j["scenario"] = s.name;
-  j["mode"] = "bus";
+  j["mode"] = o.realtime ? "bus_realtime" : "bus";
   j["bus"] = bus;
   j["final"] = {{"alpha_deg", t["final"][0].get<double>() / kDeg},
                 {"beta_deg", t["final"][1].get<double>() / kDeg},
@@ -273,6 +342,16 @@ bool RunScenarioOnBus(const Scenario& s, const std::string& bus, const char* arg
     if (master->faults().Active(static_cast<fw::Fault>(n))) faults.push_back(fw::FaultName(static_cast<fw::Fault>(n)));
   }
   j["faults"] = faults;
+  // The drives' own faults are in their processes; their last EMCY (code, fw::Fault) is here.
+  json emcy = json::object();
+  for (int i = 0; i < erm_master::kDriveCount; ++i) {
+    const erm_master::NodeView& v = master->drive(i);
+    if (v.last_emcy_code != 0) {
+      emcy["drive" + std::to_string(v.node_id)] = {{"code", v.last_emcy_code},
+                                                   {"fault", fw::FaultName(static_cast<fw::Fault>(v.last_emcy_fault))}};
+    }
+  }
+  j["drive_emcy"] = emcy;
   j["all_moves_reached"] = r->metrics.AllMovesReached();
   j["overruns"] = 0;
   j["tasks"] = json::object();

@@ -67,6 +67,7 @@ Scenario LoadScenarioFile(const std::string& path, int64_t seed_override = -1);
 struct RunOptions {
   std::ostream* csv = nullptr;
   bool time_tasks = true;  // host time-stamp counter on each node step
+  bool realtime = false;   // --bus only: pace by the monotonic clock instead of SYNC lockstep
 };
 
 struct RunResult {

@@ -1,6 +1,7 @@
 // erm_sim: runs one ERM scenario on the virtual board.
-//   erm_sim --scenario FILE.json [--log FILE.csv] [--summary] [--seed N] [--bus IFACE]
-// In-process lockstep by default.  Exit status: 0 done, 1 run failed, 2 bad arguments or a bad
+//   erm_sim --scenario FILE.json [--log FILE.csv] [--summary] [--seed N] [--bus IFACE [--realtime]]
+// In-process lockstep by default; --bus: separate processes over SocketCAN, SYNC-paced
+// lockstep, or with --realtime paced by the monotonic clock.  Exit status: 0 done, 1 run failed, 2 bad arguments or a bad
 // scenario file (the message names the JSON path).
 #include <cstdio>
 #include <cstring>
@@ -14,7 +15,7 @@
 namespace {
 int Usage(const char* why) {
   std::fprintf(stderr,
-               "erm_sim: %s\nusage: erm_sim --scenario FILE.json [--log FILE.csv] [--summary] [--seed N] [--bus IFACE]\n",
+               "erm_sim: %s\nusage: erm_sim --scenario FILE.json [--log FILE.csv] [--summary] [--seed N] [--bus IFACE [--realtime]]\n",
                why);
   return 2;
 }
@@ -23,6 +24,7 @@ int Usage(const char* why) {
 int main(int argc, char** argv) {
   std::string scenario, log, bus;
   bool summary = false;
+  bool realtime = false;
   long long seed = -1;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -45,6 +47,8 @@ int main(int argc, char** argv) {
       if (end == v.c_str() || *end != '\0' || seed < 0) return Usage("--seed needs a non-negative integer");
     } else if (a == "--summary") {
       summary = true;
+    } else if (a == "--realtime") {
+      realtime = true;
     } else if (a == "-h" || a == "--help") {
       Usage("help");
       return 0;
@@ -68,6 +72,8 @@ int main(int argc, char** argv) {
     o.csv = &csv;
   }
   erm_sim::RunResult r;
+  if (realtime && bus.empty()) return Usage("--realtime needs --bus");
+  o.realtime = realtime;
   if (!bus.empty()) {
     std::string error;
     if (!erm_sim::RunScenarioOnBus(s, bus, argv[0], o, &r, &error)) {
