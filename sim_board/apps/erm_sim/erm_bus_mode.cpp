@@ -186,6 +186,9 @@ bool RunScenarioOnBus(const Scenario& s, const std::string& bus, const char* arg
   uint8_t seq = 0;
   bool running = false;
   uint64_t count_from_us = 0;
+  bool joy_active = false;
+  ScenarioCommand joy;
+  uint64_t joy_end_us = 0, joy_next_us = 0;
   // One 100 us tick of the master and its host; false (and *error) if the run must stop.
   auto tick = [&](uint64_t now) {
     while (next < s.commands.size() && static_cast<uint64_t>(std::llround(s.commands[next].time_s * 1e6)) <= now) {
@@ -195,11 +198,26 @@ bool RunScenarioOnBus(const Scenario& s, const std::string& bus, const char* arg
         continue;
       }
       if (c.kind == CmdKind::kJoystick) {
-        *error = "joystick segments are not supported with --bus yet";
-        return false;
+        joy = c;
+        joy_active = true;
+        joy_end_us = now + static_cast<uint64_t>(std::llround(c.duration_s * 1e6));
+        joy_next_us = now;
+        continue;
       }
+      if (c.kind == CmdKind::kStop) joy_active = false;
       seq = static_cast<uint8_t>(seq == 255 ? 1 : seq + 1);
       port.Inject(erm_master::EncodeHostCommand(sim::kErmMasterId, HostFor(c, seq, *master, port.host)));
+    }
+    // A joystick segment: dead-man events every joystick_repeat_s, then the release (as in-process).
+    if (joy_active && now >= joy_next_us) {
+      const bool held = now < joy_end_us;
+      auto defl = [&](double v) { return static_cast<int8_t>(std::lround(std::fmax(-1.0, std::fmin(1.0, held ? v : 0.0)) * 127.0)); };
+      seq = static_cast<uint8_t>(seq == 255 ? 1 : seq + 1);
+      port.Inject(erm_master::EncodeHostCommand(
+          sim::kErmMasterId,
+          erm_master::HostCommand::Joystick(seq, defl(joy.joy_alpha), defl(joy.joy_beta), defl(joy.joy_rho), held)));
+      joy_next_us = now + static_cast<uint64_t>(std::llround(s.joystick_repeat_s * 1e6));
+      if (!held) joy_active = false;
     }
     port.sync_sent = false;
     master->Step(now);
@@ -288,7 +306,8 @@ bool RunScenarioOnBus(const Scenario& s, const std::string& bus, const char* arg
   r->metrics = sim::ErmMetrics(s.settle_band_deg, s.hold_after_s);
   std::vector<double> cmd_times;
   for (const ScenarioCommand& c : s.commands) {
-    if (c.kind == CmdKind::kVoice || c.kind == CmdKind::kTarget || c.kind == CmdKind::kPresetRecall) {
+    if (c.kind == CmdKind::kVoice || c.kind == CmdKind::kTarget || c.kind == CmdKind::kPresetRecall ||
+        c.kind == CmdKind::kJoystick) {
       cmd_times.push_back(static_cast<double>(std::llround(c.time_s * 1e4)) * 1e-4);
     }
   }
