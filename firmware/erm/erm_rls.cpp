@@ -50,10 +50,14 @@ RlsResult RhoRlsObserve(const RhoRlsConfig& c, RhoRlsState* s, const Vec3<float>
     if (!accept) {
       ++s->outliers;
       if (++s->consecutive_outliers >= c.reacquire_after) {
-        // Repeatedly inconsistent: the fulcrum moved.  Reopen the covariance and take it.
+        // Repeatedly inconsistent: the fulcrum moved (a bump).  The present window starts
+        // before the move, so its regression is biased: drop it, reopen the covariance and
+        // start a fresh window here; the samples that follow re-acquire rho.
         ++s->reacquisitions;
-        p = c.p_max_mm2;
-        accept = true;
+        s->consecutive_outliers = 0;
+        s->p_mm2 = c.p_max_mm2;
+        s->w_ref = w;
+        s->n_ref = n;
         result = RlsResult::kReacquired;
       } else {
         result = RlsResult::kOutlier;

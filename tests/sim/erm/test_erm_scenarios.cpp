@@ -106,15 +106,12 @@ TEST(ErmScenarios, TwentyRandomPlacements) {
   LONGS_EQUAL(20, reached);
 }
 
-// Known failures of the controller's rho estimator (firmware/erm/erm_rls.cpp), reported to the
-// lead; kept here so they are run as soon as the estimator is fixed (change IGNORE_TEST to TEST).
-//   1. A move after a bump: the regression window (w_ref, n_ref) still starts before the bump;
-//      its first sample is rejected as an outlier, the window keeps its start, and after
-//      reacquire_after rejections the same contaminated window is accepted with the covariance
-//      reopened to p_max: the estimate jumps to a bound -> kRhoEstimateOutOfRange.
-//   2. A move while the patient breathes: the fulcrum moves inside the window as fast as the
-//      wrist does (7.9 mm/s vs ~6 mm/s), the same reacquisition takes the biased regression.
-IGNORE_TEST(ErmScenarios, MoveAfterBumpKeepsTheEstimate) {
+// Regressions of the rho estimator (firmware/erm/erm_rls.cpp).  Both used to latch
+// kRhoEstimateOutOfRange: after reacquire_after outliers the estimator accepted the regression
+// of a window that started before the fulcrum moved (a bump; or breathing moving the fulcrum
+// inside the window as fast as the wrist), and the estimate jumped to a bound.  It now drops
+// that window and starts a fresh one with the covariance reopened.
+TEST(ErmScenarios, MoveAfterBumpKeepsTheEstimate) {
   erm_sim::Scenario s = erm_sim::LoadScenarioFile(Path("bump.json"));
   erm_sim::ScenarioCommand c;
   c.time_s = 8.0;
@@ -127,7 +124,7 @@ IGNORE_TEST(ErmScenarios, MoveAfterBumpKeepsTheEstimate) {
   CHECK_TRUE(r.metrics.AllMovesReached());
 }
 
-IGNORE_TEST(ErmScenarios, MoveWhileBreathing) {
+TEST(ErmScenarios, MoveWhileBreathing) {
   erm_sim::Scenario s = erm_sim::LoadScenarioFile(Path("breathing.json"));
   erm_sim::ScenarioCommand c;
   c.time_s = 1.0;
