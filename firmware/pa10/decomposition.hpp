@@ -24,15 +24,19 @@ using Mat7 = Eigen::Matrix<T, kJoints, kJoints>;
 template <typename T>
 struct EigenConfig {
   // Sweeps stop once sum_{p<q} B_pq^2 <= tol^2 * sum_p B_pp^2.
-  T tol = static_cast<T>(sizeof(T) == sizeof(float) ? 2e-7 : 1e-14);
+  T tol = static_cast<T>(sizeof(T) == sizeof(float) ? 2e-7 : 1e-9);
   int max_sweeps = 12;
   bool warm_start = true;
+  // A warm V is re-orthonormalised every this many calls (rounding drift is ~eps per call,
+  // so the period only needs to keep it far below the tolerance).
+  int reorthonormalise_every = 32;
 };
 
 template <typename T>
 struct EigenState {
   Mat7<T> V = Mat7<T>::Identity();  // previous period's eigenvectors (columns)
   bool valid = false;               // false: next decomposition starts cold
+  int calls = 0;
 };
 
 template <typename T>
@@ -57,20 +61,11 @@ void Orthonormalise(Mat7<T>* V) {
   }
 }
 
-// Eigen-decomposition of the symmetric A (only used through B = V^T A V).
+// Cyclic Jacobi on the symmetric B (= V^T A V for the V given); V accumulates the rotations.
+// Results sorted into out; st keeps V for the next call.
 template <typename T>
-void SymmetricEigen(const EigenConfig<T>& cfg, EigenState<T>* st, const Mat7<T>& A, SingularSystem<T>* out) {
+void JacobiSweeps(const EigenConfig<T>& cfg, EigenState<T>* st, Mat7<T> B, SingularSystem<T>* out) {
   Mat7<T>& V = out->V;
-  Mat7<T> B;
-  if (cfg.warm_start && st->valid) {
-    V = st->V;
-    Orthonormalise(&V);
-    const Mat7<T> AV = A * V;
-    B.noalias() = V.transpose() * AV;
-  } else {
-    V.setIdentity();
-    B = A;
-  }
   const T tiny = static_cast<T>(sizeof(T) == sizeof(float) ? 1e-30 : 1e-200);
   int sweep = 0;
   for (; sweep < cfg.max_sweeps; ++sweep) {
@@ -80,24 +75,33 @@ void SymmetricEigen(const EigenConfig<T>& cfg, EigenState<T>* st, const Mat7<T>&
       diag += B(p, p) * B(p, p);
       for (int q = p + 1; q < kJoints; ++q) off += B(p, q) * B(p, q);
     }
-    if (off <= cfg.tol * cfg.tol * diag || off <= tiny) break;
+    const T target = cfg.tol * cfg.tol * diag;
+    if (off <= target || off <= tiny) break;
+    // Elements this small could all stay and still meet the target: skip their rotations.
+    const T skip = target / T(21);
     for (int p = 0; p < kJoints - 1; ++p) {
       for (int q = p + 1; q < kJoints; ++q) {
         const T apq = B(p, q);
-        if (std::abs(apq) <= tiny) continue;
+        if (apq * apq <= skip || std::abs(apq) <= tiny) continue;
         const T app = B(p, p);
         const T aqq = B(q, q);
         // Rotation zeroing B(p,q) (the classic stable form, Rutishauser).
         const T theta = (aqq - app) / (T(2) * apq);
         const T at = std::abs(theta);
         T t;
-        if (at > static_cast<T>(1e15)) {
-          t = T(0.5) / theta;  // theta^2 would overflow; t ~ 1/(2 theta)
+        T c;
+        if (at > static_cast<T>(1e3)) {
+          // Warm-started periods: small rotations.  t = 1/(2 theta) - 1/(8 theta^3) + ... and
+          // c = 1 - t^2/2 + 3t^4/8: truncation < 1e-13 here, and no sqrt on the hot path.
+          t = T(0.5) / theta;
+          t -= t * t * t;
+          const T t2 = t * t;
+          c = T(1) - T(0.5) * t2 + T(0.375) * t2 * t2;
         } else {
           t = T(1) / (at + std::sqrt(theta * theta + T(1)));
           if (theta < T(0)) t = -t;
+          c = T(1) / std::sqrt(t * t + T(1));
         }
-        const T c = T(1) / std::sqrt(t * t + T(1));
         const T s = t * c;
         for (int k = 0; k < kJoints; ++k) {
           const T bkp = B(k, p);
@@ -144,19 +148,45 @@ void SymmetricEigen(const EigenConfig<T>& cfg, EigenState<T>* st, const Mat7<T>&
   st->valid = true;
 }
 
-// Singular system of J (eq. 23) from J^T J.
+// Eigen-decomposition of a symmetric 7x7 A (warm-started from st when enabled).
+template <typename T>
+void SymmetricEigen(const EigenConfig<T>& cfg, EigenState<T>* st, const Mat7<T>& A, SingularSystem<T>* out) {
+  if (cfg.warm_start && st->valid) {
+    out->V = st->V;
+    if (++st->calls % cfg.reorthonormalise_every == 0) Orthonormalise(&out->V);
+    const Mat7<T> AV = A * out->V;
+    Mat7<T> B;
+    B.noalias() = out->V.transpose() * AV;
+    JacobiSweeps(cfg, st, B, out);
+  } else {
+    out->V.setIdentity();
+    JacobiSweeps(cfg, st, A, out);
+  }
+}
+
+// Singular system of J (eq. 23) from J^T J.  Warm: B = (J V)^T (J V) directly, which is
+// V^T J^T J V without forming J^T J (fewer operations, same matrix).
 template <typename T>
 void DecomposeJacobian(const EigenConfig<T>& cfg, EigenState<T>* st, const Jacobian<T>& J, SingularSystem<T>* out) {
-  // J^T J, upper triangle then mirrored (symmetric by construction).
-  Mat7<T> A;
+  Mat7<T> B;
+  const bool warm = cfg.warm_start && st->valid;
+  Jacobian<T> JV;
+  if (warm) {
+    out->V = st->V;
+    if (++st->calls % cfg.reorthonormalise_every == 0) Orthonormalise(&out->V);
+    JV.noalias() = J * out->V;
+  } else {
+    out->V.setIdentity();
+    JV = J;
+  }
   for (int i = 0; i < kJoints; ++i) {
     for (int j = i; j < kJoints; ++j) {
-      const T v = J.col(i).dot(J.col(j));
-      A(i, j) = v;
-      A(j, i) = v;
+      const T v = JV.col(i).dot(JV.col(j));
+      B(i, j) = v;
+      B(j, i) = v;
     }
   }
-  SymmetricEigen(cfg, st, A, out);
+  JacobiSweeps(cfg, st, B, out);
 }
 
 }  // namespace pa10

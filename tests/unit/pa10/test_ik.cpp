@@ -36,13 +36,19 @@ TEST_GROUP(Pa10Ik) {
   std::mt19937 rng{777};
   pa10::IkConfig<double> cfg;
   pa10::IkState<double> st;
-  void setup() override { cfg.null_space = false; }
+  // Formula checks run the Jacobi sweeps to full double precision; the default tolerance
+  // (looser, for speed) is exercised by the warm/cold and closed-loop tests.
+  void setup() override {
+    cfg.null_space = false;
+    cfg.eigen.tol = 1e-15;
+  }
 };
 
 // The J^T J Jacobi decomposition reproduces the singular values of an independent SVD.
 TEST(Pa10Ik, SingularValuesMatchEigenSvd) {
   pa10::EigenConfig<double> ec;
   ec.warm_start = false;
+  ec.tol = 1e-15;  // full precision: this test checks the algorithm, not the default stopping point
   for (int n = 0; n < 300; ++n) {
     const JV q = pa10test::RandomQ(&rng);
     const pa10::Jacobian<double> J = pa10::GeometricJacobian(q);
@@ -141,6 +147,7 @@ TEST(Pa10Ik, PseudoinverseAndConstantDlsMatchTheirFormulas) {
 // one; it needs fewer sweeps.
 TEST(Pa10Ik, WarmStartEqualsColdStart) {
   pa10::IkConfig<double> warm = cfg, cold = cfg;
+  warm.eigen.tol = cold.eigen.tol = pa10::EigenConfig<double>().tol;  // the default
   warm.null_space = cold.null_space = true;
   pa10::DefaultPotentials(&warm);
   pa10::DefaultPotentials(&cold);
@@ -150,6 +157,7 @@ TEST(Pa10Ik, WarmStartEqualsColdStart) {
   JV phase;
   for (int i = 0; i < 7; ++i) phase(i) = 0.7 * i;
   int warm_sweeps = 0, cold_sweeps = 0;
+  double worst_p = 0.0, worst_n = 0.0;
   const pa10::Twist<double> p = RandomTwist(&rng);
   for (int k = 0; k < 3000; ++k) {
     // Each joint swings +-0.4 rad; at most ~1e-3 rad per period, like a 500 Hz loop at 0.5 rad/s.
@@ -159,11 +167,15 @@ TEST(Pa10Ik, WarmStartEqualsColdStart) {
     pa10::IkStep(warm, &sw, q, p, &rw);
     pa10::IkStep(cold, &sc, q, p, &rc);
     for (int i = 0; i < 6; ++i) DOUBLES_EQUAL(rc.sigma[i], rw.sigma[i], 1e-9);
-    CHECK_TRUE((rw.primary - rc.primary).cwiseAbs().maxCoeff() < 1e-8 * (1.0 + rc.primary.norm()));
-    CHECK_TRUE((rw.null - rc.null).cwiseAbs().maxCoeff() < 1e-8 * (1.0 + rc.null.norm()));
+    // Both stop at the default tolerance (1e-9 of the diagonal): equal to ~tol/gap.
+    worst_p = std::max(worst_p, (rw.primary - rc.primary).cwiseAbs().maxCoeff() / (1.0 + rc.primary.norm()));
+    worst_n = std::max(worst_n, (rw.null - rc.null).cwiseAbs().maxCoeff() / (1.0 + rc.null.norm()));
     warm_sweeps += rw.sweeps;
     cold_sweeps += rc.sweeps;
   }
+  printf("\nwarm/cold: worst primary %.3g, worst null %.3g, sweeps %d vs %d\n", worst_p, worst_n, warm_sweeps, cold_sweeps);
+  CHECK_TRUE(worst_p < 1e-6);
+  CHECK_TRUE(worst_n < 1e-6);
   CHECK_TRUE(warm_sweeps * 10 < cold_sweeps * 7);
 }
 
