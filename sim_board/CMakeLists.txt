@@ -4,11 +4,14 @@
 add_subdirectory(plant)
 add_subdirectory(hal_sim)
 add_subdirectory(joint_demo)
-foreach(module can erm erm_system pa10 giru)
+foreach(module can erm erm_system giru)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()
 endforeach()
 if(FW_BOARD STREQUAL "host")
+  # The virtual PA10's scenario runner is host code (std::function callbacks); its firmware
+  # (firmware/pa10) is what the target images carry.
+  add_subdirectory(pa10)
   add_subdirectory(apps)
 endif()
