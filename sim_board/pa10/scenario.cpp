@@ -142,6 +142,7 @@ Summary RunScenario(const Scenario& s, const std::function<void(const Sample&)>&
     sum.final_position_error_mm = smp.position_error_m * 1e3;
     sum.max_admittance_speed = std::max(sum.max_admittance_speed, static_cast<double>(out.pdot_ref.head<3>().norm()));
     sum.max_sweeps = std::max(sum.max_sweeps, smp.sweeps);
+    if (!out.inhibited) sum.peak_ik_speed = std::max(sum.peak_ik_speed, static_cast<double>(out.ik.qdot.cwiseAbs().maxCoeff()));
     sum.peak_joint_speed = std::max(sum.peak_joint_speed, arm.qdot().cwiseAbs().maxCoeff());
     if (out.inhibited) ++sum.inhibited_periods;
     ++sum.periods;

@@ -67,6 +67,7 @@ struct Summary {
   double min_manipulability = 1e9;
   double max_joint_step_rad = 0.0;     // max over periods of max_i |q_i(k+1) - q_i(k)|
   double peak_joint_speed = 0.0;       // rad/s, max_i |qdot_i| of the plant
+  double peak_ik_speed = 0.0;          // rad/s, max_i |qdot_i| the IK asked for (before the speed limits)
   double min_abs_q4 = 1e9;
   double min_abs_q6 = 1e9;
   int q4_sign_changes = 0;

@@ -96,6 +96,7 @@ int main(int argc, char** argv) {
     o["min_manipulability"] = sum.min_manipulability;
     o["max_joint_step_rad"] = sum.max_joint_step_rad;
     o["peak_joint_speed_rad_s"] = sum.peak_joint_speed;
+    o["peak_ik_joint_speed_rad_s"] = sum.peak_ik_speed;
     o["min_abs_q4_rad"] = sum.min_abs_q4;
     o["min_abs_q6_rad"] = sum.min_abs_q6;
     o["q4_sign_changes"] = sum.q4_sign_changes;
