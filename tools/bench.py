@@ -193,6 +193,25 @@ def print_stm32f4_nodes(n):
         print(f"  check {k:36s} {'ok' if v else 'FAIL'}")
 
 
+def pa10_figures():
+    """pa10_ik_vs_kdl_speedup: one PA10 IK step (Jacobian, warm-started decomposition, adaptive
+    damping, null space; double) against Orocos KDL's ChainIkSolverVel_wdls on the same chain,
+    timed in the same Google Benchmark run (sim_board/apps/pa10_bench).  A ratio of two timings
+    taken side by side, so machine load mostly cancels."""
+    subprocess.run(["cmake", "--build", "--preset", "host", "-j", os.environ.get("JOBS", "2"),
+                    "--target", "pa10_bench"], cwd=ROOT, check=True, stdout=subprocess.DEVNULL)
+    out = subprocess.run([os.path.join(ROOT, "build/host/bin/pa10_bench"), "--benchmark_color=false"],
+                         capture_output=True, text=True, timeout=600)
+    figures = {}
+    for line in out.stdout.splitlines():
+        w = line.split()
+        if len(w) == 2 and w[0] in ("pa10_ik_vs_kdl_speedup", "pa10_ik_float_vs_kdl_speedup"):
+            figures[w[0]] = float(w[1])
+    if "pa10_ik_vs_kdl_speedup" not in figures:
+        sys.exit("bench: pa10_bench printed no speedup:\n" + out.stdout + out.stderr)
+    return figures
+
+
 def main():
     as_json = "--json" in sys.argv[1:]
     build("cortex-m4f")
@@ -207,6 +226,7 @@ def main():
     result["stm32f4_nodes"] = nodes
     result["cpu_load_168mhz"] = nodes["cpu_load_168mhz"]
     result.update(erm_sim_figures())
+    result.update(pa10_figures())
     if as_json:
         print(json.dumps(result, indent=2, sort_keys=True))
         return
@@ -228,6 +248,9 @@ def main():
           f"{100 * load['computed_worst_case']:.1f} %, measured {100 * load['measured']:.1f} % in-process, "
           f"{'-' if load['measured_vcan'] is None else format(100 * load['measured_vcan'], '.1f') + ' %'} on vcan "
           "(target <= 50 %)")
+    print("\nPA10 IK step vs Orocos KDL ChainIkSolverVel_wdls (host, same run)")
+    print(f"  pa10_ik_vs_kdl_speedup {result['pa10_ik_vs_kdl_speedup']:.2f}x (target >= 3; float: "
+          f"{result.get('pa10_ik_float_vs_kdl_speedup', float('nan')):.2f}x)")
 
 
 if __name__ == "__main__":
