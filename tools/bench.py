@@ -2,6 +2,7 @@
 import glob
 import json
 import os
+import re
 import subprocess
 import sys
 
@@ -204,7 +205,8 @@ def pa10_figures():
                          capture_output=True, text=True, timeout=600)
     figures = {}
     for line in out.stdout.splitlines():
-        w = line.split()
+        # pa10_bench colours its table whatever the flag says: drop ANSI escapes first.
+        w = re.sub(r"\x1b\[[0-9;]*m", "", line).split()
         if len(w) == 2 and w[0] in ("pa10_ik_vs_kdl_speedup", "pa10_ik_float_vs_kdl_speedup"):
             figures[w[0]] = float(w[1])
     if "pa10_ik_vs_kdl_speedup" not in figures:
