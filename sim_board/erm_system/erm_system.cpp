@@ -93,19 +93,23 @@ erm_master::ErmMasterConfig ErmSystem::MasterConfigFor(const ErmSystemConfig& c)
 ErmSystem::ErmSystem(const ErmSystemConfig& config, const hal::CycleCounter* cycles)
     : config_(config),
       cycles_(cycles),
+      tx_master_(&port_master_),
+      tx_drive_{TransmitQueuePort<>(&port_drive_[0]), TransmitQueuePort<>(&port_drive_[1]),
+                TransmitQueuePort<>(&port_drive_[2])},
+      tx_wrist_(&port_wrist_),
       plant_(config.plant),
-      drive_d1_(DriveConfigFor(config, plant_, ErmJoint::kD1), &port_drive_[0],
+      drive_d1_(DriveConfigFor(config, plant_, ErmJoint::kD1), &tx_drive_[0],
                 &plant_.Joint(ErmJoint::kD1).encoder, &plant_.Joint(ErmJoint::kD1).pwm,
                 &plant_.Joint(ErmJoint::kD1).brake),
-      drive_t2_(DriveConfigFor(config, plant_, ErmJoint::kTheta2), &port_drive_[1],
+      drive_t2_(DriveConfigFor(config, plant_, ErmJoint::kTheta2), &tx_drive_[1],
                 &plant_.Joint(ErmJoint::kTheta2).encoder, &plant_.Joint(ErmJoint::kTheta2).pwm,
                 &plant_.Joint(ErmJoint::kTheta2).brake),
-      drive_t3_(DriveConfigFor(config, plant_, ErmJoint::kTheta3), &port_drive_[2],
+      drive_t3_(DriveConfigFor(config, plant_, ErmJoint::kTheta3), &tx_drive_[2],
                 &plant_.Joint(ErmJoint::kTheta3).encoder, &plant_.Joint(ErmJoint::kTheta3).pwm,
                 &plant_.Joint(ErmJoint::kTheta3).brake),
       drives_{&drive_d1_, &drive_t2_, &drive_t3_},
-      wrist_(kErmWristId, &port_wrist_),
-      master_(MasterConfigFor(config), &port_master_, &estop_) {
+      wrist_(kErmWristId, &tx_wrist_),
+      master_(MasterConfigFor(config), &tx_master_, &estop_) {
   bus_.Attach(&port_master_);
   for (auto& p : port_drive_) bus_.Attach(&p);
   bus_.Attach(&port_wrist_);
@@ -119,6 +123,13 @@ ErmSystem::ErmSystem(const ErmSystemConfig& config, const hal::CycleCounter* cyc
   master_.Boot(now);
   for (canopen::DriveNode* d : drives_) d->Boot(now);
   wrist_.Boot(now);
+  FlushTransmitQueues();  // the boot-up frames are on the wire before the first step
+}
+
+void ErmSystem::FlushTransmitQueues() {
+  tx_master_.Flush();
+  for (TransmitQueuePort<>& p : tx_drive_) p.Flush();
+  tx_wrist_.Flush();
 }
 
 template <typename F>
@@ -147,10 +158,15 @@ void ErmSystem::FeedWrist() {
 void ErmSystem::Step() {
   const uint64_t now = clock_.NowMicros();
   Timed(kTaskMaster, [&] { master_.Step(now); });
+  tx_master_.Flush();
   Timed(kTaskDriveD1, [&] { drive_d1_.Step(now); });
+  tx_drive_[0].Flush();
   Timed(kTaskDriveTheta2, [&] { drive_t2_.Step(now); });
+  tx_drive_[1].Flush();
   Timed(kTaskDriveTheta3, [&] { drive_t3_.Step(now); });
+  tx_drive_[2].Flush();
   Timed(kTaskWrist, [&] { wrist_.Step(now); });
+  tx_wrist_.Flush();
   Timed(kTaskPlant, [&] { plant_.Step(static_cast<double>(kErmSystemTickUs) * 1e-6); });
   FeedWrist();
   DrainHost();

@@ -15,6 +15,7 @@
 #include "hal/clock.hpp"
 #include "sim_board/apps/can_nodes/wrist_encoder_node.hpp"
 #include "sim_board/can/in_process_bus.hpp"
+#include "sim_board/can/transmit_queue_port.hpp"
 #include "sim_board/erm/erm_plant.hpp"
 #include "sim_board/hal_sim/sim_hal.hpp"
 
@@ -127,6 +128,7 @@ class ErmSystem {
   void Timed(ErmTask t, F&& f);
   void DrainHost();
   void FeedWrist();
+  void FlushTransmitQueues();
 
   ErmSystemConfig config_;
   const hal::CycleCounter* cycles_;
@@ -136,6 +138,11 @@ class ErmSystem {
   InProcessCanPort<64> port_drive_[3];
   InProcessCanPort<64> port_wrist_;
   InProcessCanPort<128> port_host_;
+  // The nodes send through transmit queues flushed after each node's step (see
+  // transmit_queue_port.hpp), so a node's task figures hold only its own work.
+  TransmitQueuePort<> tx_master_;
+  TransmitQueuePort<> tx_drive_[3];
+  TransmitQueuePort<> tx_wrist_;
   SimDigitalInput estop_;
   ErmPlant plant_;
   canopen::DriveNode drive_d1_;

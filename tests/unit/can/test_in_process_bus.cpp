@@ -1,6 +1,7 @@
 #include "CppUTest/TestHarness.h"
 #include "sim_board/can/buffered_port.hpp"
 #include "sim_board/can/in_process_bus.hpp"
+#include "sim_board/can/transmit_queue_port.hpp"
 
 namespace {
 
@@ -199,4 +200,41 @@ TEST(InProcessBus, BufferedPortTakesFramesInOneGoAndLosesNone) {
   CHECK(a.Receive(&r));
   UNSIGNED_LONGS_EQUAL(0x300, r.id);
   UNSIGNED_LONGS_EQUAL(0, b.ErrorCounters().rx_overruns);
+}
+
+// The transmit queue holds what its node sends until Flush(), then puts it on the bus in
+// order; it refuses at Send what the port would refuse (invalid, bus-off) and a full queue.
+TEST(InProcessBus, TransmitQueueHoldsFramesUntilFlushAndKeepsTheirOrder) {
+  sim::TransmitQueuePort<3> tx(&a);
+  for (uint16_t i = 0; i < 3; ++i) CHECK(tx.Send(Frame(static_cast<uint16_t>(0x180 + i), 2)));
+  CHECK_FALSE(tx.Send(Frame(0x190, 2)));  // the queue is full
+  UNSIGNED_LONGS_EQUAL(1, tx.queue_full());
+  hal::CanFrame r;
+  CHECK_FALSE(b.Receive(&r));  // nothing on the wire yet
+  UNSIGNED_LONGS_EQUAL(0, bus.stats().frames);
+  UNSIGNED_LONGS_EQUAL(3, tx.Flush());
+  for (uint16_t i = 0; i < 3; ++i) {
+    CHECK(b.Receive(&r));
+    UNSIGNED_LONGS_EQUAL(0x180 + i, r.id);
+  }
+  UNSIGNED_LONGS_EQUAL(3, bus.stats().frames);
+  UNSIGNED_LONGS_EQUAL(0, tx.Pending());
+  while (c.Receive(&r)) {
+  }
+
+  hal::CanFrame bad = Frame(0x800, 2);  // an 11-bit id out of range: refused now, counted by the port
+  CHECK_FALSE(tx.Send(bad));
+  UNSIGNED_LONGS_EQUAL(1, a.stats().send_rejected);
+  a.InjectBusState(hal::CanBusState::kBusOff);
+  CHECK_FALSE(tx.Send(Frame(0x181, 1)));
+  UNSIGNED_LONGS_EQUAL(0, tx.Pending());
+  a.InjectBusState(hal::CanBusState::kErrorActive);
+
+  // Bus-off between Send and Flush: the frame is lost at the flush and counted there.
+  CHECK(tx.Send(Frame(0x182, 1)));
+  a.InjectBusState(hal::CanBusState::kBusOff);
+  UNSIGNED_LONGS_EQUAL(1, tx.Flush());
+  UNSIGNED_LONGS_EQUAL(1, tx.flush_failed());
+  CHECK_FALSE(c.Receive(&r));
+  UNSIGNED_LONGS_EQUAL(3, bus.stats().frames);
 }
