@@ -92,7 +92,7 @@ void ErmController::ResetFaults() {
   }
 }
 
-void ErmController::SetTau(float tau, float dt, bool sample_now) {
+void ErmController::SetTau(float tau, float dt, bool new_move) {
   ErmControllerState& s = state_;
   s.tau_s = tau;
   s.dt_s = dt;
@@ -103,7 +103,17 @@ void ErmController::SetTau(float tau, float dt, bool sample_now) {
   s.pi_period_s = n * dt;  // T <= tau / 10 by construction
   s.a_pi = std::exp(-s.pi_period_s / tau);
   s.a_tick = std::exp(-dt / tau);
-  if (sample_now || s.ticks_to_pi > s.pi_ticks) s.ticks_to_pi = 0;  // a new move samples at once
+  // A new move takes its first PI sample on the next Step, not this one: the Step that
+  // handles a command (re-plan, target and reachability checks) is the costliest, and keeping
+  // the PI update (RLS, three PIs) out of it bounds the worst period (issue 6: <= 6,000
+  // instructions on the M4F).  The move itself starts in the command's Step.  Until that
+  // sample is taken ReadyForCommand() is false (see there).
+  if (new_move) {
+    s.ticks_to_pi = 1;
+    s.first_sample_pending = true;
+  } else if (s.ticks_to_pi > s.pi_ticks) {
+    s.ticks_to_pi = 0;
+  }
 }
 
 float ErmController::RhoMeasured(const Vec3<float>& w) const { return Norm(Sub(w, state_.fulcrum_plan)); }
@@ -407,6 +417,7 @@ void ErmController::AdvanceDesired(float dt) {
 void ErmController::PiSample(const ErmInputs& in) {
   ErmControllerState& s = state_;
   ++s.pi_samples;
+  s.first_sample_pending = false;
   const Vec3<float> w = WristCentre(config_.robot, in.joints);
   const Vec3<float> n = OpticDirection(s.alpha_measured, s.beta_measured);
   const RlsResult rr = RhoRlsObserve(config_.rls, &s.rls, w, n);

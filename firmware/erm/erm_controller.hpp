@@ -147,6 +147,7 @@ struct ErmControllerState {
   uint32_t steps = 0;
   uint32_t pi_samples = 0;
   uint32_t replans = 0;
+  bool first_sample_pending = false;  // a new move's first PI sample is still to come
   uint32_t saturation_warnings = 0;  // a joint setpoint rate beyond the motor's speed
   bool relabel_presets = false;      // set by ResetFaults, consumed by the re-initialisation
 };
@@ -163,6 +164,12 @@ class ErmController {
   // One control period.  dt in s (> 0 and <= tau_floor / 10).
   ErmOutputs Step(const ErmInputs& in, float dt);
 
+  // False between a new move (a command's re-plan) and its first PI sample, on the next Step.
+  // A command handed over then is still handled, but postpones that sample again, so a
+  // caller that hands one command per Step whenever this is true can never starve the PI
+  // loop and its tracking-error supervision (the master does; see erm_master.cpp).
+  bool ReadyForCommand() const { return !state_.first_sample_pending; }
+
   // Explicit reset: clears the latch; the controller restarts from the next measurement,
   // holding where the arm is.
   void ResetFaults();
@@ -175,7 +182,7 @@ class ErmController {
   void Latch(fw::Fault f);
   void Reject(fw::Fault reason);
   void InitialiseFrom(const ErmInputs& in);
-  void SetTau(float tau, float dt, bool sample_now);
+  void SetTau(float tau, float dt, bool new_move);
   void Replan(const ErmInputs& in);
   void HandleCommand(const ErmCommand& c, const ErmInputs& in, float dt);
   bool TryMove(float alpha, float beta, float rho, float dt);

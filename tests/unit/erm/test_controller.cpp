@@ -475,6 +475,25 @@ TEST(ErmController, HoldsTheViewWhileThePatientBreathes) {
   CHECK(worst_a < 0.1F * kDegF);
 }
 
+// The Step that takes a command (re-plan, checks, tau) does not also run the PI update: the
+// new move's first PI sample is on the next Step, which bounds the costliest period.
+TEST(ErmController, CommandStepLeavesThePiSampleToTheNextStep) {
+  rig.Setup(230.0);
+  const uint32_t samples0 = rig.ctl->state().pi_samples;
+  const uint32_t replans0 = rig.ctl->state().replans;
+  CHECK(rig.ctl->ReadyForCommand());
+  rig.Send(ErmCommand::Voice("down"));
+  LONGS_EQUAL(replans0 + 1, rig.ctl->state().replans);
+  LONGS_EQUAL(samples0, rig.ctl->state().pi_samples);
+  CHECK(rig.ctl->state().mode == erm::ErmMode::kProfile);
+  CHECK_FALSE(rig.ctl->ReadyForCommand());
+  rig.Run(1);
+  LONGS_EQUAL(samples0 + 1, rig.ctl->state().pi_samples);
+  CHECK(rig.ctl->ReadyForCommand());
+  rig.Run(rig.ctl->state().pi_ticks);  // then one per PI period
+  LONGS_EQUAL(samples0 + 2, rig.ctl->state().pi_samples);
+}
+
 TEST(ErmController, PeriodJitterIsAbsorbed) {
   rig.Setup(230.0);
   const float b0 = rig.Beta();
