@@ -80,14 +80,14 @@ void ErmMasterNode::BeforeRead(const canopen::OdEntry& e) {
   MirrorTelemetry();
 }
 
-void ErmMasterNode::MirrorTelemetry() {
-  const TelemetryPose p = PoseTelemetry();
+void ErmMasterNode::MirrorTelemetry() { MirrorTelemetry(PoseTelemetry(), StatusTelemetry()); }
+
+void ErmMasterNode::MirrorTelemetry(const TelemetryPose& p, const TelemetryStatus& t) {
   od_.pose_alpha_cdeg = p.alpha_cdeg;
   od_.pose_beta_cdeg = p.beta_cdeg;
   od_.pose_rho_cmm = p.rho_estimate_cmm;
   od_.pose_mode = p.controller_mode;
   od_.pose_master_state = p.master_state;
-  const TelemetryStatus t = StatusTelemetry();
   od_.status_first_fault = t.first_fault;
   od_.status_active_faults = t.active_faults;
   od_.status_refused = t.rejections;
@@ -332,7 +332,7 @@ void ErmMasterNode::OnHostFrame(const hal::CanFrame& f) {
 void ErmMasterNode::SubmitHostCommand(const HostCommand& c) { QueueHost(c); }
 
 void ErmMasterNode::QueueHost(const HostCommand& c) {
-  if (pending_count_ >= kMaxCommandsPerPeriod) {
+  if (pending_count_ >= kHostQueueDepth) {
     ++counters_.host_overflow;
     RejectHost(c.seq, fw::Fault::kCanRxOverrun);
     return;
@@ -510,10 +510,19 @@ void ErmMasterNode::UpdateMeasurements() {
 void ErmMasterNode::HandleMasterCommands(uint64_t now_us) {
   // Master-level commands act here; motion commands go to the controller (kRun) or are
   // refused.  Order is kept: a reset followed by a word in the same period refuses the word
-  // (the drives are not enabled yet).
+  // (the drives are not enabled yet).  Once kMotionCommandsPerPeriod motion commands have
+  // been handed to the controller, the rest of the queue waits for the next period: the next
+  // word would re-plan a second time, and a disable or reset behind the word must not act
+  // before the controller has run it.  A motion command also waits while the controller is
+  // not ReadyForCommand() (the previous move's first PI sample is due this period), so the
+  // PI loop and its supervision run between any two re-plans.
   uint8_t n = 0;
-  for (uint8_t i = 0; i < pending_count_; ++i) {
+  uint8_t i = 0;
+  for (; i < pending_count_ && n < kMotionCommandsPerPeriod; ++i) {
     const HostCommand& c = pending_[i];
+    const bool motion = c.type != HostCommandType::kFaultReset && c.type != HostCommandType::kEnable &&
+                        c.type != HostCommandType::kDisable;
+    if (motion && state_ == MasterState::kRun && !controller_.ReadyForCommand()) break;
     switch (c.type) {
       case HostCommandType::kFaultReset:
         if (estop_ != nullptr && estop_->Read()) {
@@ -569,9 +578,13 @@ void ErmMasterNode::HandleMasterCommands(uint64_t now_us) {
       }
     }
   }
-  pending_count_ = 0;
+  // Keep what waits, in order.
+  const uint8_t left = static_cast<uint8_t>(pending_count_ - i);
+  for (uint8_t k = 0; k < left; ++k) pending_[k] = pending_[i + k];
+  pending_count_ = left;
+  if (left != 0) ++counters_.host_deferred;
   // The controller commands are handed over in RunController (same period).
-  for (uint8_t i = n; i < kMaxCommandsPerPeriod; ++i) commands_[i] = erm::ErmCommand{};
+  for (uint8_t k = n; k < kMotionCommandsPerPeriod; ++k) commands_[k] = erm::ErmCommand{};
   command_count_ = n;
 }
 
@@ -637,6 +650,12 @@ void ErmMasterNode::Period(uint64_t now_us) {
     }
     if (!faults_.Any()) RunController();
   }
+  // A command handed over in a period whose controller did not run (a fault latched in this
+  // period) is refused, with the fault, rather than lost.
+  for (uint8_t k = 0; k < command_count_; ++k) {
+    RejectHost(command_seq_[k], faults_.Any() ? faults_.First() : fw::Fault::kErmNotRunning);
+  }
+  command_count_ = 0;
   if (faults_.Any() && state_ != MasterState::kFault) {
     FreezeHold();
     EnterState(MasterState::kFault, now_us);
@@ -718,9 +737,11 @@ TelemetryStatus ErmMasterNode::StatusTelemetry() const {
 }
 
 void ErmMasterNode::SendTelemetry() {
-  Send(EncodeTelemetryStatus(config_.node_id, StatusTelemetry()));
-  Send(EncodeTelemetryPose(config_.node_id, PoseTelemetry()));
-  MirrorTelemetry();
+  const TelemetryStatus status = StatusTelemetry();
+  const TelemetryPose pose = PoseTelemetry();
+  Send(EncodeTelemetryStatus(config_.node_id, status));
+  Send(EncodeTelemetryPose(config_.node_id, pose));
+  MirrorTelemetry(pose, status);  // the OD (0x2210/0x2211) holds what was last sent
   counters_.telemetry_sent += 2;
 }
 

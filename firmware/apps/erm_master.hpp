@@ -113,7 +113,12 @@ const char* MasterStateName(MasterState s);
 enum DriveIndex : uint8_t { kDriveD1 = 0, kDriveTheta2 = 1, kDriveTheta3 = 2, kDriveCount = 3 };
 
 constexpr int kMaxExtraSdo = 8;
-constexpr int kMaxCommandsPerPeriod = 8;
+// Host commands wait in a queue of this depth; a command beyond it is refused (kCanRxOverrun).
+constexpr int kHostQueueDepth = 8;
+// Motion commands (words, targets, presets, joystick, stop) handed to the controller per SYNC
+// period.  One: a command makes its period the costliest (re-plan, target and reachability
+// checks), so one per period is what bounds the worst period; later ones wait their turn.
+constexpr int kMotionCommandsPerPeriod = 1;
 constexpr int kMaxFramesPerPoll = 32;
 
 // One expedited SDO download (size 1, 2 or 4 bytes).
@@ -162,7 +167,8 @@ struct MasterCounters {
   uint32_t host_bad_frames = 0;      // DLC / RTR / unknown type (also in rejections)
   uint32_t host_accepted = 0;        // handed to the controller or acted on
   uint32_t host_rejected = 0;        // every refusal: decode, master and controller
-  uint32_t host_overflow = 0;        // more than kMaxCommandsPerPeriod in one period (refused)
+  uint32_t host_overflow = 0;        // the host queue (kHostQueueDepth) was full (refused)
+  uint32_t host_deferred = 0;        // periods that left motion commands waiting for the next
   uint32_t pdo_bad_length = 0;       // drive TPDO1 / wrist TPDO of the wrong length
   uint32_t unknown_cob_id = 0;
   uint32_t bad_dlc = 0;              // heartbeat / EMCY / SDO frames of the wrong length
@@ -218,8 +224,12 @@ class ErmMasterNode : private canopen::OdHooks {
   // Timeouts, heartbeat, and when a SYNC is due: the period's work, the RPDOs, the SYNC, and
   // every telemetry_divider-th period the telemetry.
   void Tick(uint64_t now_us);
+  // The step on which a SYNC falls due runs the control period on what was received before
+  // it; frames that arrived meanwhile wait one tick in the receive queue.  The control
+  // period's work then never includes the reception of a burst of frames, which bounds it
+  // (issue 6); the drives' TPDOs, sent on the SYNC, arrive in the ticks after it anyway.
   void Step(uint64_t now_us) {
-    PollCan(now_us);
+    if (!sync_.Due(now_us)) PollCan(now_us);
     Tick(now_us);
   }
   void HandleFrame(const hal::CanFrame& f, uint64_t now_us);
@@ -264,6 +274,7 @@ class ErmMasterNode : private canopen::OdHooks {
   uint32_t BeforeWrite(const canopen::OdEntry& e, uint32_t raw) override;
   void BeforeRead(const canopen::OdEntry& e) override;
   void MirrorTelemetry();
+  void MirrorTelemetry(const TelemetryPose& p, const TelemetryStatus& t);
   int NodeIndex(uint8_t node_id) const;
   int ConfigWrites(int node, SdoWrite* out) const;
   void EnterState(MasterState s, uint64_t now_us);
@@ -303,10 +314,10 @@ class ErmMasterNode : private canopen::OdHooks {
   SdoJob sdo_job_;
   uint32_t period_count_ = 0;
 
-  HostCommand pending_[kMaxCommandsPerPeriod];
+  HostCommand pending_[kHostQueueDepth];  // in arrival order
   uint8_t pending_count_ = 0;
-  erm::ErmCommand commands_[kMaxCommandsPerPeriod];
-  uint8_t command_seq_[kMaxCommandsPerPeriod] = {};
+  erm::ErmCommand commands_[kMotionCommandsPerPeriod];
+  uint8_t command_seq_[kMotionCommandsPerPeriod] = {};
   uint8_t command_count_ = 0;
   uint8_t last_seq_ = 0;
   fw::Fault last_result_ = fw::Fault::kNone;
@@ -322,9 +333,10 @@ class ErmMasterNode : private canopen::OdHooks {
 
 // Scheduler glue (as canopen::DriveNodeTask): a fw::TaskSpec whose context is an ErmMasterTask
 // runs node->Step(now) with now read from clock, the one place the clock is read.  Period: one
-// base tick of 100 us.  Budget: the SYNC step measured 6,583 instructions at most on the
-// emulated Cortex-M4F (bench erm_master_period); 12,000 cycles (71 us at 168 MHz) leaves room
-// for wait states and the CAN driver.
+// base tick of 100 us.  Budget: the SYNC step measured 5,299 instructions at most on the
+// emulated Cortex-M4F (bench erm_master_period, with host bursts), a step between SYNCs that
+// reads a burst of host frames 2,299 (erm_master_idle); 12,000 cycles (71 us at 168 MHz)
+// leaves room for wait states and the CAN driver.
 constexpr uint32_t kErmMasterStepBudgetCycles = 12000;
 struct ErmMasterTask {
   ErmMasterNode* node;

@@ -30,6 +30,8 @@ class SyncProducer {
   // If a SYNC is due at now_us, fills *f and returns true.  Keeps the phase; a caller that fell
   // more than a period behind skips the lost SYNCs instead of bursting them.
   bool Poll(uint64_t now_us, hal::CanFrame* f);
+  // Whether Poll(now_us) would produce a SYNC (no side effect).
+  bool Due(uint64_t now_us) const { return period_us_ != 0 && now_us >= next_us_; }
 
  private:
   uint32_t period_us_;

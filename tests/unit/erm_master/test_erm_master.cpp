@@ -273,6 +273,100 @@ TEST(ErmMaster, PresetSaveAndRecall) {
   DOUBLES_EQUAL(b0, TrueBetaDeg(r), 0.3);
 }
 
+// A burst that fills the host queue is taken one motion command per SYNC period at most, in
+// order, with the PI update (first sample of each new move) in a period between any two
+// re-plans; the command beyond the queue is refused as an overrun.  This is what bounds the
+// master's worst period: one command's work, never a command's and the PI update's together.
+TEST(ErmMaster, HostBurstIsTakenOneCommandAtATimeWithThePiLoopBetween) {
+  Rig r;
+  CHECK_TRUE(r.RunUntil(MasterState::kRun, 1.0));
+  r.Seconds(0.1);
+  const double b0 = TrueBetaDeg(r);
+  const erm_master::MasterCounters c0 = r.master.counters();
+  const erm::ErmControllerState& st = r.master.controller().state();
+  const uint32_t replans0 = st.replans;
+  for (uint8_t j = 0; j < erm_master::kHostQueueDepth; ++j) {  // up, down, up, ...: no net move
+    r.Host(HostCommand::Voice(static_cast<uint8_t>(10 + j), j % 2 == 0 ? erm::VoiceWord::kUp : erm::VoiceWord::kDown));
+  }
+  r.Host(HostCommand::Voice(99, erm::VoiceWord::kUp));  // one too many
+  uint32_t periods = 0, replans = st.replans, samples = st.pi_samples;
+  uint32_t samples_at_last_replan = st.pi_samples;
+  for (int tick = 0; tick < 1000; ++tick) {
+    r.Ticks(1);
+    if (r.master.counters().syncs_sent - c0.syncs_sent == periods) continue;
+    ++periods;  // one SYNC period ran in this tick
+    CHECK_TRUE(st.replans - replans <= 1);
+    CHECK_FALSE(st.replans != replans && st.pi_samples != samples);  // never both in one period
+    if (st.replans != replans) {
+      CHECK_TRUE(replans == replans0 || st.pi_samples > samples_at_last_replan);  // PI ran in between
+      samples_at_last_replan = st.pi_samples;
+      LONGS_EQUAL(10 + (st.replans - replans0) - 1, r.master.last_host_seq());
+    }
+    replans = st.replans;
+    samples = st.pi_samples;
+  }
+  LONGS_EQUAL(erm_master::kHostQueueDepth, st.replans - replans0);
+  LONGS_EQUAL(erm_master::kHostQueueDepth, r.master.counters().host_accepted - c0.host_accepted);
+  LONGS_EQUAL(1, r.master.counters().host_overflow - c0.host_overflow);
+  CHECK_TRUE(r.master.counters().host_deferred - c0.host_deferred >= erm_master::kHostQueueDepth - 1);
+  LONGS_EQUAL(static_cast<int>(fw::Fault::kCanRxOverrun), static_cast<int>(r.master.last_rejection()));
+  r.Seconds(5.0);
+  CHECK_FALSE(r.master.faults().Any());
+  DOUBLES_EQUAL(b0, TrueBetaDeg(r), 0.3);
+}
+
+// The step on which a SYNC falls due does not read the bus: a frame that arrived just before
+// it is read in the next tick, so the control period never carries the reception work.
+TEST(ErmMaster, SyncStepLeavesReceivedFramesForTheNextTick) {
+  Rig r;
+  CHECK_TRUE(r.RunUntil(MasterState::kRun, 1.0));
+  r.Seconds(0.1);
+  hal::CanFrame bad = erm_master::EncodeHostCommand(1, HostCommand::Voice(1, erm::VoiceWord::kUp));
+  bad.dlc = 7;  // refused and counted on reception, nothing else
+  int sync_ticks = 0;
+  const uint32_t start = r.master.counters().host_bad_frames;
+  for (int tick = 0; tick < 100; ++tick) {
+    const uint32_t bad0 = r.master.counters().host_bad_frames;
+    const uint32_t syncs0 = r.master.counters().syncs_sent;
+    r.HostRaw(bad);
+    r.Ticks(1);
+    const bool sync_tick = r.master.counters().syncs_sent != syncs0;
+    const uint32_t read = r.master.counters().host_bad_frames - bad0;
+    if (sync_tick) {
+      ++sync_ticks;
+      LONGS_EQUAL(0, read);
+    } else {
+      CHECK_TRUE(read >= 1);  // this tick's frame (and the one left by a SYNC tick)
+    }
+  }
+  LONGS_EQUAL(5, sync_ticks);
+  r.Ticks(2);
+  LONGS_EQUAL(100, r.master.counters().host_bad_frames - start);  // none lost
+}
+
+// Master-level commands behind a word keep their place in the order: a disable sent after two
+// words takes effect only after the controller has run both (none of them is lost).
+TEST(ErmMaster, CommandsBehindAWaitingWordKeepTheirOrder) {
+  Rig r;
+  CHECK_TRUE(r.RunUntil(MasterState::kRun, 1.0));
+  r.Seconds(0.1);
+  const erm_master::MasterCounters c0 = r.master.counters();
+  r.Host(HostCommand::Voice(1, erm::VoiceWord::kUp));
+  r.Host(HostCommand::Voice(2, erm::VoiceWord::kDown));
+  r.Host(HostCommand::Simple(3, HostCommandType::kDisable));
+  bool saw_second_word_in_run = false;
+  for (int tick = 0; tick < 200; ++tick) {
+    r.Ticks(1);
+    const uint32_t accepted = r.master.counters().host_accepted - c0.host_accepted;
+    if (accepted == 2) saw_second_word_in_run = saw_second_word_in_run || r.master.state() == MasterState::kRun;
+    if (accepted < 3) CHECK_TRUE(r.master.state() == MasterState::kRun);
+  }
+  CHECK_TRUE(saw_second_word_in_run);
+  LONGS_EQUAL(3, r.master.counters().host_accepted - c0.host_accepted);
+  LONGS_EQUAL(3, r.master.last_host_seq());
+  CHECK_TRUE(r.master.state() == MasterState::kDisabled);
+}
+
 // Disable takes the drives to Ready to switch on; enable brings them back.
 TEST(ErmMaster, DisableAndEnable) {
   Rig r;
