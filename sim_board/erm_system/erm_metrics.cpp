@@ -16,6 +16,8 @@ void ErmMetrics::OnMotionCommand(double t_s) {
   // The targets the command may change are those in force now.
   cmd_target_alpha_ = last_target_alpha_;
   cmd_target_beta_ = last_target_beta_;
+  cmd_replans_ = last_replans_;
+  taken_ = false;
   last_violation_s_ = -1.0;
 }
 
@@ -30,6 +32,7 @@ void ErmMetrics::Add(const ErmMetricsSample& s) {
   }
   last_target_alpha_ = s.target_alpha_rad;
   last_target_beta_ = s.target_beta_rad;
+  last_replans_ = s.replans;
 
   const double ea = std::fabs(s.alpha_rad - s.target_alpha_rad);
   const double eb = std::fabs(s.beta_rad - s.target_beta_rad);
@@ -61,8 +64,11 @@ void ErmMetrics::Add(const ErmMetricsSample& s) {
         if (d > m.max_beta_dev_deg) m.max_beta_dev_deg = d;
         if (d > max_beta_dev_deg_) max_beta_dev_deg_ = d;
       }
-      // The move is over once the controller holds and the angles are in the band.
-      if (s.holding && in_band && s.t_s > m.command_s) {
+      // The move is over once the controller has taken the command (it re-planned or left
+      // hold: the master hands commands over at its next SYNC period, not at once) and then
+      // holds with the angles in the band.
+      taken_ = taken_ || s.replans != cmd_replans_ || !s.holding;
+      if (taken_ && s.holding && in_band && s.t_s > m.command_s) {
         in_move_ = false;
         if (converged_s_ < 0.0) converged_s_ = s.t_s;
       }

@@ -3,8 +3,9 @@
 // beta, rho about the true fulcrum) against the controller's targets.  Plain C++, fixed sizes.
 //
 // Definitions (also in sim_board/scenarios/README.md):
-//   move        from a motion command (OnMotionCommand) until the controller is holding again
-//               and both true angles are within settle_band of the targets.
+//   move        from a motion command (OnMotionCommand) until the controller, having taken
+//               the command (re-planned or left hold), is holding again and both true angles
+//               are within settle_band of the targets.
 //   settle      per move: time from its command to the last sample at which the error of
 //               alpha or beta exceeded settle_band before the end of the move's window (the
 //               next motion command or the end of the run), plus one sample; "reached" if the
@@ -82,6 +83,8 @@ class ErmMetrics {
   bool in_window_ = false;     // a move's window is open (until the next command)
   bool in_move_ = false;       // the move itself is in progress
   bool classified_ = false;
+  bool taken_ = false;         // the controller has acted on the move's command
+  uint32_t cmd_replans_ = 0, last_replans_ = 0;
   double cmd_target_alpha_ = 0.0, cmd_target_beta_ = 0.0;
   bool have_targets_ = false;
   double last_target_alpha_ = 0.0, last_target_beta_ = 0.0;

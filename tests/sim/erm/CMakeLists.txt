@@ -5,7 +5,7 @@ if(NOT TARGET erm_sim_lib)
 endif()
 set(ERM_SCENARIO_DIR ${PROJECT_SOURCE_DIR}/sim_board/scenarios)
 fw_test(sim_erm_scenarios LABEL sim TIMEOUT 1200
-        SOURCES test_erm_scenarios.cpp test_scenario_files.cpp
+        SOURCES test_erm_scenarios.cpp test_scenario_files.cpp test_erm_metrics.cpp
         LIBS erm_sim_lib)
 target_compile_definitions(sim_erm_scenarios PRIVATE ERM_SCENARIO_DIR="${ERM_SCENARIO_DIR}")
 

@@ -1,0 +1,52 @@
+// The scenario metrics on hand-made samples (no simulation): what counts as the end of a move.
+#include "CppUTest/TestHarness.h"
+#include "sim_board/erm_system/erm_metrics.hpp"
+
+namespace {
+constexpr double kDeg = sim::ErmMetrics::kDegToRad;
+
+sim::ErmMetricsSample Sample(double t, double beta_deg, double target_beta_deg, uint32_t replans, bool holding) {
+  sim::ErmMetricsSample s;
+  s.t_s = t;
+  s.alpha_rad = 0.01 * kDeg;  // 0.01 deg off the alpha target
+  s.beta_rad = beta_deg * kDeg;
+  s.target_beta_rad = target_beta_deg * kDeg;
+  s.replans = replans;
+  s.holding = holding;
+  return s;
+}
+}  // namespace
+
+TEST_GROUP(ErmMetrics){};
+
+// The master takes a command at its next SYNC period: samples taken before that (still
+// holding, in the band, no re-plan) must not end the move.
+TEST(ErmMetrics, AMoveDoesNotEndBeforeTheControllerTookItsCommand) {
+  sim::ErmMetrics m(0.1);
+  m.Add(Sample(0.000, -48.0, -48.0, 3, true));
+  m.OnMotionCommand(0.0005);
+  m.Add(Sample(0.001, -48.0, -48.0, 3, true));  // not yet taken
+  m.Add(Sample(0.002, -48.0, -43.0, 4, false));  // taken: re-planned, moving
+  for (int k = 3; k < 99; ++k) m.Add(Sample(0.001 * k, -45.0, -43.0, 4, false));  // on the way
+  m.Add(Sample(0.099, -43.0, -43.0, 4, false));  // in the band, still moving
+  m.Add(Sample(0.100, -43.0, -43.0, 4, true));   // holding in the band
+  m.Finish();
+  LONGS_EQUAL(1, m.move_count());
+  CHECK_TRUE(m.move(0).reached);
+  CHECK_TRUE(m.move(0).beta_move);
+  DOUBLES_EQUAL(0.01, m.move(0).max_alpha_dev_deg, 1e-9);
+  // The last sample out of the band was at 0.098 s; settle is one sample later, from 0.0005 s.
+  DOUBLES_EQUAL(0.099 - 0.0005, m.move(0).settle_time_s, 1e-9);
+}
+
+// A command the controller never acts on (refused, no re-plan, never leaves hold) is a move
+// that is not reached.
+TEST(ErmMetrics, ACommandNeverTakenIsNotReached) {
+  sim::ErmMetrics m(0.1);
+  m.Add(Sample(0.000, -48.0, -48.0, 3, true));
+  m.OnMotionCommand(0.0005);
+  for (int k = 1; k < 50; ++k) m.Add(Sample(0.001 * k, -48.0, -48.0, 3, true));
+  m.Finish();
+  CHECK_FALSE(m.move(0).reached);
+  DOUBLES_EQUAL(-1.0, m.move(0).settle_time_s, 0.0);
+}
