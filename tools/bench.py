@@ -10,10 +10,11 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 QEMU = ["qemu-system-arm", "-machine", "mps2-an386", "-cpu", "cortex-m4", "-nographic",
         "-monitor", "none", "-serial", "none",
         "-semihosting-config", "enable=on,target=native", "-icount", "shift=0", "-kernel"]
-# Targets from the issues; the table marks each figure against them.
+# Targets from the issues; the table marks each task's worst call (max) against them.
 TARGETS = {
     "joint_pid_tick": 400,
     "erm_control_period": 6000,
+    "erm_master_period": 6000,
     "pa10_ik_step": 40000,
     "giru_ctc_period": 5000,
 }
@@ -146,8 +147,8 @@ def stm32f4_nodes(instr, m4f_dir=None, mps2_dir=None):
         run = subprocess.run(QEMU + [elf], capture_output=True, text=True, timeout=900)
         for line in (run.stdout + run.stderr).splitlines():
             w = line.split()
-            if len(w) == 8 and w[0] == "task":
-                tasks[w[1]] = {"runs": int(w[3]), "mean": int(w[5]), "max": int(w[7])}
+            if len(w) == 10 and w[0] == "task":
+                tasks[w[1]] = {"runs": int(w[3]), "mean": int(w[5]), "max": int(w[7]), "max_at_ms": int(w[9])}
         out["pil_exit_status"] = run.returncode
     out["pil_tasks"] = tasks
     load = {}
@@ -166,10 +167,12 @@ def stm32f4_nodes(instr, m4f_dir=None, mps2_dir=None):
     out["cpu_load_168mhz"] = load
     for k, v in load.items():
         out["checks"]["cpu_load_" + k + "_under_10pct"] = v < 0.10
-    master_period = instr.get("erm_master_period", {}).get("mean")
-    if master_period is None and "erm_master_period" in tasks:
-        master_period = tasks["erm_master_period"]["mean"]
-    out["checks"]["master_period_le_6000"] = master_period is not None and master_period <= 6000
+    # The master control period against 6,000 instructions: every period, not the mean, in the
+    # bench (a voice word every second and bursts that fill the host queue, arriving just
+    # before a SYNC) and in the whole-ERM PIL run.
+    worst = [f["erm_master_period"]["max"] for f in (instr, tasks) if "erm_master_period" in f]
+    out["master_period_worst"] = max(worst) if worst else None
+    out["checks"]["master_period_worst_le_6000"] = bool(worst) and max(worst) <= 6000
     pid = instr.get("joint_pid_tick", {}).get("mean")
     out["checks"]["joint_pid_tick_le_400"] = pid is not None and pid <= 400
     return out
@@ -233,10 +236,10 @@ def main():
         print(json.dumps(result, indent=2, sort_keys=True))
         return
     print("Instructions per call on the emulated Cortex-M4F (qemu mps2-an386, -icount shift=0)")
-    print(f"  {'task':28s} {'mean':>9s} {'max':>9s} {'target':>9s}")
+    print(f"  {'task':28s} {'mean':>9s} {'max':>9s} {'target':>9s}  (max against the target)")
     for k in sorted(instr):
         t = TARGETS.get(k)
-        mark = "" if t is None else ("  ok" if instr[k]["mean"] <= t else "  OVER")
+        mark = "" if t is None else ("  ok" if instr[k]["max"] <= t else "  OVER")
         print(f"  {k:28s} {instr[k]['mean']:9d} {instr[k]['max']:9d} {t if t else '-':>9}{mark}")
     print("\nImages (flash = text+data, RAM = data+bss incl. the stack reservation)")
     print(f"  {'image':28s} {'flash B':>9s} {'RAM B':>9s} {'stack B':>9s}")

@@ -5,7 +5,8 @@
 // Prints by semihosting:
 //   result <key> <float bits> ...       the summary figures (exact bits for the host test)
 //   summary <key> <decimal> ...         the same for humans
-//   task <name> runs N mean_instructions M max_instructions K   per task while running
+//   task <name> runs N mean_instructions M max_instructions K max_at_ms T   per task while
+//                                running (T: simulated time of the worst call)
 // Instruction counts come from the SysTick counter (40 instructions per count under
 // -icount shift=0) and include the two counter reads of each measurement.
 // Exit status 0 if the run meets the scenario test's criteria (no fault, move reached,
@@ -91,6 +92,8 @@ int main() {
     semihost::WriteUint(t.Mean());
     semihost::Write(" max_instructions ");
     semihost::WriteUint(t.max);
+    semihost::Write(" max_at_ms ");
+    semihost::WriteUint(static_cast<uint32_t>(t.max_at_us / 1000u));
     semihost::Write("\n");
   }
   const double e = r.final_beta_deg - r.target_beta_deg;

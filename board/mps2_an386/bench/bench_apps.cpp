@@ -2,7 +2,8 @@
 //                    at which a SYNC falls due: PollCan of the period's frames (three drive TPDO1
 //                    and the wrist TPDO), the host command queue, ErmController::Step (eq. 14,
 //                    trapezoid, eq. 6 state generator, path generator, PRR IK with rates; the
-//                    RLS update and dead-beat PIs one period in 30; a voice word every second),
+//                    RLS update and dead-beat PIs one period in 30; a voice word every second
+//                    and, between them, a burst of kHostQueueDepth words, taken one per period),
 //                    the three RPDO1 and the SYNC out, telemetry every 10th period.
 // erm_master_idle:   one Step between SYNCs (timeouts and heartbeat bookkeeping only).
 // The bus is an in-file fake that stands in for the drives and the wrist, untimed, between
@@ -149,12 +150,23 @@ void RunBenchApps(bench::Reporter& r) {
   bench::Accumulator idle;
   const erm::VoiceWord words[] = {erm::VoiceWord::kDown, erm::VoiceWord::kLeft, erm::VoiceWord::kUp,
                                   erm::VoiceWord::kRight};
-  // 4 s: 2000 SYNC periods of 20 steps; a voice word every second.
+  // 4 s: 2000 SYNC periods of 20 steps; a voice word every second and a burst of words.
   for (uint32_t k = 0; k < 40000; ++k) {
     b.now += 100;
-    if (k % 10000 == 5) {
+    // Host frames arrive just before a step on which a SYNC falls due (k % 20 == 19), the
+    // worst moment for the period.
+    if (k % 10000 == 19) {  // a voice word every second: the camera is always moving
       b.port.Push(erm_master::EncodeHostCommand(
           1, erm_master::HostCommand::Voice(static_cast<uint8_t>(k / 10000), words[(k / 10000) % 4])));
+    }
+    if (k % 10000 == 5019) {
+      // Half a second later a burst that fills the host queue (up, down, up, ...: no net
+      // motion).  The master takes one motion command per period, so the worst period is one
+      // command's, whatever the host sends.
+      for (uint8_t j = 0; j < erm_master::kHostQueueDepth; ++j) {
+        const erm::VoiceWord word = j % 2 == 0 ? erm::VoiceWord::kUp : erm::VoiceWord::kDown;
+        b.port.Push(erm_master::EncodeHostCommand(1, erm_master::HostCommand::Voice(static_cast<uint8_t>(100 + j), word)));
+      }
     }
     if (k % 500 == 250) b.Heartbeats();
     if (b.now % g_master_config.sync_period_us == 0) {

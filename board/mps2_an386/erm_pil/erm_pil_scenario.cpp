@@ -80,12 +80,12 @@ void Run(const Scenario& s, sim::ErmSystem* sys, Result* r) {
     sys->Step();
     if (running) {
       const bool sync_tick = now % sync_us == 0;  // SYNC phase from Boot(0)
-      r->tasks[sync_tick ? kMasterPeriod : kMasterIdle].Add(sys->task(sim::kTaskMaster).last_cycles);
+      r->tasks[sync_tick ? kMasterPeriod : kMasterIdle].Add(sys->task(sim::kTaskMaster).last_cycles, now);
       for (int k = sim::kTaskDriveD1; k <= sim::kTaskDriveTheta3; ++k) {
-        r->tasks[sync_tick ? kDriveSyncTick : kDriveTick].Add(sys->task(static_cast<sim::ErmTask>(k)).last_cycles);
+        r->tasks[sync_tick ? kDriveSyncTick : kDriveTick].Add(sys->task(static_cast<sim::ErmTask>(k)).last_cycles, now);
       }
-      r->tasks[kWrist].Add(sys->task(sim::kTaskWrist).last_cycles);
-      r->tasks[kPlant].Add(sys->task(sim::kTaskPlant).last_cycles);
+      r->tasks[kWrist].Add(sys->task(sim::kTaskWrist).last_cycles, now);
+      r->tasks[kPlant].Add(sys->task(sim::kTaskPlant).last_cycles, now);
     }
     const bool run_now = sys->master().state() == erm_master::MasterState::kRun;
     if (run_now && !running && r->run_start_s < 0.0) r->run_start_s = sys->time_s();

@@ -50,10 +50,14 @@ struct TaskFigures {
   uint32_t runs = 0;
   uint64_t total = 0;
   uint32_t max = 0;
-  void Add(uint32_t c) {
+  uint64_t max_at_us = 0;  // simulated time of the worst call
+  void Add(uint32_t c, uint64_t now_us) {
     ++runs;
     total += c;
-    if (c > max) max = c;
+    if (c > max) {
+      max = c;
+      max_at_us = now_us;
+    }
   }
   uint32_t Mean() const { return runs == 0 ? 0u : static_cast<uint32_t>(total / runs); }
 };
