@@ -1,10 +1,5 @@
 // libFuzzer target: the whole ERM master node (erm_master::ErmMasterNode) under any
-// interleaving of frames, ticks, e-stop input and emulated nodes.  Not part of CTest (it needs
-// clang's libFuzzer); build and run by hand, from the repo root:
-//   clang++ -std=c++17 -O1 -g -I. -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined \
-//     tests/unit/erm_master/fuzz_erm_master.cpp firmware/apps/*.cpp firmware/erm/erm_{controller,rls,commands}.cpp \
-//     firmware/canopen/{nmt,sync,emcy,od,sdo_server,cia402,pdo,master_od}.cpp firmware/core/fault.cpp \
-//     -o build/fuzz_erm_master && build/fuzz_erm_master -runs=1000000 -max_len=1024
+// interleaving of frames, ticks, e-stop input and emulated nodes (tools/fuzz erm_master).
 // Invariants checked after every step (a violation aborts, which libFuzzer reports):
 //   * every frame the master sends is a valid classic frame;
 //   * after a Tick, a latched fault means MasterState::kFault (no motion state with a fault);
@@ -12,7 +7,7 @@
 //     stays the same for as long as the fault lasts (the frozen hold position);
 //   * in kRun every RPDO carries controlword 0x0F.
 // Input records (op byte, then operands):
-//   op&3 == 0  a frame: id from kIds by (op>>2)&15 (15 = id from the input), then flags + 8 bytes
+//   op&3 == 0  a frame: id from kIds by (op>>2)&15 (15 = id from the input), see fuzz::ReadFrame
 //   op&3 == 1  1 + ((op>>2)&63) steps of 100 us, the emulated drives and wrist answering
 //              (boot-ups, SDO, CiA 402 state machines, TPDOs at SYNC) so Run is reachable
 //   op&3 == 2  1 + ((op>>2)&63) steps of 100 us with the nodes silent
@@ -24,24 +19,11 @@
 #include <new>
 
 #include "firmware/apps/erm_master.hpp"
+#include "tests/fuzz/fuzz_support.hpp"
 
 namespace {
 
-void Require(bool ok) {
-  if (!ok) std::abort();
-}
-
-struct Reader {
-  const uint8_t* data;
-  size_t size;
-  size_t pos = 0;
-  bool Empty() const { return pos >= size; }
-  uint8_t U8() { return pos < size ? data[pos++] : 0; }
-  uint16_t U16() {
-    const uint16_t lo = U8();
-    return static_cast<uint16_t>(lo | (U8() << 8));
-  }
-};
+using fuzz::Require;
 
 constexpr uint16_t kIds[15] = {0x201, 0x182, 0x183, 0x184, 0x185, 0x082, 0x083, 0x085,
                                0x582, 0x585, 0x702, 0x705, 0x601, 0x080, 0x000};
@@ -186,18 +168,13 @@ alignas(World) unsigned char g_storage[sizeof(World)];
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   World* w = new (g_storage) World();
   w->master.Boot(0);
-  Reader r{data, size};
+  fuzz::Reader r{data, size};
   while (!r.Empty()) {
     const uint8_t op = r.U8();
     switch (op & 3) {
       case 0: {
         const uint8_t sel = (op >> 2) & 15;
-        hal::CanFrame f;
-        f.id = sel < 15 ? kIds[sel] : static_cast<uint16_t>(r.U16() & 0x7FF);
-        const uint8_t flags = r.U8();
-        f.rtr = (flags & 0x80) != 0;
-        f.dlc = flags & 0x0F;  // 9..15 too: outside the hal contract
-        for (uint8_t& b : f.data) b = r.U8();
+        const hal::CanFrame f = fuzz::ReadFrame(&r, sel < 15 ? kIds[sel] : 0xFFFF);  // DLC 9..15 too
         w->port.out_n = 0;
         w->master.HandleFrame(f, w->now);
         w->CheckSent();
@@ -217,7 +194,14 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   }
   // FUZZ_STATE=1: print where each input ended (to check the seeds reach Run).
   static const bool print = std::getenv("FUZZ_STATE") != nullptr;
-  if (print) std::fprintf(stderr, "end state %s\n", erm_master::MasterStateName(w->master.state()));
+  if (print) {
+    const erm::ErmControllerState& cs = w->master.controller().state();
+    const erm_master::MasterCounters& mc = w->master.counters();
+    std::fprintf(stderr, "end state %s, replans %u, pi_samples %u, host accepted %u rejected %u deferred %u\n",
+                 erm_master::MasterStateName(w->master.state()), static_cast<unsigned>(cs.replans),
+                 static_cast<unsigned>(cs.pi_samples), static_cast<unsigned>(mc.host_accepted),
+                 static_cast<unsigned>(mc.host_rejected), static_cast<unsigned>(mc.host_deferred));
+  }
   w->~World();
   return 0;
 }
