@@ -48,6 +48,8 @@ void DriveNode::ResetCommunication(uint64_t now_us) {
   rpdo_pending_ = false;
   have_sync_ = false;
   measured_period_us_ = 0;
+  emcy_queued_ = 0;  // what was waiting belonged to the old communication state
+  emcy_sent_ = false;
   nmt_ = NmtState::kInitialising;
   Send(EncodeBootup(config_.node_id));
   nmt_ = NmtState::kPreOperational;
@@ -322,6 +324,7 @@ void DriveNode::Tick(uint64_t now_us) {
   if (faults_.Any() && state_ != Cia402State::kFault) FaultReaction();
   od_.counters[kCntSetpointsRejected] = joint_.state().rejected_setpoints;
   ReportNewFaults();
+  DrainEmcy();
   UpdateMirrors();
 }
 
@@ -338,6 +341,10 @@ void DriveNode::ReportNewFaults() {
   }
 }
 
+bool DriveNode::EmcyInhibitElapsed() const {
+  return !emcy_sent_ || now_us_ - last_emcy_us_ >= 100u * static_cast<uint64_t>(od_.emcy_inhibit_100us);
+}
+
 void DriveNode::SendEmcy(uint16_t code, uint8_t fault_number) {
   if (nmt_ == NmtState::kStopped || nmt_ == NmtState::kInitialising) return;
   Emcy e;
@@ -345,6 +352,41 @@ void DriveNode::SendEmcy(uint16_t code, uint8_t fault_number) {
   e.code = code;
   e.error_register = ErrorRegisterFor(faults_);
   e.fault_number = fault_number;
+  if (emcy_queued_ == 0 && EmcyInhibitElapsed()) {
+    emcy_sent_ = true;
+    last_emcy_us_ = now_us_;
+    Count(kCntEmcySent);
+    Send(EncodeEmcy(e));
+    return;
+  }
+  for (int i = 0; i < emcy_queued_; ++i) {
+    const Emcy& q = emcy_queue_[i];
+    if (q.code == e.code && q.fault_number == e.fault_number) {  // already waiting
+      Count(kCntEmcyDropped);
+      return;
+    }
+  }
+  if (emcy_queued_ == kEmcyQueue) {
+    Count(kCntEmcyDropped);
+    return;
+  }
+  emcy_queue_[emcy_queued_++] = e;
+  Count(kCntEmcyDeferred);
+}
+
+void DriveNode::DrainEmcy() {
+  if (emcy_queued_ == 0) return;
+  if (nmt_ == NmtState::kStopped || nmt_ == NmtState::kInitialising) {  // no EMCY allowed now
+    od_.counters[kCntEmcyDropped] += static_cast<uint32_t>(emcy_queued_);
+    emcy_queued_ = 0;
+    return;
+  }
+  if (!EmcyInhibitElapsed()) return;
+  const Emcy e = emcy_queue_[0];
+  for (int i = 1; i < emcy_queued_; ++i) emcy_queue_[i - 1] = emcy_queue_[i];
+  --emcy_queued_;
+  emcy_sent_ = true;
+  last_emcy_us_ = now_us_;
   Count(kCntEmcySent);
   Send(EncodeEmcy(e));
 }

@@ -129,7 +129,13 @@ class DriveNode : private OdHooks {
   void CommunicationLost();
   void FaultReaction();
   void ReportNewFaults();
+  // EMCY (CiA 301 7.2.7) with the inhibit time 0x1015: the first EMCY after a quiet inhibit
+  // time goes out at once; later ones wait in a short queue (a report already waiting is not
+  // queued twice) and Tick sends one per inhibit time.  The error register is the one at the
+  // event.
   void SendEmcy(uint16_t code, uint8_t fault_number);
+  void DrainEmcy();
+  bool EmcyInhibitElapsed() const;
   void Send(const hal::CanFrame& f);
   void UpdateMirrors();
   void Count(DriveCounter c) { ++od_.counters[c]; }
@@ -158,6 +164,11 @@ class DriveNode : private OdHooks {
   uint64_t now_us_ = 0;
 
   uint64_t reported_[2] = {0, 0};  // faults already announced by EMCY
+  static constexpr int kEmcyQueue = 4;
+  Emcy emcy_queue_[kEmcyQueue];
+  int emcy_queued_ = 0;
+  bool emcy_sent_ = false;
+  uint64_t last_emcy_us_ = 0;
 };
 
 // Scheduler glue: a fw::TaskSpec whose context is a DriveNodeTask runs node->Step(now) with

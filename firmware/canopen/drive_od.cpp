@@ -17,6 +17,9 @@ constexpr OdEntry kEntries[] = {
     OdVar(0x1005, 0, T::kU32, A::kConst, OFF(cob_id_sync), "COB-ID SYNC", 0x80),
     OdVar(0x1006, 0, T::kU32, A::kRw, OFF(cycle_period_us), "Communication cycle period", 0, kLim, 0, 100000),
     OdVar(0x1014, 0, T::kU32, A::kConst, OFF(cob_id_emcy), "COB-ID EMCY", 0x80, kNid),
+    // A node that reports every malformed frame must not turn a babbling node into a flood of
+    // high-priority EMCYs: 10 ms between EMCYs (at most 1.4 % of 1 Mbit/s per node).
+    OdVar(0x1015, 0, T::kU16, A::kRw, OFF(emcy_inhibit_100us), "Inhibit time EMCY", 100),
     OdVar(0x1016, 0, T::kU8, A::kConst, OFF(hb_consumer_count), "Consumer heartbeat time: entries", 1),
     OdVar(0x1016, 1, T::kU32, A::kRw, OFF(hb_consumer), "Consumer heartbeat time: master", 0x000100C8, kLim, 0, 0x007FFFFF),
     OdVar(0x1017, 0, T::kU16, A::kRw, OFF(hb_producer_ms), "Producer heartbeat time", 100),
@@ -63,6 +66,8 @@ constexpr OdEntry kEntries[] = {
     OdVar(0x2010, 14, T::kU32, A::kRo, CNT(kCntSyncReceived), "SYNC received", 0),
     OdVar(0x2010, 15, T::kU32, A::kRo, CNT(kCntRpdoReceived), "RPDO received", 0),
     OdVar(0x2010, 16, T::kU32, A::kRo, CNT(kCntEmcySent), "EMCY sent", 0),
+    OdVar(0x2010, 17, T::kU32, A::kRo, CNT(kCntEmcyDeferred), "EMCY deferred by the inhibit time", 0),
+    OdVar(0x2010, 18, T::kU32, A::kRo, CNT(kCntEmcyDropped), "EMCY dropped", 0),
     OdVar(0x6007, 0, T::kI16, A::kConst, OFF(abort_connection_option), "Abort connection option code", 1),
     OdVar(0x6040, 0, T::kU16, A::kRw, OFF(controlword), "Controlword", 0, kPdo),
     OdVar(0x6041, 0, T::kU16, A::kRo, OFF(statusword), "Statusword", 0, kPdo),

@@ -59,6 +59,9 @@ enum DriveCounter : uint8_t {
   kCntSyncReceived,
   kCntRpdoReceived,
   kCntEmcySent,
+  kCntEmcyDeferred,      // EMCY held back by the inhibit time (0x1015), sent later
+  kCntEmcyDropped,       // EMCY not sent: the same report already waiting, queue full, or
+                         // NMT stopped before it was due
   kDriveCounterCount
 };
 
@@ -78,6 +81,7 @@ struct DriveObjects {
   uint32_t tpdo1_cob_id;
   uint32_t tpdo1_map[2];
   uint16_t hb_producer_ms;
+  uint16_t emcy_inhibit_100us;  // 0x1015, multiples of 100 us
   uint8_t error_register;
   uint8_t hb_consumer_count;
   uint8_t identity_count;

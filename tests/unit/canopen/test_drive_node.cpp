@@ -338,6 +338,54 @@ TEST(DriveNode, MasterHeartbeatLoss) {
   LONGS_EQUAL(1, r.node.counter(kCntHeartbeatLosses));
 }
 
+// EMCY inhibit time (0x1015): a flood of malformed frames gives one EMCY at once and one more
+// per inhibit time, not one per frame; the same report waiting is not queued twice; a
+// latched fault's EMCY is never lost behind them.  0 switches the inhibit off.
+TEST(DriveNode, EmcyInhibitTimeBoundsTheReportsOfAFlood) {
+  Rig r;
+  r.Enable();
+  for (int k = 0; k < 20; ++k) r.Cycle(0x0F, r.Actual());  // past the inhibit time of any earlier EMCY
+  LONGS_EQUAL(100, r.node.objects().emcy_inhibit_100us);
+  r.can.Clear();
+  const uint32_t bad0 = r.node.counter(kCntBadDlc);
+  for (int i = 0; i < 100; ++i) {  // 100 bad SYNCs, one per tick (10 ms), RPDO+SYNC between
+    r.Send(Frame(0x080, {1, 2}));
+    if (i % 10 == 9) {
+      r.Cycle(0x0F, r.Actual(), 1);  // keep the command watchdog fed
+    } else {
+      r.Ticks(1);
+    }
+  }
+  LONGS_EQUAL(100, r.node.counter(kCntBadDlc) - bad0);
+  CHECK_TRUE(r.node.drive_state() == S::kOperationEnabled);
+  for (int k = 0; k < 5; ++k) r.Cycle(0x0F, r.Actual());  // 5 ms of clean traffic
+  // One at once, one deferred that goes out 10 ms later; the rest were already waiting.
+  LONGS_EQUAL(2, static_cast<int>(r.Emcys().size()));
+  LONGS_EQUAL(1, r.node.counter(kCntEmcyDeferred));
+  LONGS_EQUAL(98, r.node.counter(kCntEmcyDropped));
+  // A latched fault during the inhibit time: queued, sent when the inhibit time is over.
+  r.can.Clear();
+  r.Send(Frame(0x080, {1, 2}));
+  r.Ticks(1);
+  r.hw.encoder.InjectSignalFault(true);
+  r.Ticks(1);
+  CHECK_TRUE(r.node.drive_state() == S::kFault);
+  CHECK_FALSE(r.HasEmcy(0x7305));  // waiting behind the bad-SYNC report
+  r.Ticks(300);
+  CHECK_TRUE(r.HasEmcy(0x7305));
+  // Inhibit 0: every report at once.
+  const SdoReply w = r.Sdo(SdoDownloadRequest(kId, 0x1015, 0, 0, 2));
+  CHECK_TRUE(w.kind == SdoReply::kDownloadOk);
+  r.can.Clear();
+  for (int i = 0; i < 5; ++i) {
+    r.Send(Frame(0x080, {1, 2}));
+    r.Ticks(1);
+  }
+  int sync_emcys = 0;
+  for (const Emcy& e : r.Emcys()) sync_emcys += e.code == 0x8240 ? 1 : 0;
+  LONGS_EQUAL(5, sync_emcys);
+}
+
 TEST(DriveNode, FaultResetOnRisingEdgeOfBit7) {
   Rig r;
   r.Enable();
@@ -355,6 +403,7 @@ TEST(DriveNode, FaultResetOnRisingEdgeOfBit7) {
   r.Cycle(0x80, r.Actual());  // rising edge
   CHECK_TRUE(r.node.drive_state() == S::kSwitchOnDisabled);
   CHECK_FALSE(r.node.faults().Any());
+  r.Ticks(200);  // the error-reset EMCY may wait out the inhibit time (0x1015, 10 ms)
   CHECK_TRUE(r.HasEmcy(0x0000));
   LONGS_EQUAL(0, r.node.objects().error_register);
   // And it can be enabled again.
@@ -398,7 +447,9 @@ TEST(DriveNode, BadInputIsCountedAndChangesNothing) {
     CHECK_FALSE(r.node.faults().Any());
     CHECK_TRUE(r.Safe());
   }
-  // The wrong-length RPDOs got EMCY 0x8210 with our fault number 42; the bad SYNC got 0x8240.
+  // The wrong-length RPDOs got EMCY 0x8210 with our fault number 42; the bad SYNC got 0x8240
+  // (one per inhibit time: the later ones wait in the queue).
+  r.Ticks(400);
   int pdo_emcys = 0;
   for (const Emcy& e : r.Emcys()) {
     if (e.code == 0x8210) {
@@ -406,7 +457,10 @@ TEST(DriveNode, BadInputIsCountedAndChangesNothing) {
       LONGS_EQUAL(42, e.fault_number);
     }
   }
-  LONGS_EQUAL(2, pdo_emcys);
+  // The second wrong-length RPDO came while the first one's EMCY still waited: not queued
+  // twice, counted as dropped.
+  LONGS_EQUAL(1, pdo_emcys);
+  LONGS_EQUAL(1, r.node.counter(kCntEmcyDropped));
   CHECK_TRUE(r.HasEmcy(0x8240));
   // SDO to a missing object: abort 0x06020000, counted.
   const SdoReply a = r.Sdo(SdoUploadRequest(kId, 0x5FFF, 0));
