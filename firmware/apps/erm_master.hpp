@@ -79,6 +79,7 @@
 // unknown type; host commands the master or the controller refuses (reason in telemetry);
 // drive or wrist PDOs of the wrong length; frames with unknown COB-IDs.
 #include <cstdint>
+#include <cstring>
 
 #include "firmware/apps/erm_host_protocol.hpp"
 #include "firmware/canopen/canopen.hpp"
@@ -135,6 +136,23 @@ struct DriveSetup {
   SdoWrite extra[kMaxExtraSdo];
   uint8_t extra_count = 0;
 };
+
+// Appends the drive's PID gains (drive object 0x2000/1..4: kp, ki, kd, kff as REAL32 bit
+// patterns, in the drive's units: duty per m for d1, per rad for theta) to its extra writes.
+// All four or none: false if they do not fit.  The one place gains become SDO writes (node
+// images, the whole-ERM simulation, the master executable and the tests all come here).
+inline bool AddDriveGains(DriveSetup* d, float kp, float ki, float kd, float kff) {
+  if (d->extra_count + 4 > kMaxExtraSdo) return false;
+  const float g[4] = {kp, ki, kd, kff};
+  for (uint8_t k = 0; k < 4; ++k) {
+    SdoWrite& w = d->extra[d->extra_count++];
+    w.index = 0x2000;
+    w.sub = static_cast<uint8_t>(k + 1);
+    w.size = 4;
+    std::memcpy(&w.value, &g[k], sizeof w.value);
+  }
+  return true;
+}
 
 struct ErmMasterConfig {
   uint8_t node_id = kDefaultMasterId;
