@@ -6,7 +6,6 @@
 // simulation's (sim_board/erm_system: DriveConfigFor, ErmDefaultDriveGains), which were
 // verified on the plant.
 #include <cstdint>
-#include <cstring>
 
 #include "firmware/apps/erm_master.hpp"
 #include "firmware/canopen/drive_node.hpp"
@@ -37,22 +36,15 @@ inline canopen::DriveNodeConfig ErmDriveNodeConfig(uint8_t id) {
   return c;
 }
 
-// PID gains (0x2000/1..4 as REAL32 bit patterns) appended to each drive's extra SDO writes.
+// PID gains (0x2000/1..4) appended to each drive's extra SDO writes, in the drives' units.
 inline void AddErmDriveGains(erm_master::ErmMasterConfig* c) {
+  // d1 (m): 3 duty/mm, 30 duty/(mm s), feed-forward full duty at 30.7 mm/s.  theta (rad): full
+  // duty at 9.65 rad/s, kff carrying kd (the D term acts on the measured rate).
+  constexpr float kGains[2][4] = {{3000.0F, 30000.0F, 0.0F, 1000.0F / 30.7F},   // d1
+                                  {60.0F, 600.0F, 1.5F, 1.0F / 9.65F + 1.5F}};  // theta2, theta3
   for (int i = 0; i < erm_master::kDriveCount; ++i) {
-    const bool d1 = i == erm_master::kDriveD1;
-    // d1: 3 duty/mm, 30 duty/(mm s), feed-forward full duty at 30.7 mm/s; theta: full duty at
-    // 9.65 rad/s, kff carrying kd (the D term acts on the measured rate).
-    const float g[4] = {d1 ? 3000.0F : 60.0F, d1 ? 30000.0F : 600.0F, d1 ? 0.0F : 1.5F,
-                        d1 ? 1000.0F / 30.7F : 1.0F / 9.65F + 1.5F};
-    erm_master::DriveSetup& d = c->drives[i];
-    for (uint8_t k = 0; k < 4 && d.extra_count < erm_master::kMaxExtraSdo; ++k) {
-      erm_master::SdoWrite& w = d.extra[d.extra_count++];
-      w.index = 0x2000;
-      w.sub = static_cast<uint8_t>(k + 1);
-      w.size = 4;
-      std::memcpy(&w.value, &g[k], sizeof w.value);
-    }
+    const float* g = kGains[i == erm_master::kDriveD1 ? 0 : 1];
+    erm_master::AddDriveGains(&c->drives[i], g[0], g[1], g[2], g[3]);
   }
 }
 

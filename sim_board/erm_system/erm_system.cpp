@@ -1,29 +1,6 @@
 #include "sim_board/erm_system/erm_system.hpp"
 
-#include <cstring>
-
 namespace sim {
-
-namespace {
-
-uint32_t FloatBits(float v) {
-  uint32_t u = 0;
-  std::memcpy(&u, &v, sizeof u);
-  return u;
-}
-
-void AddGains(erm_master::DriveSetup* d, const ErmDriveGains& g) {
-  const float v[4] = {g.kp, g.ki, g.kd, g.kff};
-  for (uint8_t i = 0; i < 4 && d->extra_count < erm_master::kMaxExtraSdo; ++i) {
-    erm_master::SdoWrite& w = d->extra[d->extra_count++];
-    w.index = 0x2000;
-    w.sub = static_cast<uint8_t>(i + 1);
-    w.size = 4;
-    w.value = FloatBits(v[i]);
-  }
-}
-
-}  // namespace
 
 ErmDriveGains ErmDefaultDriveGains(ErmJoint j) {
   ErmDriveGains g;
@@ -42,6 +19,13 @@ ErmDriveGains ErmDefaultDriveGains(ErmJoint j) {
     g.kff = 1.0F / 9.65F + 1.5F;
   }
   return g;
+}
+
+void AddErmDefaultDriveGains(erm_master::ErmMasterConfig* m) {
+  for (int i = 0; i < erm_master::kDriveCount; ++i) {
+    const ErmDriveGains g = ErmDefaultDriveGains(static_cast<ErmJoint>(i));
+    erm_master::AddDriveGains(&m->drives[i], g.kp, g.ki, g.kd, g.kff);
+  }
 }
 
 const char* ErmTaskName(ErmTask t) {
@@ -83,10 +67,8 @@ erm_master::ErmMasterConfig ErmSystem::MasterConfigFor(const ErmSystemConfig& c)
   erm_master::ErmMasterConfig m = c.master;
   m.node_id = kErmMasterId;
   m.wrist_id = kErmWristId;
-  for (int i = 0; i < 3; ++i) {
-    m.drives[i].node_id = kErmDriveIds[i];
-    if (c.add_default_gains) AddGains(&m.drives[i], ErmDefaultDriveGains(static_cast<ErmJoint>(i)));
-  }
+  for (int i = 0; i < 3; ++i) m.drives[i].node_id = kErmDriveIds[i];
+  if (c.add_default_gains) AddErmDefaultDriveGains(&m);
   return m;
 }
 

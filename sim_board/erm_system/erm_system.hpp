@@ -35,6 +35,9 @@ struct ErmDriveGains {
   float kff = 0.0F;
 };
 ErmDriveGains ErmDefaultDriveGains(ErmJoint j);
+// Each drive's default gains appended to the master's configuration (erm_master::AddDriveGains),
+// in the erm_master::DriveIndex order: what MasterConfigFor does unless add_default_gains is false.
+void AddErmDefaultDriveGains(erm_master::ErmMasterConfig* m);
 
 struct ErmSystemConfig {
   ErmPlantConfig plant;

@@ -8,13 +8,13 @@
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
 #include <string>
 
 #include "firmware/apps/erm_master.hpp"
 #include "sim_board/apps/can_nodes/node_runtime.hpp"
 #include "sim_board/apps/can_nodes/paced_port.hpp"
 #include "sim_board/can/socket_can_port.hpp"
+#include "sim_board/erm_system/erm_system.hpp"
 
 namespace {
 
@@ -67,23 +67,6 @@ bool ParseExtra(const std::string& name, const char* v, void* ctx) {
     return end != v && *end == '\0' && e->boot_timeout_s > 0.0 && e->boot_timeout_s < 3600.0;
   }
   return false;
-}
-
-uint32_t FloatBits(float f) {
-  uint32_t u = 0;
-  std::memcpy(&u, &f, sizeof u);
-  return u;
-}
-
-void AddGains(erm_master::DriveSetup* d, float kp, float ki, float kd, float kff) {
-  const float g[4] = {kp, ki, kd, kff};
-  for (uint8_t i = 0; i < 4; ++i) {
-    erm_master::SdoWrite& w = d->extra[d->extra_count++];
-    w.index = 0x2000;
-    w.sub = static_cast<uint8_t>(i + 1);
-    w.size = 4;
-    w.value = FloatBits(g[i]);
-  }
 }
 
 struct App {
@@ -155,11 +138,8 @@ int main(int argc, char** argv) {
   cfg.sync_period_us = 1000000u / extra.sync_hz;
   cfg.telemetry_divider = static_cast<uint8_t>(extra.telemetry_div);
   cfg.boot_timeout_us = static_cast<uint32_t>(extra.boot_timeout_s * 1e6);
-  if (extra.plant_gains) {
-    // tests/sim/erm_plant's verified set, in the drives' units (m for d1, rad for theta).
-    AddGains(&cfg.drives[0], 3000.0F, 30000.0F, 0.0F, 1000.0F / 30.7F);
-    for (int i = 1; i < 3; ++i) AddGains(&cfg.drives[i], 60.0F, 600.0F, 1.5F, 1.0F / 9.65F + 1.5F);
-  }
+  // tests/sim/erm_plant's verified set, as the whole-ERM simulation writes it.
+  if (extra.plant_gains) sim::AddErmDefaultDriveGains(&cfg);
   can_nodes::LoopClock clock;
   static can_nodes::PacedSocketPort buffered(&port);
   static SignalEstop estop;

@@ -11,6 +11,7 @@
 #include "sim_board/apps/can_nodes/wrist_encoder_node.hpp"
 #include "sim_board/can/in_process_bus.hpp"
 #include "sim_board/erm/erm_plant.hpp"
+#include "sim_board/erm_system/erm_system.hpp"
 #include "sim_board/hal_sim/sim_hal.hpp"
 
 namespace erm_test {
@@ -23,9 +24,8 @@ inline uint32_t FloatBits(float v) {
   return u;
 }
 
-// The drive setup that matches the plant: encoder scaling, and the gain set verified on the
-// plant (tests/sim/erm_plant), in the drive's units (m for d1, rad for theta) through the
-// master's extra SDO writes.
+// The drive setup that matches the plant: encoder scaling in the drive's units (m for d1, rad
+// for theta); the gains come through the master's extra SDO writes (MasterConfig).
 inline canopen::DriveNodeConfig DriveConfig(const sim::ErmPlant& p, sim::ErmJoint j, uint8_t id) {
   canopen::DriveNodeConfig c;
   c.node_id = id;
@@ -45,22 +45,11 @@ inline canopen::DriveNodeConfig DriveConfig(const sim::ErmPlant& p, sim::ErmJoin
   return c;
 }
 
-inline void AddGains(erm_master::DriveSetup* d, float kp, float ki, float kd, float kff) {
-  const float g[4] = {kp, ki, kd, kff};
-  for (uint8_t i = 0; i < 4; ++i) {
-    erm_master::SdoWrite& w = d->extra[d->extra_count++];
-    w.index = 0x2000;
-    w.sub = static_cast<uint8_t>(i + 1);
-    w.size = 4;
-    w.value = FloatBits(g[i]);
-  }
-}
-
+// The gain set verified on the plant (tests/sim/erm_plant), as the whole-ERM simulation
+// writes it (sim::AddErmDefaultDriveGains).
 inline erm_master::ErmMasterConfig MasterConfig() {
   erm_master::ErmMasterConfig c;
-  // d1 in m: 3 duty/mm = 3000 duty/m, 30 duty/(mm s), feed-forward 1/30.7 duty per mm/s.
-  AddGains(&c.drives[0], 3000.0F, 30000.0F, 0.0F, 1000.0F / 30.7F);
-  for (int i = 1; i < 3; ++i) AddGains(&c.drives[i], 60.0F, 600.0F, 1.5F, 1.0F / 9.65F + 1.5F);
+  sim::AddErmDefaultDriveGains(&c);
   return c;
 }
 
