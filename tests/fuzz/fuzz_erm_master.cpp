@@ -5,7 +5,10 @@
 //   * after a Tick, a latched fault means MasterState::kFault (no motion state with a fault);
 //   * in kFault the drives only ever get hold words (0x0F, 0x02 or 0x00) and a target that
 //     stays the same for as long as the fault lasts (the frozen hold position);
-//   * in kRun every RPDO carries controlword 0x0F.
+//   * in kRun every RPDO carries controlword 0x0F;
+//   * the controller re-plans at most once per master Step (one motion command per SYNC
+//     period, erm_master.cpp HandleMasterCommands), and neither re-plans nor samples on a
+//     frame alone.
 // Input records (op byte, then operands):
 //   op&3 == 0  a frame: id from kIds by (op>>2)&15 (15 = id from the input), see fuzz::ReadFrame
 //   op&3 == 1  1 + ((op>>2)&63) steps of 100 us, the emulated drives and wrist answering
@@ -84,6 +87,31 @@ struct World {
 
   int32_t hold[3] = {0, 0, 0};
   bool have_hold[3] = {false, false, false};
+  // replans0: the controller's re-plan count before the master call just made.
+  void CheckReplans(uint32_t replans0) {
+    const uint32_t replans = master.controller().state().replans;
+    // A fault reset, or a disable and enable, re-initialises the controller: its counters
+    // start again from 0 (a disable and an enable in one period do it without leaving kRun).
+    const uint32_t base = replans < replans0 ? 0 : replans0;
+    Require(replans - base <= 1);
+  }
+  void StepMaster() {
+    const uint32_t replans0 = master.controller().state().replans;
+    port.out_n = 0;
+    master.Step(now);
+    CheckSent();
+    Require(!master.faults().Any() || master.state() == erm_master::MasterState::kFault);
+    CheckReplans(replans0);
+  }
+  void HandleFrame(const hal::CanFrame& f) {
+    const uint32_t replans0 = master.controller().state().replans;
+    const uint32_t pi0 = master.controller().state().pi_samples;
+    port.out_n = 0;
+    master.HandleFrame(f, now);
+    CheckSent();
+    Require(master.controller().state().replans == replans0);
+    Require(master.controller().state().pi_samples == pi0);
+  }
 
   void CheckSent() {
     using erm_master::MasterState;
@@ -152,10 +180,7 @@ struct World {
         }
         booted_nodes = true;
       }
-      port.out_n = 0;
-      master.Step(now);
-      CheckSent();
-      Require(!master.faults().Any() || master.state() == erm_master::MasterState::kFault);
+      StepMaster();
       if (emulate) Emulate();
     }
   }
@@ -175,9 +200,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       case 0: {
         const uint8_t sel = (op >> 2) & 15;
         const hal::CanFrame f = fuzz::ReadFrame(&r, sel < 15 ? kIds[sel] : 0xFFFF);  // DLC 9..15 too
-        w->port.out_n = 0;
-        w->master.HandleFrame(f, w->now);
-        w->CheckSent();
+        w->HandleFrame(f);
         break;
       }
       case 1: w->Steps(1 + ((op >> 2) & 63), true); break;
