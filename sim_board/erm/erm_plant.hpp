@@ -142,7 +142,7 @@ class ErmPlant {
   uint32_t WristEncoderRaw(ErmWristJoint j) const { return wrist_raw_[static_cast<size_t>(j)]; }
   uint32_t WristCountsPerRev() const { return config_.wrist_counts_per_rev; }
   // The same count decoded to rad in (-pi, pi] (ErmWristAngleFromRaw): what a wrist node
-  // taking angles (can_nodes::WristEncoderNode::SetAngles) is given.
+  // taking angles (canopen::WristEncoderNode::SetAngles) is given.
   double WristEncoderAngle(ErmWristJoint j) const {
     return ErmWristAngleFromRaw(WristEncoderRaw(j), config_.wrist_counts_per_rev);
   }

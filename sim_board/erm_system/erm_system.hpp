@@ -13,7 +13,7 @@
 #include "firmware/apps/erm_master.hpp"
 #include "firmware/canopen/drive_node.hpp"
 #include "hal/clock.hpp"
-#include "sim_board/apps/can_nodes/wrist_encoder_node.hpp"
+#include "firmware/canopen/wrist_encoder_node.hpp"
 #include "sim_board/can/in_process_bus.hpp"
 #include "sim_board/can/transmit_queue_port.hpp"
 #include "sim_board/erm/erm_plant.hpp"
@@ -110,7 +110,7 @@ class ErmSystem {
   const ErmPlant& plant() const { return plant_; }
   const erm_master::ErmMasterNode& master() const { return master_; }
   const canopen::DriveNode& drive(int i) const { return *drives_[i < 0 || i > 2 ? 0 : i]; }
-  const can_nodes::WristEncoderNode& wrist() const { return wrist_; }
+  const canopen::WristEncoderNode& wrist() const { return wrist_; }
   const InProcessCanBus& bus() const { return bus_; }
   InProcessCanBus& bus() { return bus_; }
   SimDigitalInput& estop() { return estop_; }
@@ -152,7 +152,7 @@ class ErmSystem {
   canopen::DriveNode drive_t2_;
   canopen::DriveNode drive_t3_;
   canopen::DriveNode* drives_[3];
-  can_nodes::WristEncoderNode wrist_;
+  canopen::WristEncoderNode wrist_;
   erm_master::ErmMasterNode master_;
   ErmHostView host_;
   ErmTaskStats tasks_[kErmTaskCount];

@@ -7,7 +7,7 @@ if(NOT TARGET fw_canopen)
   return()
 endif()
 
-add_library(can_nodes_lib STATIC node_runtime.cpp wrist_encoder_node.cpp)
+add_library(can_nodes_lib STATIC node_runtime.cpp)
 target_include_directories(can_nodes_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(can_nodes_lib PUBLIC fw_canopen sim_can hal)
 target_compile_options(can_nodes_lib PRIVATE ${FW_WARNINGS})

@@ -7,7 +7,7 @@
 #include <string>
 
 #include "sim_board/apps/can_nodes/node_runtime.hpp"
-#include "sim_board/apps/can_nodes/wrist_encoder_node.hpp"
+#include "firmware/canopen/wrist_encoder_node.hpp"
 #include "sim_board/apps/can_nodes/paced_port.hpp"
 #include "sim_board/can/socket_can_port.hpp"
 
@@ -38,7 +38,7 @@ struct App {
   can_nodes::PacedSocketPort* port;
   const can_nodes::LoopClock* clock;
   bool free_run;
-  can_nodes::WristEncoderNode* node;
+  canopen::WristEncoderNode* node;
   Extra extra;
   bool verbose;
   uint64_t next_report_us = 1000000;
@@ -73,7 +73,7 @@ bool Step(uint64_t now_us, void* ctx) {
 
 int main(int argc, char** argv) {
   can_nodes::NodeOptions o;
-  o.node = can_nodes::WristEncoderNode::kDefaultNodeId;
+  o.node = canopen::WristEncoderNode::kDefaultNodeId;
   o.tick_us = 1000;
   Extra extra;
   if (!can_nodes::ParseNodeOptions(argc, argv, kUsage, &o, ParseExtra, &extra)) return 2;
@@ -92,7 +92,7 @@ int main(int argc, char** argv) {
   }
   can_nodes::LoopClock clock;
   can_nodes::PacedSocketPort buffered(&port);
-  can_nodes::WristEncoderNode node(static_cast<uint8_t>(o.node), &buffered);
+  canopen::WristEncoderNode node(static_cast<uint8_t>(o.node), &buffered);
   App app{&buffered, &clock, o.free_run, &node, extra, o.verbose};
   node.SetAngles(static_cast<float>(extra.theta4), static_cast<float>(extra.theta5));
   node.Boot(0);

@@ -21,7 +21,7 @@
 #include "firmware/canopen/drive_node.hpp"
 #include "sim_board/apps/can_nodes/node_runtime.hpp"
 #include "sim_board/apps/can_nodes/paced_port.hpp"
-#include "sim_board/apps/can_nodes/wrist_encoder_node.hpp"
+#include "firmware/canopen/wrist_encoder_node.hpp"
 #include "sim_board/apps/erm_sim/erm_bus_mode.hpp"
 #include "sim_board/apps/erm_sim/erm_scenario.hpp"
 #include "sim_board/can/in_process_bus.hpp"
@@ -108,7 +108,7 @@ struct Robot {
   sim::InProcessCanPort<256> gateway;
   sim::ErmPlant plant;
   canopen::DriveNode d1, t2, t3;
-  can_nodes::WristEncoderNode wrist;
+  canopen::WristEncoderNode wrist;
 };
 
 // Real-time mode: the world at 10 kHz locked to CLOCK_MONOTONIC by can_nodes::RunLoop, frames

@@ -3,7 +3,7 @@
 // by the bus against the worst-case arithmetic.
 #include "CppUTest/TestHarness.h"
 #include "firmware/canopen/drive_node.hpp"
-#include "sim_board/apps/can_nodes/wrist_encoder_node.hpp"
+#include "firmware/canopen/wrist_encoder_node.hpp"
 #include "sim_board/can/in_process_bus.hpp"
 #include "sim_board/hal_sim/sim_hal.hpp"
 
@@ -22,11 +22,11 @@ TEST_GROUP(WristNodeOnBus) {
   sim::InProcessCanBus bus;
   sim::InProcessCanPort<64> master;
   sim::InProcessCanPort<64> node_port;
-  can_nodes::WristEncoderNode* wrist = nullptr;
+  canopen::WristEncoderNode* wrist = nullptr;
   void setup() override {
     bus.Attach(&master);
     bus.Attach(&node_port);
-    wrist = new can_nodes::WristEncoderNode(5, &node_port);
+    wrist = new canopen::WristEncoderNode(5, &node_port);
     wrist->SetAngles(0.25F, -0.5F);
     wrist->Boot(0);
   }
@@ -54,7 +54,7 @@ TEST(WristNodeOnBus, BootUpThenAnglesAtSyncWhenOperational) {
   f = Next(0x185);
   UNSIGNED_LONGS_EQUAL(8, f.dlc);
   int32_t t4 = 0, t5 = 0;
-  CHECK(can_nodes::DecodeWristTpdo(f, 5, &t4, &t5));
+  CHECK(canopen::DecodeWristTpdo(f, 5, &t4, &t5));
   LONGS_EQUAL(250000, t4);
   LONGS_EQUAL(-500000, t5);
   // Independent byte check: 250000 = 0x0003D090 little-endian.
@@ -128,7 +128,7 @@ TEST(ErmBusLoad, CountedLoadAt500HzMatchesTheWorstCaseArithmetic) {
   canopen::DriveNode d2(c2, &port2, &hw2.encoder, &hw2.pwm, &hw2.brake);
   canopen::DriveNode d3(c3, &port3, &hw3.encoder, &hw3.pwm, &hw3.brake);
   canopen::DriveNode d4(c4, &port4, &hw4.encoder, &hw4.pwm, &hw4.brake);
-  can_nodes::WristEncoderNode wrist(5, &port5);
+  canopen::WristEncoderNode wrist(5, &port5);
   d2.Boot(0);
   d3.Boot(0);
   d4.Boot(0);

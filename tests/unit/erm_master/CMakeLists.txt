@@ -1,11 +1,11 @@
-if(TARGET fw_erm_master AND TARGET can_nodes_lib AND TARGET sim_erm_system)
+if(TARGET fw_erm_master AND TARGET sim_erm_system)
   fw_test(unit_erm_master LABEL unit
           SOURCES test_host_protocol.cpp test_erm_master.cpp
-          LIBS fw_erm_master fw_canopen can_nodes_lib sim_erm_system sim_erm sim_can sim_hal)
+          LIBS fw_erm_master fw_canopen sim_erm_system sim_erm sim_can sim_hal)
   if(TARGET alloc_counter)
     # Heap guard (malloc interposed; not with the sanitizers).
     fw_test(unit_erm_master_no_heap LABEL unit
             SOURCES test_erm_master_no_heap.cpp $<TARGET_OBJECTS:alloc_counter>
-            LIBS fw_erm_master fw_canopen can_nodes_lib sim_erm_system sim_erm sim_can sim_hal)
+            LIBS fw_erm_master fw_canopen sim_erm_system sim_erm sim_can sim_hal)
   endif()
 endif()

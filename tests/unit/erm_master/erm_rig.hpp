@@ -8,7 +8,7 @@
 
 #include "firmware/apps/erm_master.hpp"
 #include "firmware/canopen/drive_node.hpp"
-#include "sim_board/apps/can_nodes/wrist_encoder_node.hpp"
+#include "firmware/canopen/wrist_encoder_node.hpp"
 #include "sim_board/can/in_process_bus.hpp"
 #include "sim_board/erm/erm_plant.hpp"
 #include "sim_board/erm_system/erm_system.hpp"
@@ -137,7 +137,7 @@ struct Rig {
   sim::SimDigitalInput estop;
   sim::ErmPlant plant;
   canopen::DriveNode d1, t2, t3;
-  can_nodes::WristEncoderNode wrist;
+  canopen::WristEncoderNode wrist;
   erm_master::ErmMasterNode master;
   bool wrist_present;
   bool run_d1 = true, run_t2 = true, run_t3 = true;

@@ -3,7 +3,7 @@
 
 #include "CppUTest/TestHarness.h"
 #include "firmware/apps/erm_host_protocol.hpp"
-#include "sim_board/apps/can_nodes/wrist_encoder_node.hpp"
+#include "firmware/canopen/wrist_encoder_node.hpp"
 
 using namespace erm_master;
 

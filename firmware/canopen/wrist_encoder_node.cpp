@@ -1,16 +1,13 @@
-#include "sim_board/apps/can_nodes/wrist_encoder_node.hpp"
+#include "firmware/canopen/wrist_encoder_node.hpp"
 
 #include <cstddef>
 
 #include "firmware/canopen/pdo.hpp"
 #include "firmware/canopen/sync.hpp"
 
-namespace can_nodes {
+namespace canopen {
 
 namespace {
-using canopen::OdAccess;
-using canopen::OdType;
-using canopen::OdVar;
 constexpr canopen::OdEntry kWristEntries[] = {
     OdVar(0x1000, 0, OdType::kU32, OdAccess::kRo, offsetof(WristObjects, device_type), "Device type", 0x00020196),
     OdVar(0x1017, 0, OdType::kU16, OdAccess::kRw, offsetof(WristObjects, hb_producer_ms), "Producer heartbeat time", 100),
@@ -132,4 +129,4 @@ void WristEncoderNode::HandleFrame(const hal::CanFrame& f, uint64_t now_us) {
   ++counters_.unknown_cob_id;
 }
 
-}  // namespace can_nodes
+}  // namespace canopen

@@ -8,8 +8,9 @@
 #include "hal/can_port.hpp"
 
 // The ERM's passive-wrist encoder node (default node id 5): reads theta4 and theta5 and
-// publishes them at every SYNC.  Written like firmware (no heap, no clock reads, never
-// blocks) so it can move to firmware/ when a real wrist board exists.
+// publishes them at every SYNC.  A CANopen node application like DriveNode (no heap, no
+// clock reads, never blocks, hal:: only): the host's wrist_node executable, the whole-ERM
+// simulation and its processor-in-the-loop image run this code, as a wrist board would.
 //
 // Bus interface (CANopen, predefined connection set):
 //   boot-up / heartbeat   0x700+id, 1 byte (NMT state); heartbeat every 0x1017 ms
@@ -24,7 +25,7 @@
 //     2100/1 theta4 INTEGER32 ro micro-radians, 2100/2 theta5 INTEGER32 ro
 //     2101/0 TPDOs sent U32 ro
 // Bad frames (wrong DLC, NMT for another node, unknown COB-IDs) are counted, never acted on.
-namespace can_nodes {
+namespace canopen {
 
 struct WristObjects {
   uint32_t device_type;
@@ -83,4 +84,4 @@ hal::CanFrame EncodeWristTpdo(uint8_t node_id, int32_t theta4_urad, int32_t thet
 bool DecodeWristTpdo(const hal::CanFrame& f, uint8_t node_id, int32_t* theta4_urad,
                      int32_t* theta5_urad);
 
-}  // namespace can_nodes
+}  // namespace canopen
