@@ -14,7 +14,9 @@ function(fw_image name)
   target_compile_options(${name} PRIVATE ${FW_WARNINGS})
   target_link_options(${name} PRIVATE -L${PROJECT_SOURCE_DIR}/board/common -T${I_LINKER_SCRIPT} -Wl,-Map=${CMAKE_BINARY_DIR}/bin/${name}.map
                       -Wl,--print-memory-usage)
-  set_target_properties(${name} PROPERTIES LINK_DEPENDS ${I_LINKER_SCRIPT})
+  # Relink (and so re-report) when the linker script or the report tools change.
+  set_target_properties(${name} PROPERTIES LINK_DEPENDS
+    "${I_LINKER_SCRIPT};${PROJECT_SOURCE_DIR}/tools/image-report;${PROJECT_SOURCE_DIR}/tools/stack_usage.py")
   add_custom_command(TARGET ${name} POST_BUILD
     COMMAND ${CMAKE_SIZE} --format=berkeley $<TARGET_FILE:${name}>
     COMMAND ${PROJECT_SOURCE_DIR}/tools/image-report $<TARGET_FILE:${name}> ${CMAKE_BINARY_DIR}
