@@ -514,8 +514,9 @@ void ErmMasterNode::HandleMasterCommands(uint64_t now_us) {
   // been handed to the controller, the rest of the queue waits for the next period: the next
   // word would re-plan a second time, and a disable or reset behind the word must not act
   // before the controller has run it.  A motion command also waits while the controller is
-  // not ReadyForCommand() (the previous move's first PI sample is due this period), so the
-  // PI loop and its supervision run between any two re-plans.
+  // not ReadyForCommand() (the PI update is due this period), so a re-plan and the PI update
+  // never share a period and no command stream, refused commands included, delays the PI loop
+  // and its supervision.
   uint8_t n = 0;
   uint8_t i = 0;
   for (; i < pending_count_ && n < kMotionCommandsPerPeriod; ++i) {

@@ -103,14 +103,10 @@ void ErmController::SetTau(float tau, float dt, bool new_move) {
   s.pi_period_s = n * dt;  // T <= tau / 10 by construction
   s.a_pi = std::exp(-s.pi_period_s / tau);
   s.a_tick = std::exp(-dt / tau);
-  // A new move takes its first PI sample on the next Step, not this one: the Step that
-  // handles a command (re-plan, target and reachability checks) is the costliest, and keeping
-  // the PI update (RLS, three PIs) out of it bounds the worst period (issue 6: <= 6,000
-  // instructions on the M4F).  The move itself starts in the command's Step.  Until that
-  // sample is taken ReadyForCommand() is false (see there).
+  // A new move takes its first PI sample on the next Step, not this one (see Replan); the
+  // move itself starts in the command's Step.
   if (new_move) {
     s.ticks_to_pi = 1;
-    s.first_sample_pending = true;
   } else if (s.ticks_to_pi > s.pi_ticks) {
     s.ticks_to_pi = 0;
   }
@@ -162,6 +158,11 @@ void ErmController::InitialiseFrom(const ErmInputs& in) {
 // Re-plan about the latest fulcrum estimate without moving the setpoints (see header).
 void ErmController::Replan(const ErmInputs& in) {
   ErmControllerState& s = state_;
+  // A re-planning command's Step (re-plan, target and reachability checks) is the costliest,
+  // so it never also runs the PI update (RLS, three PIs): a sample due in this Step moves to
+  // the next.  This bounds the worst period (issue 6: <= 6,000 instructions on the M4F); a
+  // caller that hands commands only when ReadyForCommand() keeps the PI loop on its schedule.
+  if (s.ticks_to_pi == 0) s.ticks_to_pi = 1;
   const Vec3<float> w = WristCentre(config_.robot, in.joints);
   const Vec3<float> n = OpticDirection(s.alpha_measured, s.beta_measured);
   const float rho_hat = s.rls.rho_mm;
@@ -417,7 +418,6 @@ void ErmController::AdvanceDesired(float dt) {
 void ErmController::PiSample(const ErmInputs& in) {
   ErmControllerState& s = state_;
   ++s.pi_samples;
-  s.first_sample_pending = false;
   const Vec3<float> w = WristCentre(config_.robot, in.joints);
   const Vec3<float> n = OpticDirection(s.alpha_measured, s.beta_measured);
   const RlsResult rr = RhoRlsObserve(config_.rls, &s.rls, w, n);

@@ -147,7 +147,6 @@ struct ErmControllerState {
   uint32_t steps = 0;
   uint32_t pi_samples = 0;
   uint32_t replans = 0;
-  bool first_sample_pending = false;  // a new move's first PI sample is still to come
   uint32_t saturation_warnings = 0;  // a joint setpoint rate beyond the motor's speed
   bool relabel_presets = false;      // set by ResetFaults, consumed by the re-initialisation
 };
@@ -164,11 +163,13 @@ class ErmController {
   // One control period.  dt in s (> 0 and <= tau_floor / 10).
   ErmOutputs Step(const ErmInputs& in, float dt);
 
-  // False between a new move (a command's re-plan) and its first PI sample, on the next Step.
-  // A command handed over then is still handled, but postpones that sample again, so a
-  // caller that hands one command per Step whenever this is true can never starve the PI
-  // loop and its tracking-error supervision (the master does; see erm_master.cpp).
-  bool ReadyForCommand() const { return !state_.first_sample_pending; }
+  // False when the next Step runs the PI update (a PI period falls due, or a new move's first
+  // sample, which is always on the Step after its command).  A command handed over then is
+  // still handled, but its re-plan pushes the sample one Step later; a caller that hands at
+  // most one command per Step and only when this is true (the master, erm_master.cpp) never
+  // has a re-plan and a PI update in one Step, and never delays the PI loop and its
+  // tracking-error check, whatever the commands are (refused ones included).
+  bool ReadyForCommand() const { return state_.ticks_to_pi != 0; }
 
   // Explicit reset: clears the latch; the controller restarts from the next measurement,
   // holding where the arm is.

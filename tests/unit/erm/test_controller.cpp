@@ -494,6 +494,41 @@ TEST(ErmController, CommandStepLeavesThePiSampleToTheNextStep) {
   LONGS_EQUAL(samples0 + 2, rig.ctl->state().pi_samples);
 }
 
+// Commands the controller refuses after re-planning (here targets beyond the limits), one per
+// Step whenever ReadyForCommand(): the PI loop keeps its own schedule (one sample per PI
+// period), and no Step both re-plans and samples.  A command handed while the sample is due
+// (ignoring ReadyForCommand) moves that sample to the next Step.
+TEST(ErmController, RefusedCommandStreamNeitherDelaysThePiLoopNorSharesItsStep) {
+  rig.Setup(230.0);
+  const erm::ErmControllerState& st = rig.ctl->state();
+  const ErmCommand bad = ErmCommand::Absolute(st.axis[erm::kAlpha].target, -80.0F * kDegF, 200.0F);
+  const uint32_t samples0 = st.pi_samples, replans0 = st.replans;
+  const uint32_t refused0 = st.rejections.total;
+  uint32_t handed = 0;
+  for (int k = 0; k < 3000; ++k) {
+    const uint32_t samples = st.pi_samples, replans = st.replans;
+    const bool hand = rig.ctl->ReadyForCommand();
+    handed += hand ? 1 : 0;
+    rig.Run(1, hand ? &bad : nullptr);
+    CHECK_FALSE(st.pi_samples != samples && st.replans != replans);
+  }
+  CHECK(handed > 2900);
+  LONGS_EQUAL(handed, st.replans - replans0);
+  LONGS_EQUAL(handed, st.rejections.total - refused0);
+  const uint32_t samples = st.pi_samples - samples0;
+  const uint32_t expected = 3000u / st.pi_ticks;
+  CHECK(samples >= expected && samples <= expected + 1);
+  CHECK(!rig.faults.Any());
+
+  // Ignoring ReadyForCommand: the command's Step does not sample, the next one does.
+  while (rig.ctl->ReadyForCommand()) rig.Run(1);
+  const uint32_t before = st.pi_samples;
+  rig.Run(1, &bad);
+  LONGS_EQUAL(before, st.pi_samples);
+  rig.Run(1);
+  LONGS_EQUAL(before + 1, st.pi_samples);
+}
+
 TEST(ErmController, PeriodJitterIsAbsorbed) {
   rig.Setup(230.0);
   const float b0 = rig.Beta();
