@@ -1,5 +1,5 @@
 # Host executables of the virtual board.  Each robot's part of `kin` lives in kin/kin_<robot>.cpp;
-# each other app in its own folder.
+# each other app in its own folder; node_runtime/ is the library the node executables share.
 find_package(nlohmann_json 3 REQUIRED)
 
 set(KIN_SOURCES kin/kin_main.cpp)
@@ -17,9 +17,11 @@ target_link_libraries(kin PRIVATE ${KIN_LIBS} nlohmann_json::nlohmann_json)
 target_compile_definitions(kin PRIVATE ${KIN_DEFS})
 target_include_directories(kin PRIVATE ${PROJECT_SOURCE_DIR})
 
+# The node executables' shared runtime first: the app folders test for its target.
+add_subdirectory(node_runtime)
 file(GLOB app_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(dir ${app_dirs})
-  if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/CMakeLists.txt)
+  if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/CMakeLists.txt AND NOT dir STREQUAL ${CMAKE_CURRENT_SOURCE_DIR}/node_runtime)
     add_subdirectory(${dir})
   endif()
 endforeach()

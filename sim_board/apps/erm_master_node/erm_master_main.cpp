@@ -2,18 +2,15 @@
 // The ERM master node (erm_master::ErmMasterNode) on SocketCAN: NMT master of drives 2, 3, 4
 // and wrist 5, SYNC producer, ERM controller; host commands on 0x201, telemetry on 0x181 and
 // 0x281 (firmware/apps/erm_host_protocol.hpp; tools/ermctl speaks it).
-// Paced like the other node executables (sim_board/apps/can_nodes/node_runtime.hpp): one
+// Paced like the other node executables (sim_board/apps/node_runtime/node_process.hpp): one
 // Step every --tick-us (100 us) of node time, real time or free-running.
 // Signals: SIGTERM/SIGINT stop; SIGUSR1 presses the simulated e-stop, SIGUSR2 releases it.
-#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
 
 #include "firmware/apps/erm_master.hpp"
-#include "sim_board/apps/can_nodes/node_runtime.hpp"
-#include "sim_board/apps/can_nodes/paced_port.hpp"
-#include "sim_board/can/socket_can_port.hpp"
+#include "sim_board/apps/node_runtime/node_process.hpp"
 #include "sim_board/erm_system/erm_system.hpp"
 
 namespace {
@@ -26,15 +23,6 @@ const char* kUsage =
     "enables them, then runs the ERM controller at each SYNC.  --plant-gains writes the PID gain\n"
     "set verified on the ERM plant (sim_board/erm) to the drives (0x2000).\n"
     "SIGUSR1 / SIGUSR2 press / release the simulated e-stop input.\n";
-
-volatile std::sig_atomic_t g_estop = 0;
-void OnUsr1(int) { g_estop = 1; }
-void OnUsr2(int) { g_estop = 0; }
-
-class SignalEstop final : public hal::DigitalInput {
- public:
-  bool Read() const override { return g_estop != 0; }
-};
 
 struct Extra {
   uint32_t sync_hz = 500;
@@ -69,97 +57,66 @@ bool ParseExtra(const std::string& name, const char* v, void* ctx) {
   return false;
 }
 
-struct App {
-  can_nodes::PacedSocketPort* port;
-  const can_nodes::LoopClock* clock;
-  bool free_run;
-  erm_master::ErmMasterNode* node;
-  bool verbose;
-  uint64_t next_report_us = 1000000;
-};
+class MasterApp final : public node_runtime::NodeApp {
+ public:
+  explicit MasterApp(erm_master::ErmMasterNode* node) : node_(node) {}
 
-uint64_t Wake(void* ctx) {
-  auto* a = static_cast<App*>(ctx);
-  a->port->SetTimeBase(a->clock->origin_mono_us(), a->free_run);
-  return a->port->Refill();
-}
-
-bool Step(uint64_t now_us, void* ctx) {
-  auto* a = static_cast<App*>(ctx);
-  a->port->SetNodeTime(now_us);
-  a->node->Step(now_us);
-  if (a->verbose && now_us >= a->next_report_us) {
-    a->next_report_us += 1000000;
-    const erm_master::TelemetryPose p = a->node->PoseTelemetry();
-    const auto& c = a->node->counters();
+  bool Step(uint64_t now_us) override {
+    node_->Step(now_us);
+    return true;
+  }
+  void PrintStatus(uint64_t now_us) override {
+    const erm_master::TelemetryPose p = node_->PoseTelemetry();
+    const erm_master::MasterCounters& c = node_->counters();
     std::printf("t=%.1f state=%s alpha=%.2f beta=%.2f rho_hat=%.2f fault=%s syncs=%u host=%u rejected=%u\n",
-                static_cast<double>(now_us) * 1e-6, erm_master::MasterStateName(a->node->state()),
+                static_cast<double>(now_us) * 1e-6, erm_master::MasterStateName(node_->state()),
                 static_cast<double>(erm_master::CdegToDeg(p.alpha_cdeg)),
                 static_cast<double>(erm_master::CdegToDeg(p.beta_cdeg)),
-                static_cast<double>(erm_master::CmmToMm(p.rho_estimate_cmm)), fw::FaultName(a->node->faults().First()),
+                static_cast<double>(erm_master::CmmToMm(p.rho_estimate_cmm)), fw::FaultName(node_->faults().First()),
                 c.syncs_sent, c.host_frames, c.host_rejected);
-    std::fflush(stdout);
   }
-  return true;
-}
+  std::string Final() const override {
+    return std::string("final state ") + erm_master::MasterStateName(node_->state()) + ", first fault " +
+           fw::FaultName(node_->faults().First());
+  }
+
+ private:
+  erm_master::ErmMasterNode* node_;
+};
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  can_nodes::NodeOptions o;
-  o.node = erm_master::kDefaultMasterId;
-  o.tick_us = 100;
+  node_runtime::NodeProcess proc("erm_master", kUsage);
+  proc.options().node = erm_master::kDefaultMasterId;
+  proc.options().tick_us = 100;
   Extra extra;
-  if (!can_nodes::ParseNodeOptions(argc, argv, kUsage, &o, ParseExtra, &extra)) return 2;
-  can_nodes::InstallStopHandlers();
-  std::signal(SIGUSR1, OnUsr1);
-  std::signal(SIGUSR2, OnUsr2);
+  if (!proc.Parse(argc, argv, ParseExtra, &extra)) return 2;
+  node_runtime::InstallSignalInput();  // the e-stop
 
-  sim::SocketCanPort port;
-  std::string err;
-  if (!port.Open(o.bus.c_str(), &err)) {
-    std::fprintf(stderr, "erm_master: %s\n", err.c_str());
-    return 1;
-  }
-  if (!o.accept_all) {
-    // What the master consumes, as a CAN controller's acceptance filter: host commands and
-    // SDO requests to us; from every node EMCY (0x081..0x0FF), TPDO1 (0x181..0x1FF), SDO
-    // replies (0x581..0x5FF) and heartbeats (0x701..0x77F).  Mask 0x780 takes the function code.
-    const uint16_t id = static_cast<uint16_t>(o.node);
-    const sim::CanFilter filters[] = {{static_cast<uint16_t>(0x200 + id), 0x7FF},
-                                      {static_cast<uint16_t>(0x600 + id), 0x7FF},
-                                      {0x080, 0x780}, {0x180, 0x780}, {0x580, 0x780}, {0x700, 0x780}};
-    port.SetFilters(filters, sizeof filters / sizeof filters[0]);
-  }
-  port.SetReceiveBuffer(1 << 20);
+  // What the master consumes, as a CAN controller's acceptance filter: host commands and
+  // SDO requests to us; from every node EMCY (0x081..0x0FF), TPDO1 (0x181..0x1FF), SDO
+  // replies (0x581..0x5FF) and heartbeats (0x701..0x77F).  Mask 0x780 takes the function code.
+  const uint16_t id = static_cast<uint16_t>(proc.options().node);
+  const sim::CanFilter filters[] = {{static_cast<uint16_t>(0x200 + id), 0x7FF},
+                                    {static_cast<uint16_t>(0x600 + id), 0x7FF},
+                                    {0x080, 0x780}, {0x180, 0x780}, {0x580, 0x780}, {0x700, 0x780}};
+  if (!proc.OpenBus(filters, sizeof filters / sizeof filters[0], 1 << 20)) return 1;
   // Static: the node holds the controller and its workspace tables (a firmware-sized object).
   static erm_master::ErmMasterConfig cfg;
-  cfg.node_id = static_cast<uint8_t>(o.node);
+  cfg.node_id = static_cast<uint8_t>(id);
   cfg.sync_period_us = 1000000u / extra.sync_hz;
   cfg.telemetry_divider = static_cast<uint8_t>(extra.telemetry_div);
   cfg.boot_timeout_us = static_cast<uint32_t>(extra.boot_timeout_s * 1e6);
   // tests/sim/erm_plant's verified set, as the whole-ERM simulation writes it.
   if (extra.plant_gains) sim::AddErmDefaultDriveGains(&cfg);
-  can_nodes::LoopClock clock;
-  static can_nodes::PacedSocketPort buffered(&port);
-  static SignalEstop estop;
-  static erm_master::ErmMasterNode node(cfg, &buffered, &estop);
-  App app{&buffered, &clock, o.free_run, &node, o.verbose};
+  static node_runtime::SignalInput estop;
+  static erm_master::ErmMasterNode node(cfg, proc.port(), &estop);
+  MasterApp app(&node);
   if (!node.Boot(0)) {
     std::fprintf(stderr, "erm_master: configuration rejected (%s)\n", fw::FaultName(node.faults().First()));
     return 2;
   }
-  if (o.verbose) {
-    std::printf("erm_master %d on %s: SYNC %u Hz, tick %u us, %s\n", o.node, o.bus.c_str(), extra.sync_hz, o.tick_us,
-                o.free_run ? "free-running" : "real time");
-    std::fflush(stdout);
-  }
-  const can_nodes::LoopStats st = can_nodes::RunLoop(o, &clock, Step, &app, Wake);
-  if (o.verbose) {
-    std::printf("erm_master: %llu ticks, %llu late wake-ups, %llu skipped; final state %s, first fault %s\n",
-                static_cast<unsigned long long>(st.ticks), static_cast<unsigned long long>(st.late_wakeups),
-                static_cast<unsigned long long>(st.skipped_ticks), erm_master::MasterStateName(node.state()),
-                fw::FaultName(node.faults().First()));
-  }
+  proc.Run(&app, "SYNC " + std::to_string(extra.sync_hz) + " Hz");
   return 0;
 }

@@ -19,8 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include "firmware/canopen/drive_node.hpp"
-#include "sim_board/apps/can_nodes/node_runtime.hpp"
-#include "sim_board/apps/can_nodes/paced_port.hpp"
+#include "sim_board/apps/node_runtime/node_process.hpp"
 #include "firmware/canopen/wrist_encoder_node.hpp"
 #include "sim_board/apps/erm_sim/erm_bus_mode.hpp"
 #include "sim_board/apps/erm_sim/erm_scenario.hpp"
@@ -102,6 +101,12 @@ struct Robot {
     plant.Step(static_cast<double>(sim::kErmSystemTickUs) * 1e-6);
     FeedWrist();
   }
+  // The plant's ground truth at the end of the tick at now, every log period.
+  void Log(uint64_t now, uint32_t log_period_us, nlohmann::json* samples) const {
+    if ((now + sim::kErmSystemTickUs) % log_period_us != 0) return;
+    const sim::ErmSpherical t = plant.TrueSpherical();
+    samples->push_back({plant.time_s(), t.alpha_rad, t.beta_rad, t.rho_mm});
+  }
 
   sim::InProcessCanBus bus;
   sim::InProcessCanPort<128> p[4];
@@ -111,44 +116,36 @@ struct Robot {
   canopen::WristEncoderNode wrist;
 };
 
-// Real-time mode: the world at 10 kHz locked to CLOCK_MONOTONIC by can_nodes::RunLoop, frames
-// released at their arrival tick by can_nodes::PacedSocketPort.
-struct RealTime {
-  Robot* robot;
-  can_nodes::PacedSocketPort* port;
-  can_nodes::LoopClock* clock;
-  bool free_run;
-  uint32_t log_period_us;
-  nlohmann::json* samples;
-};
-
-uint64_t RtWake(void* ctx) {
-  auto* a = static_cast<RealTime*>(ctx);
-  a->port->SetTimeBase(a->clock->origin_mono_us(), a->free_run);
-  return a->port->Refill();
-}
-
-bool RtStep(uint64_t now, void* ctx) {
-  auto* a = static_cast<RealTime*>(ctx);
-  a->port->SetNodeTime(now);
-  hal::CanFrame f;
-  while (a->port->Receive(&f)) a->robot->gateway.Send(f);
-  a->robot->Tick(now);
-  while (a->robot->gateway.Receive(&f)) a->port->Send(f);
-  if ((now + sim::kErmSystemTickUs) % a->log_period_us == 0) {
-    const sim::ErmSpherical t = a->robot->plant.TrueSpherical();
-    a->samples->push_back({a->robot->plant.time_s(), t.alpha_rad, t.beta_rad, t.rho_mm});
+// Real-time mode: the world at 10 kHz locked to CLOCK_MONOTONIC, frames released at their
+// arrival tick (node_runtime::NodeProcess::Run).
+class RealTimeApp final : public node_runtime::NodeApp {
+ public:
+  RealTimeApp(Robot* robot, hal::CanPort* port, uint32_t log_period_us, nlohmann::json* samples)
+      : robot_(robot), port_(port), log_period_us_(log_period_us), samples_(samples) {}
+  bool Step(uint64_t now) override {
+    hal::CanFrame f;
+    while (port_->Receive(&f)) robot_->gateway.Send(f);
+    robot_->Tick(now);
+    while (robot_->gateway.Receive(&f)) port_->Send(f);
+    robot_->Log(now, log_period_us_, samples_);
+    return true;
   }
-  return true;
-}
+
+ private:
+  Robot* robot_;
+  hal::CanPort* port_;
+  uint32_t log_period_us_;
+  nlohmann::json* samples_;
+};
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  can_nodes::NodeOptions opt;
+  node_runtime::NodeProcess proc("erm_robot", kUsage);
+  node_runtime::NodeOptions& opt = proc.options();
   opt.node = sim::kErmDriveIds[0];  // the nodes' ids are fixed (2, 3, 4, 5)
   Extra extra;
-  if (!can_nodes::ParseNodeOptions(argc, argv, kUsage, &opt, ParseExtra, &extra)) return 2;
+  if (!proc.Parse(argc, argv, ParseExtra, &extra)) return 2;
   if (extra.scenario.empty()) {
     std::fprintf(stderr, "erm_robot: --scenario is required\n%s", kUsage);
     return 2;
@@ -160,13 +157,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "erm_robot: %s\n", e.message.c_str());
     return 2;
   }
-  can_nodes::InstallStopHandlers();
-  sim::SocketCanPort sock;
-  std::string err;
-  if (!sock.Open(opt.bus.c_str(), &err)) {
-    std::fprintf(stderr, "erm_robot: %s: %s\n", opt.bus.c_str(), err.c_str());
-    return 1;
-  }
+  if (!proc.OpenBus()) return 1;  // every frame: the nodes' in-process bus filters for them
+  sim::SocketCanPort& sock = *proc.socket();
   auto robot = std::make_unique<Robot>(s.system);
   const uint32_t period = s.system.master.sync_period_us;
   const uint64_t end_us = static_cast<uint64_t>(std::llround(s.duration_s * 1e6));
@@ -181,10 +173,7 @@ int main(int argc, char** argv) {
     for (; now < until; now += sim::kErmSystemTickUs) {
       robot->Tick(now);
       forward();
-      if ((now + sim::kErmSystemTickUs) % s.log_period_us == 0) {
-        const sim::ErmSpherical t = robot->plant.TrueSpherical();
-        samples.push_back({robot->plant.time_s(), t.alpha_rad, t.beta_rad, t.rho_mm});
-      }
+      robot->Log(now, s.log_period_us, &samples);
     }
     hal::CanFrame m{};
     m.id = erm_sim::kLockstepMarkerId;
@@ -196,25 +185,23 @@ int main(int argc, char** argv) {
   int status = 0;
   int64_t origin_mono_us = 0;
   if (extra.realtime) {
-    can_nodes::PacedSocketPort paced(&sock);
-    can_nodes::LoopClock clock;
-    RealTime rt{robot.get(), &paced, &clock, opt.free_run, s.log_period_us, &samples};
+    RealTimeApp app(robot.get(), proc.port(), s.log_period_us, &samples);
     opt.tick_us = sim::kErmSystemTickUs;
     opt.duration_s = 0.0;  // until erm_sim's SIGTERM
     robot->Boot(0);
-    can_nodes::RunLoop(opt, &clock, RtStep, &rt, RtWake);
-    origin_mono_us = clock.origin_mono_us();
+    proc.Run(&app);
+    origin_mono_us = proc.clock().origin_mono_us();
     now = end_us;  // skip the lockstep loop
   } else {
     robot->Boot(0);
     forward();
     run_batch(period);
   }
-  while (now < end_us && !can_nodes::g_stop) {
+  while (now < end_us && !node_runtime::g_stop) {
     // Frames up to and including the next SYNC, all given to the nodes at its tick.
     bool sync = false;
     hal::CanFrame f;
-    while (!sync && !can_nodes::g_stop) {
+    while (!sync && !node_runtime::g_stop) {
       if (!sock.ReceiveWait(&f, 10000000)) {
         std::fprintf(stderr, "erm_robot: no SYNC for 10 s at t = %.4f s\n", static_cast<double>(now) * 1e-6);
         status = 1;

@@ -1,5 +1,5 @@
 # erm_sim: ERM scenario runner (in-process lockstep, or master and robot processes over SocketCAN).
-if(NOT TARGET fw_erm_master OR NOT TARGET can_nodes_lib)
+if(NOT TARGET fw_erm_master OR NOT TARGET node_runtime)
   return()
 endif()
 add_library(erm_sim_lib STATIC erm_scenario.cpp)
@@ -8,5 +8,5 @@ target_link_libraries(erm_sim_lib PUBLIC sim_erm_system sim_host_clock nlohmann_
 target_compile_options(erm_sim_lib PRIVATE -Wall -Wextra -Werror)
 
 add_executable(erm_sim erm_sim_main.cpp erm_bus_mode.cpp)
-target_link_libraries(erm_sim PRIVATE erm_sim_lib can_nodes_lib)
+target_link_libraries(erm_sim PRIVATE erm_sim_lib node_runtime)
 target_compile_options(erm_sim PRIVATE -Wall -Wextra -Werror)

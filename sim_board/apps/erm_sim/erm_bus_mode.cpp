@@ -12,8 +12,7 @@
 
 #include "firmware/apps/erm_master.hpp"
 #include "firmware/core/ring_buffer.hpp"
-#include "sim_board/apps/can_nodes/node_runtime.hpp"
-#include "sim_board/apps/can_nodes/paced_port.hpp"
+#include "sim_board/apps/node_runtime/node_process.hpp"
 #include "sim_board/can/can_bits.hpp"
 #include "sim_board/can/socket_can_port.hpp"
 #include "sim_board/hal_sim/sim_hal.hpp"
@@ -44,7 +43,7 @@ class MasterPort final : public hal::CanPort {
     return true;
   }
   // Real-time mode: frames come through a PacedSocketPort (released at their arrival tick).
-  void SetPaced(can_nodes::PacedSocketPort* p) { paced_ = p; }
+  void SetPaced(node_runtime::PacedSocketPort* p) { paced_ = p; }
   hal::CanBusState BusState() const override { return sock_->BusState(); }
   hal::CanErrorCounters ErrorCounters() const override { return sock_->ErrorCounters(); }
   void Inject(const hal::CanFrame& f) { rx_.Push(f); }
@@ -86,7 +85,7 @@ class MasterPort final : public hal::CanPort {
     }
   }
   sim::SocketCanPort* sock_;
-  can_nodes::PacedSocketPort* paced_ = nullptr;
+  node_runtime::PacedSocketPort* paced_ = nullptr;
   fw::RingBuffer<hal::CanFrame, 1024> rx_;
 };
 
@@ -241,12 +240,12 @@ bool RunScenarioOnBus(const Scenario& s, const std::string& bus, const char* arg
   };
   int64_t master_origin_us = 0;
   if (o.realtime) {
-    // Real time: 100 us ticks locked to CLOCK_MONOTONIC (can_nodes::RunLoop), frames handed to
-    // the master at their arrival tick.  Deterministic no longer: the host's scheduling shows.
-    can_nodes::PacedSocketPort paced(&sock);
+    // Real time: 100 us ticks locked to CLOCK_MONOTONIC (node_runtime::RunPaced), frames handed
+    // to the master at their arrival tick.  Deterministic no longer: the host's scheduling shows.
+    node_runtime::PacedSocketPort paced(&sock);
     port.SetPaced(&paced);
-    can_nodes::LoopClock clock;
-    can_nodes::NodeOptions opt;
+    node_runtime::LoopClock clock;
+    node_runtime::NodeOptions opt;
     opt.bus = bus;
     opt.node = sim::kErmMasterId;
     opt.tick_us = sim::kErmSystemTickUs;
@@ -254,31 +253,20 @@ bool RunScenarioOnBus(const Scenario& s, const std::string& bus, const char* arg
     // The master is the time source (SYNC): it runs at wall time, never held back waiting for
     // newer frames as the answering nodes are (RunLoop's hold-back).
     opt.holdback_us = 0;
-    struct Ctx {
-      decltype(tick)* tick_fn;
-      can_nodes::PacedSocketPort* paced;
-      can_nodes::LoopClock* clock;
-      bool failed;
-    } ctx{&tick, &paced, &clock, false};
-    auto step = [](uint64_t now, void* c) {
-      auto* x = static_cast<Ctx*>(c);
-      x->paced->SetNodeTime(now);
-      if (!(*x->tick_fn)(now)) {
-        x->failed = true;
-        return false;
+    struct MasterTicks final : node_runtime::NodeApp {
+      explicit MasterTicks(decltype(tick)* t) : tick_fn(t) {}
+      bool Step(uint64_t now) override {
+        failed = !(*tick_fn)(now);
+        return !failed;
       }
-      return true;
-    };
-    auto wake = [](void* c) -> uint64_t {
-      auto* x = static_cast<Ctx*>(c);
-      x->paced->SetTimeBase(x->clock->origin_mono_us(), false);
-      return x->paced->Refill();
-    };
-    can_nodes::RunLoop(opt, &clock, step, &ctx, wake);
+      decltype(tick)* tick_fn;
+      bool failed = false;
+    } app(&tick);
+    node_runtime::RunPaced(opt, &clock, &paced, &app);
     master_origin_us = clock.origin_mono_us();
     port.SetPaced(nullptr);
     kill(child, SIGTERM);  // the robot runs until told
-    if (ctx.failed) {
+    if (app.failed) {
       kill_child();
       return false;
     }

@@ -5,7 +5,7 @@
 #include "hal/can_port.hpp"
 #include "sim_board/can/socket_can_port.hpp"
 
-namespace can_nodes {
+namespace node_runtime {
 
 // The CAN port a node process gives its node: frames are read from the socket once per
 // wake-up (Refill), with their kernel arrival times, and handed to the node only at the first
@@ -69,4 +69,4 @@ class PacedSocketPort final : public hal::CanPort {
   bool release_all_ = false;
 };
 
-}  // namespace can_nodes
+}  // namespace node_runtime

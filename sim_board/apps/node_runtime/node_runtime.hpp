@@ -6,7 +6,7 @@
 
 #include "hal/clock.hpp"
 
-namespace can_nodes {
+namespace node_runtime {
 
 // Options every node takes.
 //   --bus IFACE       SocketCAN interface (required)
@@ -81,4 +81,4 @@ const LoopStats& CurrentLoopStats();
 LoopStats RunLoop(const NodeOptions& o, LoopClock* clock, bool (*step)(uint64_t now_us, void* ctx),
                   void* ctx, uint64_t (*wake)(void* ctx) = nullptr);
 
-}  // namespace can_nodes
+}  // namespace node_runtime

@@ -1,4 +1,4 @@
-#include "sim_board/apps/can_nodes/node_runtime.hpp"
+#include "sim_board/apps/node_runtime/node_runtime.hpp"
 
 #include <time.h>
 
@@ -6,7 +6,7 @@
 #include <cstdlib>
 #include <cstring>
 
-namespace can_nodes {
+namespace node_runtime {
 
 volatile std::sig_atomic_t g_stop = 0;
 
@@ -171,4 +171,4 @@ LoopStats RunLoop(const NodeOptions& o, LoopClock* clock, bool (*step)(uint64_t,
   return st;
 }
 
-}  // namespace can_nodes
+}  // namespace node_runtime
