@@ -1,4 +1,4 @@
-set(UNIT_CAN_SOURCES test_can_bits.cpp test_in_process_bus.cpp test_can_error_frame.cpp)
+set(UNIT_CAN_SOURCES test_can_bits.cpp test_in_process_bus.cpp test_can_error_frame.cpp test_scripted_port.cpp)
 set(UNIT_CAN_LIBS sim_can)
 # The node applications (firmware/canopen: drive and wrist encoder node) on the bus.
 if(TARGET fw_canopen)
