@@ -6,4 +6,4 @@ if(NOT EXISTS ${PROJECT_SOURCE_DIR}/firmware/apps/erm_master.hpp)
 endif()
 fw_library(sim_erm_system SOURCES erm_system.cpp erm_metrics.cpp
            DEPS fw_erm_master fw_canopen fw_erm sim_erm sim_can sim_hal)
-fw_header_check(sim_erm_system erm_system.hpp erm_metrics.hpp)
+fw_header_check(sim_erm_system erm_system.hpp erm_metrics.hpp erm_emulated_nodes.hpp)

@@ -22,6 +22,9 @@
 #include <new>
 
 #include "firmware/apps/erm_master.hpp"
+#include "sim_board/can/can_bits.hpp"
+#include "sim_board/can/scripted_port.hpp"
+#include "sim_board/erm_system/erm_emulated_nodes.hpp"
 #include "tests/fuzz/fuzz_support.hpp"
 
 namespace {
@@ -37,38 +40,9 @@ class Input final : public hal::DigitalInput {
   bool pressed = false;
 };
 
-struct EmuDrive {
-  canopen::Cia402State state = canopen::Cia402State::kSwitchOnDisabled;
-  uint16_t last_cw = 0;
-  bool pending = false;
-  canopen::Rpdo1 rpdo;
-  int32_t position = 100000;
-};
-
-class Port final : public hal::CanPort {
- public:
-  bool Send(const hal::CanFrame& f) override {
-    Require(f.dlc <= 8 && f.id <= 0x7FF);
-    if (out_n < 32) out[out_n++] = f;
-    return true;
-  }
-  bool Receive(hal::CanFrame* f) override {
-    if (head == n) return false;
-    *f = in[head++];
-    return true;
-  }
-  hal::CanBusState BusState() const override { return hal::CanBusState::kErrorActive; }
-  hal::CanErrorCounters ErrorCounters() const override { return {}; }
-  void Push(const hal::CanFrame& f) {
-    if (head == n) head = n = 0;
-    if (n < 64) in[n++] = f;
-  }
-  hal::CanFrame out[32];
-  int out_n = 0;
-  hal::CanFrame in[64];
-  int head = 0;
-  int n = 0;
-};
+// The master's bus: what it sends is recorded (checked, then answered by the emulated nodes),
+// what the nodes and the input produce is received.  Room for every frame of one Step.
+using Port = sim::ScriptedCanPort<64, 64>;
 
 erm_master::ErmMasterConfig SmallConfig() {
   erm_master::ErmMasterConfig c;
@@ -77,11 +51,18 @@ erm_master::ErmMasterConfig SmallConfig() {
   return c;
 }
 
+sim::ErmEmulatedNodes Nodes() {
+  sim::ErmEmulatedNodes n(SmallConfig());
+  for (sim::ErmEmulatedDrive& d : n.drives) d.position = 100000;
+  n.wrist_rad[1] = 0.8F;  // theta5 0.8 rad: beta -45.8 deg
+  return n;
+}
+
 struct World {
   Port port;
   Input estop;
   erm_master::ErmMasterNode master{SmallConfig(), &port, &estop};
-  EmuDrive drives[3];
+  sim::ErmEmulatedNodes nodes = Nodes();
   bool booted_nodes = false;
   uint64_t now = 0;
 
@@ -97,7 +78,7 @@ struct World {
   }
   void StepMaster() {
     const uint32_t replans0 = master.controller().state().replans;
-    port.out_n = 0;
+    port.ClearSent();
     master.Step(now);
     CheckSent();
     Require(!master.faults().Any() || master.state() == erm_master::MasterState::kFault);
@@ -106,7 +87,7 @@ struct World {
   void HandleFrame(const hal::CanFrame& f) {
     const uint32_t replans0 = master.controller().state().replans;
     const uint32_t pi0 = master.controller().state().pi_samples;
-    port.out_n = 0;
+    port.ClearSent();
     master.HandleFrame(f, now);
     CheckSent();
     Require(master.controller().state().replans == replans0);
@@ -116,8 +97,10 @@ struct World {
   void CheckSent() {
     using erm_master::MasterState;
     if (master.state() != MasterState::kFault) have_hold[0] = have_hold[1] = have_hold[2] = false;
-    for (int i = 0; i < port.out_n; ++i) {
-      const hal::CanFrame& f = port.out[i];
+    Require(!port.SentFull());  // so every frame sent was recorded, and is checked here
+    for (int i = 0; i < port.sent_count(); ++i) {
+      const hal::CanFrame& f = port.sent(i);
+      Require(sim::CanFrameValid(f));
       const uint8_t id = static_cast<uint8_t>(f.id & 0x7F);
       if ((f.id & 0x780) != canopen::kCobRpdo1Base || id < 2 || id > 4) continue;
       canopen::Rpdo1 p;
@@ -132,56 +115,17 @@ struct World {
       if (master.state() == MasterState::kRun) Require(p.controlword == 0x0F);
     }
   }
-  void Emulate() {
-    for (int i = 0; i < port.out_n; ++i) {
-      const hal::CanFrame& f = port.out[i];
-      const uint8_t id = static_cast<uint8_t>(f.id & 0x7F);
-      const uint16_t fn = static_cast<uint16_t>(f.id & 0x780);
-      if (fn == canopen::kCobSdoRxBase && id >= 2 && id <= 5) {
-        hal::CanFrame r = canopen::MakeFrame(static_cast<uint16_t>(canopen::kCobSdoTxBase + id), 8);
-        r.data[0] = 0x60;
-        r.data[1] = f.data[1];
-        r.data[2] = f.data[2];
-        r.data[3] = f.data[3];
-        port.Push(r);
-      } else if (fn == canopen::kCobRpdo1Base && id >= 2 && id <= 4) {
-        EmuDrive& d = drives[id - 2];
-        canopen::DecodeRpdo1(f, id, &d.rpdo);
-        d.pending = true;
-      } else if (f.id == canopen::kCobSync) {
-        for (uint8_t k = 0; k < 3; ++k) {
-          EmuDrive& d = drives[k];
-          if (d.pending) {
-            const canopen::Cia402Step s = canopen::Cia402Apply(d.state, d.rpdo.controlword, d.last_cw);
-            d.last_cw = d.rpdo.controlword;
-            if (!s.refused) d.state = s.next;
-            if (d.state == canopen::Cia402State::kOperationEnabled) d.position = d.rpdo.target_position;
-            d.pending = false;
-          }
-          canopen::Tpdo1 t;
-          t.statusword = static_cast<uint16_t>(canopen::Cia402StateBits(d.state) | canopen::statusword::kRemote);
-          t.position_actual = d.position;
-          port.Push(canopen::EncodeTpdo1(static_cast<uint8_t>(2 + k), t));
-        }
-        hal::CanFrame w = canopen::MakeFrame(0x185, 8);
-        canopen::PutLe(w.data, 0, 4);
-        canopen::PutLe(w.data + 4, 800000, 4);  // theta5 0.8 rad: beta -45.8 deg
-        port.Push(w);
-      }
-    }
-  }
   void Steps(int k, bool emulate) {
     for (int i = 0; i < k; ++i) {
       now += 100;
-      if (emulate && (!booted_nodes || now % 50000 == 0)) {
-        for (uint8_t id = 2; id <= 5; ++id) {
-          port.Push(booted_nodes ? canopen::EncodeHeartbeat(id, canopen::NmtState::kOperational)
-                                 : canopen::EncodeBootup(id));
-        }
+      if (emulate && !booted_nodes) {
+        nodes.PushBootups(&port);
         booted_nodes = true;
+      } else if (emulate && now % 50000 == 0) {
+        nodes.PushHeartbeats(&port);
       }
       StepMaster();
-      if (emulate) Emulate();
+      if (emulate) nodes.Answer(&port);
     }
   }
 };

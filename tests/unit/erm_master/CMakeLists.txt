@@ -1,6 +1,6 @@
 if(TARGET fw_erm_master AND TARGET sim_erm_system)
   fw_test(unit_erm_master LABEL unit
-          SOURCES test_host_protocol.cpp test_erm_master.cpp
+          SOURCES test_host_protocol.cpp test_erm_master.cpp test_erm_emulated_nodes.cpp
           LIBS fw_erm_master fw_canopen sim_erm_system sim_erm sim_can sim_hal)
   if(TARGET alloc_counter)
     # Heap guard (malloc interposed; not with the sanitizers).
