@@ -1,6 +1,7 @@
 #include "firmware/apps/erm_master.hpp"
 
 #include "firmware/canopen/sdo_abort.hpp"
+#include "firmware/canopen/wrist_encoder_node.hpp"
 #include "firmware/erm/erm_kinematics.hpp"
 
 namespace erm_master {
@@ -42,8 +43,6 @@ uint16_t FaultHoldWord(Cia402State s) {
     default: return cw::kDisableVoltage;
   }
 }
-
-int32_t GetI32(const uint8_t* p) { return canopen::GetI32(p); }
 
 }  // namespace
 
@@ -246,14 +245,14 @@ void ErmMasterNode::HandleFrame(const hal::CanFrame& f, uint64_t now_us) {
       n.drive_state = canopen::Cia402FromStatusword(t.statusword);
       n.position_wire = t.position_actual;
     } else {
-      // Wrist TPDO1 (sim_board/apps/can_nodes/wrist_encoder_node.hpp): DLC 8, theta4 and theta5
-      // as INTEGER32 micro-radians.
-      if (f.rtr || f.dlc != 8) {
+      // Wrist TPDO1 (firmware/canopen/wrist_encoder_node.hpp): theta4 and theta5 in micro-radians.
+      int32_t t4 = 0, t5 = 0;
+      if (!canopen::DecodeWristTpdo(f, n.node_id, &t4, &t5)) {
         ++counters_.pdo_bad_length;
         return;
       }
-      theta4_rad_ = static_cast<float>(GetI32(f.data)) * 1.0e-6F;
-      theta5_rad_ = static_cast<float>(GetI32(f.data + 4)) * 1.0e-6F;
+      theta4_rad_ = static_cast<float>(t4) * 1.0e-6F;
+      theta5_rad_ = static_cast<float>(t5) * 1.0e-6F;
       wrist_seen_ = true;
     }
     n.pdo_seen = true;
