@@ -24,25 +24,11 @@ inline uint32_t FloatBits(float v) {
   return u;
 }
 
-// The drive setup that matches the plant: encoder scaling in the drive's units (m for d1, rad
-// for theta); the gains come through the master's extra SDO writes (MasterConfig).
-inline canopen::DriveNodeConfig DriveConfig(const sim::ErmPlant& p, sim::ErmJoint j, uint8_t id) {
-  canopen::DriveNodeConfig c;
-  c.node_id = id;
-  c.serial = id;
-  c.hw.loop_hz = 10000.0F;
-  c.hw.encoder.counts_per_motor_rev = 2000;
-  c.hw.encoder.gear_ratio = 111.0F;
-  c.hw.encoder.max_delta_counts = 150;
-  c.hw.encoder.offset_counts = -p.StartCounts(j);
-  if (j == sim::ErmJoint::kD1) {
-    c.hw.encoder.units_per_output_rev = 0.020F;  // m
-    c.hw.hard_limit_margin = 0.005F;
-  } else {
-    c.hw.encoder.units_per_output_rev = 6.2831853F;
-    c.hw.hard_limit_margin = 0.05F;
-  }
-  return c;
+// The drive setup that matches the plant, exactly as the whole-ERM simulation builds it
+// (encoder scaling in the drive's units, m for d1, rad for theta); the gains come through the
+// master's extra SDO writes (MasterConfig).
+inline canopen::DriveNodeConfig DriveConfig(const sim::ErmPlant& p, sim::ErmJoint j) {
+  return sim::ErmSystem::DriveConfigFor(sim::ErmSystemConfig{}, p, j);
 }
 
 // The gain set verified on the plant (tests/sim/erm_plant), as the whole-ERM simulation
@@ -56,11 +42,11 @@ inline erm_master::ErmMasterConfig MasterConfig() {
 struct Rig {
   explicit Rig(const erm_master::ErmMasterConfig& mc = MasterConfig(), bool with_wrist = true)
       : plant(sim::ErmPlantConfig{}),
-        d1(DriveConfig(plant, sim::ErmJoint::kD1, 2), &p_d1, &plant.Joint(sim::ErmJoint::kD1).encoder,
+        d1(DriveConfig(plant, sim::ErmJoint::kD1), &p_d1, &plant.Joint(sim::ErmJoint::kD1).encoder,
            &plant.Joint(sim::ErmJoint::kD1).pwm, &plant.Joint(sim::ErmJoint::kD1).brake),
-        t2(DriveConfig(plant, sim::ErmJoint::kTheta2, 3), &p_t2, &plant.Joint(sim::ErmJoint::kTheta2).encoder,
+        t2(DriveConfig(plant, sim::ErmJoint::kTheta2), &p_t2, &plant.Joint(sim::ErmJoint::kTheta2).encoder,
            &plant.Joint(sim::ErmJoint::kTheta2).pwm, &plant.Joint(sim::ErmJoint::kTheta2).brake),
-        t3(DriveConfig(plant, sim::ErmJoint::kTheta3, 4), &p_t3, &plant.Joint(sim::ErmJoint::kTheta3).encoder,
+        t3(DriveConfig(plant, sim::ErmJoint::kTheta3), &p_t3, &plant.Joint(sim::ErmJoint::kTheta3).encoder,
            &plant.Joint(sim::ErmJoint::kTheta3).pwm, &plant.Joint(sim::ErmJoint::kTheta3).brake),
         wrist(5, &p_wrist),
         master(mc, &p_master, &estop),
