@@ -5,13 +5,7 @@ namespace canopen {
 bool SdoClient::StartUpload(uint8_t node, uint16_t index, uint8_t sub, uint64_t now_us, hal::CanFrame* out) {
   if (Busy() || !ValidNodeId(node)) return false;
   *out = SdoUploadRequest(node, index, sub);
-  upload_ = true;
-  node_ = node;
-  index_ = index;
-  sub_ = sub;
-  started_us_ = now_us;
-  value_ = abort_ = 0;
-  result_ = Result::kPending;
+  Begin(true, node, index, sub, now_us);
   return true;
 }
 
@@ -19,14 +13,18 @@ bool SdoClient::StartDownload(uint8_t node, uint16_t index, uint8_t sub, uint32_
                               uint64_t now_us, hal::CanFrame* out) {
   if (Busy() || !ValidNodeId(node) || size < 1 || size > 4) return false;
   *out = SdoDownloadRequest(node, index, sub, value, size);
-  upload_ = false;
+  Begin(false, node, index, sub, now_us);
+  return true;
+}
+
+void SdoClient::Begin(bool upload, uint8_t node, uint16_t index, uint8_t sub, uint64_t now_us) {
+  upload_ = upload;
   node_ = node;
   index_ = index;
   sub_ = sub;
   started_us_ = now_us;
   value_ = abort_ = 0;
   result_ = Result::kPending;
-  return true;
 }
 
 bool SdoClient::OnFrame(const hal::CanFrame& f) {

@@ -33,6 +33,8 @@ class SdoClient {
   uint32_t abort_code() const { return abort_; }   // server's abort, or 0x05040000 on timeout
 
  private:
+  void Begin(bool upload, uint8_t node, uint16_t index, uint8_t sub, uint64_t now_us);
+
   uint32_t timeout_us_;
   Result result_ = Result::kIdle;
   bool upload_ = false;
