@@ -155,6 +155,22 @@ void ErmSystem::Step() {
   clock_.Advance(kErmSystemTickUs);
 }
 
+ErmMetricsSample ErmSystem::MetricsSample() const {
+  const erm::ErmControllerState& st = master_.controller().state();
+  const ErmSpherical tr = plant_.TrueSpherical();
+  ErmMetricsSample m;
+  m.t_s = time_s();
+  m.alpha_rad = tr.alpha_rad;
+  m.beta_rad = tr.beta_rad;
+  m.rho_mm = tr.rho_mm;
+  m.target_alpha_rad = static_cast<double>(st.axis[erm::kAlpha].target);
+  m.target_beta_rad = static_cast<double>(st.axis[erm::kBeta].target);
+  m.desired_rho_mm = static_cast<double>(st.axis[erm::kRho].desired);
+  m.replans = st.replans;
+  m.holding = st.mode == erm::ErmMode::kHold;
+  return m;
+}
+
 void ErmSystem::RunUntil(uint64_t t_us) {
   while (clock_.NowMicros() < t_us) Step();
 }

@@ -12,11 +12,12 @@
 
 #include "firmware/apps/erm_master.hpp"
 #include "firmware/canopen/drive_node.hpp"
-#include "hal/clock.hpp"
 #include "firmware/canopen/wrist_encoder_node.hpp"
+#include "hal/clock.hpp"
 #include "sim_board/can/in_process_bus.hpp"
 #include "sim_board/can/transmit_queue_port.hpp"
 #include "sim_board/erm/erm_plant.hpp"
+#include "sim_board/erm_system/erm_metrics.hpp"
 #include "sim_board/hal_sim/sim_hal.hpp"
 
 namespace sim {
@@ -118,6 +119,8 @@ class ErmSystem {
   const ErmTaskStats& task(ErmTask t) const { return tasks_[t]; }
   // PWM duty the drive last commanded (0 when its bridge is off).
   float Duty(ErmJoint j) const;
+  // The plant's truth against the controller's targets, now (what ErmMetrics judges).
+  ErmMetricsSample MetricsSample() const;
   const ErmSystemConfig& config() const { return config_; }
 
   // The drive node configuration the system builds for joint j (for the separate-process

@@ -90,21 +90,7 @@ void Run(const Scenario& s, sim::ErmSystem* sys, Result* r) {
     const bool run_now = sys->master().state() == erm_master::MasterState::kRun;
     if (run_now && !running && r->run_start_s < 0.0) r->run_start_s = sys->time_s();
     running = running || run_now;
-    if (running && sys->now_us() % log_us == 0) {
-      const erm::ErmControllerState& st = sys->master().controller().state();
-      const sim::ErmSpherical tr = sys->plant().TrueSpherical();
-      sim::ErmMetricsSample m;
-      m.t_s = sys->time_s();
-      m.alpha_rad = tr.alpha_rad;
-      m.beta_rad = tr.beta_rad;
-      m.rho_mm = tr.rho_mm;
-      m.target_alpha_rad = static_cast<double>(st.axis[erm::kAlpha].target);
-      m.target_beta_rad = static_cast<double>(st.axis[erm::kBeta].target);
-      m.desired_rho_mm = static_cast<double>(st.axis[erm::kRho].desired);
-      m.replans = st.replans;
-      m.holding = st.mode == erm::ErmMode::kHold;
-      metrics.Add(m);
-    }
+    if (running && sys->now_us() % log_us == 0) metrics.Add(sys->MetricsSample());
   }
   metrics.Finish();
 

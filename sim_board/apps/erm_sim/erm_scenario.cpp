@@ -505,26 +505,16 @@ RunResult RunScenario(const Scenario& s, const RunOptions& o) {
     }
     running = running || run_now;
     if (running && sys->now_us() % s.log_period_us == 0) {
-      const erm::ErmControllerState& st = sys->master().controller().state();
-      const sim::ErmSpherical tr = sys->plant().TrueSpherical();
-      sim::ErmMetricsSample m;
-      m.t_s = sys->time_s();
-      m.alpha_rad = tr.alpha_rad;
-      m.beta_rad = tr.beta_rad;
-      m.rho_mm = tr.rho_mm;
-      m.target_alpha_rad = st.axis[erm::kAlpha].target;
-      m.target_beta_rad = st.axis[erm::kBeta].target;
-      m.desired_rho_mm = st.axis[erm::kRho].desired;
-      m.replans = st.replans;
-      m.holding = st.mode == erm::ErmMode::kHold;
-      r.metrics.Add(m);
+      r.metrics.Add(sys->MetricsSample());
       if (o.csv != nullptr) {
+        const erm::ErmControllerState& st = sys->master().controller().state();
+        const sim::ErmSpherical tr = sys->plant().TrueSpherical();
         const erm::ErmOutputs& out = sys->master().last_outputs();
         const double R = 1.0 / kDeg;
         std::snprintf(line, sizeof line,
                       "%.4f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.5f,%.5f,%.4f,%.5f,"
                       "%.5f,%.4f,%.4f,%.4f,%d,%d,%.5f,%.5f,%.4f\n",
-                      m.t_s, st.axis[erm::kAlpha].desired * R, st.axis[erm::kAlpha].planned * R,
+                      sys->time_s(), st.axis[erm::kAlpha].desired * R, st.axis[erm::kAlpha].planned * R,
                       st.alpha_measured * R, tr.alpha_rad * R, st.axis[erm::kBeta].desired * R,
                       st.axis[erm::kBeta].planned * R, st.beta_measured * R, tr.beta_rad * R,
                       static_cast<double>(st.axis[erm::kRho].desired), static_cast<double>(st.axis[erm::kRho].planned),
