@@ -23,6 +23,7 @@
 #include "firmware/canopen/cia402.hpp"
 #include "firmware/canopen/nmt.hpp"
 #include "firmware/canopen/pdo.hpp"
+#include "firmware/canopen/wrist_encoder_node.hpp"
 #include "firmware/erm/erm_kinematics.hpp"
 #include "hal/can_port.hpp"
 
@@ -39,7 +40,8 @@ struct ErmEmulatedDrive {
 
 class ErmEmulatedNodes;
 // Wrist angles (rad) for the wrist TPDO sent at a SYNC, typically from the drives' positions.
-using ErmWristAnglesFn = void (*)(void* ctx, const ErmEmulatedNodes& nodes, float* theta4_rad, float* theta5_rad);
+using ErmWristAnglesFn = void (*)(void* ctx, const ErmEmulatedNodes& nodes, float* theta4_rad,
+                                  float* theta5_rad);
 
 class ErmEmulatedNodes {
  public:
@@ -63,7 +65,8 @@ class ErmEmulatedNodes {
   }
   template <typename Port>
   void PushHeartbeats(Port* port) const {
-    for (const ErmEmulatedDrive& d : drives) port->Push(canopen::EncodeHeartbeat(d.id, canopen::NmtState::kOperational));
+    for (const ErmEmulatedDrive& d : drives)
+      port->Push(canopen::EncodeHeartbeat(d.id, canopen::NmtState::kOperational));
     port->Push(canopen::EncodeHeartbeat(wrist_id, canopen::NmtState::kOperational));
   }
 
@@ -79,7 +82,8 @@ class ErmEmulatedNodes {
     const uint8_t node_id = static_cast<uint8_t>(f.id & 0x7F);
     const uint16_t fn = static_cast<uint16_t>(f.id & 0x780);
     if (fn == canopen::kCobSdoRxBase && (Drive(node_id) != nullptr || node_id == wrist_id)) {
-      hal::CanFrame r = canopen::MakeFrame(static_cast<uint16_t>(canopen::kCobSdoTxBase + node_id), 8);
+      hal::CanFrame r =
+          canopen::MakeFrame(static_cast<uint16_t>(canopen::kCobSdoTxBase + node_id), 8);
       r.data[0] = 0x60;  // download response
       r.data[1] = f.data[1];
       r.data[2] = f.data[2];
@@ -93,17 +97,16 @@ class ErmEmulatedNodes {
       for (ErmEmulatedDrive& d : drives) {
         Sync(&d);
         canopen::Tpdo1 t;
-        t.statusword = static_cast<uint16_t>(canopen::Cia402StateBits(d.state) | canopen::statusword::kRemote);
+        t.statusword =
+            static_cast<uint16_t>(canopen::Cia402StateBits(d.state) | canopen::statusword::kRemote);
         t.position_actual = d.position;
         port->Push(canopen::EncodeTpdo1(d.id, t));
       }
       float theta4 = wrist_rad[0];
       float theta5 = wrist_rad[1];
       if (wrist_fn != nullptr) wrist_fn(wrist_ctx, *this, &theta4, &theta5);
-      hal::CanFrame w = canopen::MakeFrame(static_cast<uint16_t>(canopen::kCobTpdo1Base + wrist_id), 8);
-      canopen::PutLe(w.data, static_cast<uint32_t>(canopen::ToWirePosition(theta4)), 4);
-      canopen::PutLe(w.data + 4, static_cast<uint32_t>(canopen::ToWirePosition(theta5)), 4);
-      port->Push(w);
+      port->Push(canopen::EncodeWristTpdo(wrist_id, canopen::ToWirePosition(theta4),
+                                          canopen::ToWirePosition(theta5)));
     }
   }
 

@@ -51,7 +51,8 @@ struct Harness {
 };
 
 // The optic about a fixed true fulcrum, as the passive wrist would see it.
-void WristAboutFulcrum(void* ctx, const sim::ErmEmulatedNodes& nodes, float* theta4, float* theta5) {
+void WristAboutFulcrum(void* ctx, const sim::ErmEmulatedNodes& nodes, float* theta4,
+                       float* theta5) {
   Harness* h = static_cast<Harness*>(ctx);
   ++h->wrist_calls;
   h->wrist_nodes = &nodes;
@@ -107,7 +108,8 @@ TEST(ErmEmulatedNodes, AnswersSdoAndRpdoAtSync) {
   LONGS_EQUAL(4, Drain(&p, got, 16));
   for (uint8_t i = 0; i < 3; ++i) {
     canopen::Tpdo1 t;
-    CHECK_TRUE(canopen::DecodeTpdo1(got[i], static_cast<uint8_t>(2 + i), &t) == canopen::PdoDecode::kOk);
+    CHECK_TRUE(canopen::DecodeTpdo1(got[i], static_cast<uint8_t>(2 + i), &t) ==
+               canopen::PdoDecode::kOk);
     LONGS_EQUAL(1234, t.position_actual);
     CHECK(t.statusword & canopen::statusword::kRemote);
   }
@@ -152,7 +154,8 @@ TEST(ErmEmulatedNodes, MasterReachesRunAndDrivesReachItsTargetsExactly) {
 
   // A voice word: the drives take each RPDO's target at the next SYNC, exactly.
   const int32_t before = h.nodes.drives[erm_master::kDriveTheta2].position;
-  h.port.Push(erm_master::EncodeHostCommand(1, erm_master::HostCommand::Voice(1, erm::VoiceWord::kLeft)));
+  h.port.Push(
+      erm_master::EncodeHostCommand(1, erm_master::HostCommand::Voice(1, erm::VoiceWord::kLeft)));
   h.Run(1000000);  // mid-move (a word's profile lasts 5 tau = 3 s)
   h.Run(1000);     // half a period on: the master has read the TPDOs of the last SYNC
   CHECK_TRUE(h.master.state() == MasterState::kRun);
