@@ -7,8 +7,11 @@
 //     stays the same for as long as the fault lasts (the frozen hold position);
 //   * in kRun every RPDO carries controlword 0x0F;
 //   * the controller re-plans at most once per master Step (one motion command per SYNC
-//     period, erm_master.cpp HandleMasterCommands), and neither re-plans nor samples on a
-//     frame alone.
+//     period, erm_master.cpp HandleMasterCommands), never in the Step that runs the PI update
+//     (ErmController::ReadyForCommand), and neither re-plans nor samples on a frame alone.
+//     (Not "a PI sample between any two re-plans": a command refused after its re-plan starts
+//     no move, and the PI loop keeps its own schedule; the unit test
+//     RefusedCommandStreamNeitherDelaysThePiLoopNorSharesItsStep checks that.)
 // Input records (op byte, then operands):
 //   op&3 == 0  a frame: id from kIds by (op>>2)&15 (15 = id from the input), see fuzz::ReadFrame
 //   op&3 == 1  1 + ((op>>2)&63) steps of 100 us, the emulated drives and wrist answering
@@ -69,20 +72,25 @@ struct World {
   int32_t hold[3] = {0, 0, 0};
   bool have_hold[3] = {false, false, false};
   // replans0: the controller's re-plan count before the master call just made.
-  void CheckReplans(uint32_t replans0) {
+  void CheckReplans(uint32_t replans0, uint32_t pi0) {
     const uint32_t replans = master.controller().state().replans;
+    const uint32_t pi = master.controller().state().pi_samples;
     // A fault reset, or a disable and enable, re-initialises the controller: its counters
     // start again from 0 (a disable and an enable in one period do it without leaving kRun).
-    const uint32_t base = replans < replans0 ? 0 : replans0;
-    Require(replans - base <= 1);
+    const bool restarted = replans < replans0 || pi < pi0;
+    const uint32_t dr = replans - (restarted ? 0 : replans0);
+    const uint32_t dp = pi - (restarted ? 0 : pi0);
+    Require(dr <= 1);
+    Require(dr == 0 || dp == 0);  // a re-plan and the PI update never share a Step
   }
   void StepMaster() {
     const uint32_t replans0 = master.controller().state().replans;
+    const uint32_t pi0 = master.controller().state().pi_samples;
     port.ClearSent();
     master.Step(now);
     CheckSent();
     Require(!master.faults().Any() || master.state() == erm_master::MasterState::kFault);
-    CheckReplans(replans0);
+    CheckReplans(replans0, pi0);
   }
   void HandleFrame(const hal::CanFrame& f) {
     const uint32_t replans0 = master.controller().state().replans;
