@@ -82,6 +82,12 @@ enum class HostCommandType : uint8_t {
 };
 constexpr uint8_t kHostCommandTypeMax = 9;
 
+// Motion commands go to the ERM controller (ToErmCommand); the others (fault reset, enable,
+// disable) act on the master itself.
+constexpr bool IsMotionCommand(HostCommandType t) {
+  return t != HostCommandType::kFaultReset && t != HostCommandType::kEnable && t != HostCommandType::kDisable;
+}
+
 // One decoded host command, in wire units.
 struct HostCommand {
   HostCommandType type = HostCommandType::kNone;

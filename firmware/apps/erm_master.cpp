@@ -520,9 +520,7 @@ void ErmMasterNode::HandleMasterCommands(uint64_t now_us) {
   uint8_t i = 0;
   for (; i < pending_count_ && n < kMotionCommandsPerPeriod; ++i) {
     const HostCommand& c = pending_[i];
-    const bool motion = c.type != HostCommandType::kFaultReset && c.type != HostCommandType::kEnable &&
-                        c.type != HostCommandType::kDisable;
-    if (motion && state_ == MasterState::kRun && !controller_.ReadyForCommand()) break;
+    if (IsMotionCommand(c.type) && state_ == MasterState::kRun && !controller_.ReadyForCommand()) break;
     switch (c.type) {
       case HostCommandType::kFaultReset:
         if (estop_ != nullptr && estop_->Read()) {

@@ -118,6 +118,17 @@ TEST(HostProtocol, ToErmCommand) {
              fw::Fault::kHostCommandInvalid);
   CHECK_TRUE(ToErmCommand(HostCommand::Simple(1, HostCommandType::kStop), &e) == fw::Fault::kNone);
   CHECK_TRUE(e.type == erm::CommandType::kStop);
+  // IsMotionCommand is exactly the set ToErmCommand converts.
+  for (const HostCommandType t : {HostCommandType::kFaultReset, HostCommandType::kEnable, HostCommandType::kDisable}) {
+    CHECK_FALSE(erm_master::IsMotionCommand(t));
+    CHECK_TRUE(ToErmCommand(HostCommand::Simple(1, t), &e) == fw::Fault::kHostCommandInvalid);
+  }
+  for (const HostCommand& c : {HostCommand::Voice(1, erm::VoiceWord::kUp), HostCommand::Joystick(1, 0, 0, 0, true),
+                               HostCommand::Target(1, 0.0F, -45.0F, 200.0F), HostCommand::PresetSave(1, 0),
+                               HostCommand::PresetRecall(1, 0), HostCommand::Simple(1, HostCommandType::kStop)}) {
+    CHECK_TRUE(erm_master::IsMotionCommand(c.type));
+    CHECK_TRUE(ToErmCommand(c, &e) == fw::Fault::kNone);
+  }
 }
 
 TEST(HostProtocol, TelemetryRoundTripsAndRefusesBadLength) {
