@@ -710,7 +710,7 @@ TelemetryPose ErmMasterNode::PoseTelemetry() const {
   if (st.mode != erm::ErmMode::kUninitialised) {
     alpha = st.alpha_measured;
     beta = st.beta_measured;
-    rho = st.rls.rho_mm;
+    rho = st.fulcrum.rho_mm;
   }
   t.alpha_cdeg = DegToCdeg(alpha / erm::kDegToRad);
   t.beta_cdeg = DegToCdeg(beta / erm::kDegToRad);

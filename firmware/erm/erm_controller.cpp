@@ -44,10 +44,14 @@ bool ErmController::Init() {
        c.profile_accel_fraction <= 0.5F && c.voice_step_mm > 0.0F && c.min_tip_lever_mm > 0.0F &&
        c.joystick_tip_speed_mm_s > 0.0F && c.joystick_timeout_s > 0.0F &&
        c.joystick_wrist_speed_fraction > 0.0F && c.joystick_wrist_speed_fraction <= 1.0F &&
-       c.rho_initial_mm >= c.rls.rho_min_mm && c.rho_initial_mm <= c.rls.rho_max_mm &&
-       c.rls.forgetting > 0.0F && c.rls.forgetting <= 1.0F && c.rls.p_min_mm2 > 0.0F &&
-       c.rls.p_max_mm2 >= c.rls.p_init_mm2 && c.rls.p_init_mm2 >= c.rls.p_min_mm2 &&
-       c.rls.noise_var_mm2 > 0.0F && c.psi_grid_theta2 >= 2 && c.psi_grid_theta3 >= 2;
+       c.psi_grid_theta2 >= 2 && c.psi_grid_theta3 >= 2;
+  const FulcrumConfig& f = c.fulcrum;
+  ok = ok && c.rho_initial_mm >= f.rho_min_mm && c.rho_initial_mm <= f.rho_max_mm && f.rho_min_mm > 0.0F &&
+       f.sigma0_along_mm > 0.0F && f.drift_mm2_per_s >= 0.0F && f.window_turn_rad > 0.0F && f.window_max_s > 0.0F &&
+       f.angle_noise_rad >= 0.0F && f.position_noise_mm > 0.0F && f.motion_time_constant_s > 0.0F &&
+       f.jump_floor_mm >= 0.0F && f.gate_sigma > 0.0F && f.sigma_along_max_mm >= f.sigma0_along_mm &&
+       f.excursion_time_constant_s > 0.0F && f.margin_sigmas >= 0.0F && c.correction_speed_fraction > 0.0F &&
+       c.correction_speed_fraction <= 1.0F && c.max_tracking_error_rad > 0.0F && c.max_following_error_mm > 0.0F;
   config_ok_ = ok;
   state_ = ErmControllerState{};
   if (!ok) {
@@ -77,7 +81,7 @@ void ErmController::ResetFaults() {
   const ErmRejections rej = state_.rejections;
   ErmPreset presets[kPresetSlots];
   for (int i = 0; i < kPresetSlots; ++i) presets[i] = state_.presets[i];
-  const float rho = state_.rls.rho_mm;
+  const FulcrumState fulcrum = state_.fulcrum;
   const uint32_t steps = state_.steps;
   const bool had_plan = state_.mode != ErmMode::kUninitialised;
   const Vec3<float> old_fulcrum = state_.fulcrum_plan;
@@ -87,8 +91,11 @@ void ErmController::ResetFaults() {
   state_.rejections = rej;
   for (int i = 0; i < kPresetSlots; ++i) state_.presets[i] = presets[i];
   state_.steps = steps;
-  if (Finite(rho) && rho >= config_.rls.rho_min_mm && rho <= config_.rls.rho_max_mm) {
-    state_.rls.rho_mm = rho;  // carried into InitialiseFrom
+  // The fulcrum estimate is knowledge of the patient, not of the fault: carried into
+  // InitialiseFrom when it is sound.
+  if (fulcrum.have_prev && Finite(fulcrum.rho_mm) && Finite(fulcrum.f.x) && Finite(fulcrum.f.y) &&
+      Finite(fulcrum.f.z) && Finite(fulcrum.sigma_along_mm)) {
+    state_.fulcrum = fulcrum;
   }
 }
 
@@ -122,13 +129,22 @@ float ErmController::TipLeverMm() const {
 
 void ErmController::InitialiseFrom(const ErmInputs& in) {
   ErmControllerState& s = state_;
-  const float rho0 = s.rls.rho_mm > 0.0F ? s.rls.rho_mm : config_.rho_initial_mm;
-  RhoRlsReset(config_.rls, &s.rls, rho0);
   s.elbow_sign = in.joints.theta3_rad < 0.0F ? -1.0F : 1.0F;
   const Vec3<float> w = WristCentre(config_.robot, in.joints);
   const float alpha = AlphaFromEncoders(in.joints.theta2_rad, in.joints.theta3_rad, in.theta4_rad);
   const float beta = BetaFromEncoders(in.theta5_rad);
   const Vec3<float> n = OpticDirection(alpha, beta);
+  if (!s.fulcrum.have_prev) {
+    FulcrumReset(config_.fulcrum, &s.fulcrum, w, n, config_.rho_initial_mm);
+  } else {  // carried over a fault reset: onto the present line
+    const FulcrumConfig& fc = config_.fulcrum;
+    s.fulcrum.rho_mm = Clamp(Dot(Sub(w, s.fulcrum.f), n), fc.rho_min_mm, fc.rho_max_mm);
+    s.fulcrum.f = s.fulcrum.f_hold_mean = FulcrumNow(s.fulcrum, w, n);
+    s.fulcrum.w_prev = w;
+    s.fulcrum.n_prev = n;
+    s.fulcrum.have_ref = false;  // a fresh window
+  }
+  const float rho0 = s.fulcrum.rho_mm;
   if (s.relabel_presets) {  // after a fault reset: keep the presets' physical depth
     const float relabel = rho0 - RhoMeasured(w);
     for (ErmPreset& pr : s.presets) {
@@ -163,9 +179,14 @@ void ErmController::Replan(const ErmInputs& in) {
   // the next.  This bounds the worst period (issue 6: <= 6,000 instructions on the M4F); a
   // caller that hands commands only when ReadyForCommand() keeps the PI loop on its schedule.
   if (s.ticks_to_pi == 0) s.ticks_to_pi = 1;
-  const Vec3<float> w = WristCentre(config_.robot, in.joints);
-  const Vec3<float> n = OpticDirection(s.alpha_measured, s.beta_measured);
-  const float rho_hat = s.rls.rho_mm;
+  ReplanAbout(WristCentre(config_.robot, in.joints), OpticDirection(s.alpha_measured, s.beta_measured));
+  ++s.replans;
+}
+
+// Re-expresses the plan about F' = W - rho_hat n (the latest estimate on the present line).
+void ErmController::ReplanAbout(const Vec3<float>& w, const Vec3<float>& n) {
+  ErmControllerState& s = state_;
+  const float rho_hat = s.fulcrum.rho_mm;
   const float rho_meas_old = RhoMeasured(w);
   const Vec3<float> f = FulcrumFromRho(w, n, rho_hat);
   const Spherical<float> p = SphericalFromVector(Sub(s.wrist_planned, f));
@@ -191,23 +212,32 @@ void ErmController::Replan(const ErmInputs& in) {
   for (ErmPreset& pr : s.presets) {
     if (pr.valid) pr.rho_mm += relabel;
   }
+  s.rho_relabel_total_mm += relabel;
   s.fulcrum_plan = f;
   s.rho_plan_mm = p.rho_mm;
-  ++s.replans;
 }
 
 fw::Fault ErmController::CheckTarget(float alpha, float beta, float rho) const {
   if (!(Finite(alpha) && Finite(beta) && Finite(rho))) return fw::Fault::kSetpointNotFinite;
   const ErmRobot& r = config_.robot;
-  if (r.optic_length_mm - rho > r.max_insertion_mm) return fw::Fault::kInsertionLimit;
+  const ErmControllerState& s = state_;
+  // Depth on the truth: the tip may be as deep as the estimate's depth plus its margin.  A
+  // target no deeper than the present one (within the wire's rounding and the telemetry's
+  // age) is never refused for depth, nor one no further outside the rho range, so the robot
+  // can still move, and learn, with a first estimate far off.
+  constexpr float kSameDepthMm = 2.0F;
+  const float present = s.axis[kRho].desired;
+  const bool deeper = rho < present - kSameDepthMm;
+  const bool shallower = rho > present + kSameDepthMm;
+  const float margin = FulcrumDepthMargin(config_.fulcrum, s.fulcrum);
+  if (deeper && r.optic_length_mm - (rho - margin) > r.max_insertion_mm) return fw::Fault::kInsertionLimit;
   const ErmTaskLimits& l = config_.limits;
   if (alpha < l.alpha_min_rad || alpha > l.alpha_max_rad || beta < l.beta_min_rad ||
-      beta > l.beta_max_rad || rho < l.rho_min_mm || rho > l.rho_max_mm) {
+      beta > l.beta_max_rad || (rho < l.rho_min_mm && deeper) || (rho > l.rho_max_mm && shallower)) {
     return fw::Fault::kSetpointOutOfRange;
   }
   // Reachability of the end point and the midpoint on the planning sphere; the planning
   // coordinates differ from the measured ones by the present offset (rho' != rho).
-  const ErmControllerState& s = state_;
   const float target[kAxes] = {alpha, beta, rho};
   for (int pass = 0; pass < 2; ++pass) {
     Spherical<float> sp;
@@ -398,15 +428,19 @@ void ErmController::AdvanceDesired(float dt) {
       return;
     }
     const ErmTaskLimits& l = config_.limits;
-    const float lo[kAxes] = {l.alpha_min_rad, l.beta_min_rad,
-                             std::fmax(l.rho_min_mm, config_.robot.optic_length_mm - config_.robot.max_insertion_mm)};
-    const float hi[kAxes] = {l.alpha_max_rad, l.beta_max_rad, l.rho_max_mm};
+    // The deepest rho the stick may reach: the insertion limit on the deepest the tip may be
+    // (estimate + margin).  A reference already past a limit is held there, never pulled.
+    const float margin = FulcrumDepthMargin(config_.fulcrum, s.fulcrum);
+    const float rho_lo = std::fmax(l.rho_min_mm, config_.robot.optic_length_mm - config_.robot.max_insertion_mm + margin);
+    const float rho_now = s.axis[kRho].desired;
+    const float lo[kAxes] = {l.alpha_min_rad, l.beta_min_rad, std::fmin(rho_lo, rho_now)};
+    const float hi[kAxes] = {l.alpha_max_rad, l.beta_max_rad, std::fmax(l.rho_max_mm, rho_now)};
     for (int i = 0; i < kAxes; ++i) {
       AxisState& a = s.axis[i];
       const float next = a.desired + a.joystick_rate * dt;
       const float held = Clamp(next, lo[i], hi[i]);
       if (held != next && !a.clamped) {
-        const bool insertion = i == kRho && next < lo[i] && lo[i] > l.rho_min_mm;
+        const bool insertion = i == kRho && next < lo[i] && rho_lo > l.rho_min_mm;
         Reject(insertion ? fw::Fault::kInsertionLimit : fw::Fault::kSetpointOutOfRange);
       }
       a.clamped = held != next;
@@ -420,39 +454,69 @@ void ErmController::PiSample(const ErmInputs& in) {
   ++s.pi_samples;
   const Vec3<float> w = WristCentre(config_.robot, in.joints);
   const Vec3<float> n = OpticDirection(s.alpha_measured, s.beta_measured);
-  const RlsResult rr = RhoRlsObserve(config_.rls, &s.rls, w, n);
-  if (rr == RlsResult::kClamped) {
-    Latch(fw::Fault::kRhoEstimateOutOfRange);
-    return;
-  }
-  if (rr == RlsResult::kNotFinite) {
+  // The instrument: the desired optic direction (the commands' trajectory, never a measurement).
+  const Vec3<float> n_desired = OpticDirection(s.axis[kAlpha].desired, s.axis[kBeta].desired);
+  const FulcrumResult fr = FulcrumObserve(config_.fulcrum, &s.fulcrum, w, n, n_desired, s.since_pi_s,
+                                          s.mode == ErmMode::kHold);
+  s.since_pi_s = 0.0F;
+  if (fr == FulcrumResult::kNotFinite) {
     Latch(fw::Fault::kRhoCovarianceBlowUp);
     return;
   }
+  // Clamped while still uncertain: the estimate is being learnt, the clamp is a safeguard.
+  // Clamped while confident: the geometry contradicts the robot description.
+  if (fr == FulcrumResult::kClamped && s.fulcrum.sigma_along_mm < config_.confident_sigma_mm) {
+    Latch(fw::Fault::kRhoEstimateOutOfRange);
+    return;
+  }
+  // Follow the fulcrum: the plan about the fresh estimate on the present line.
+  ReplanAbout(w, n);
   s.axis[kAlpha].measured = s.alpha_measured;
   s.axis[kBeta].measured = s.beta_measured;
   s.axis[kRho].measured = RhoMeasured(w);
   // Retune (eq. 7): plant gain g = rho' / rho_hat for the angles, 1 for rho.
-  const float g = s.rho_plan_mm / s.rls.rho_mm;
+  const float g = s.rho_plan_mm / s.fulcrum.rho_mm;
   // For alpha the arcs are about the vertical: planned radius rho' |sin beta_p| against the
   // true rho |sin beta|, so the ratio of the sines joins g.
   const float sb_plan = std::fabs(std::sin(s.axis[kBeta].planned));
   const float sb_meas = std::sqrt(n.x * n.x + n.y * n.y);
   const float g_alpha = sb_meas > 1e-3F ? g * sb_plan / sb_meas : g;
   for (AxisState& a : s.axis) a.feedback = a.measured;
+  // The joints' lag behind the plan, about F' (planned minus where the wrist is).
+  const Spherical<float> at = SphericalFromVector(Sub(w, s.fulcrum_plan));
+  float lag[kAxes] = {s.axis[kAlpha].planned - at.alpha_rad, s.axis[kBeta].planned - at.beta_rad,
+                      s.axis[kRho].planned - at.rho_mm};
+  if (lag[kAlpha] > kPi) lag[kAlpha] -= 2.0F * kPi;
+  if (lag[kAlpha] < -kPi) lag[kAlpha] += 2.0F * kPi;
+  // A wrist that does not follow its plan (a blocked arm, a drive that stopped) is a tracking
+  // fault of the axis that lags most, in mm of wrist travel.  The view error alone is not: a
+  // knocked trocar turns the view with the wrist exactly where it was planned.
+  {
+    int worst = kAlpha;
+    float worst_mm = 0.0F;
+    for (int i = 0; i < kAxes; ++i) {
+      const float mm = std::fabs(lag[i] * s.axis[i].k_arc);
+      if (mm > worst_mm) {
+        worst_mm = mm;
+        worst = i;
+      }
+    }
+    if (worst_mm > config_.max_following_error_mm) {
+      const fw::Fault by_axis[kAxes] = {fw::Fault::kTrackingErrorAlpha, fw::Fault::kTrackingErrorBeta,
+                                        fw::Fault::kTrackingErrorRho};
+      Latch(by_axis[worst]);
+      return;
+    }
+  }
   if (config_.servo_lag_compensation) {
     // The dead-beat design assumes the arm is where the planner put it at each sample.  The
     // drives lag (servo, CAN); what is still to come is the gap between the planned point and
     // the measured wrist centre, both about F'.  Adding it (times the plant gain g) predicts
     // the angle the optic will reach, so the lag stays out of the loop while the measured
     // angle still carries the fulcrum error the PI must remove.  With no lag it adds zero.
-    const Spherical<float> at = SphericalFromVector(Sub(w, s.fulcrum_plan));
-    float da = s.axis[kAlpha].planned - at.alpha_rad;
-    if (da > kPi) da -= 2.0F * kPi;
-    if (da < -kPi) da += 2.0F * kPi;
-    s.axis[kAlpha].feedback += g_alpha * da;
-    s.axis[kBeta].feedback += g * (s.axis[kBeta].planned - at.beta_rad);
-    s.axis[kRho].feedback += s.axis[kRho].planned - at.rho_mm;
+    s.axis[kAlpha].feedback += g_alpha * lag[kAlpha];
+    s.axis[kBeta].feedback += g * lag[kBeta];
+    s.axis[kRho].feedback += lag[kRho];
   }
   s.axis[kAlpha].gains = DeadbeatPiGains(s.a_pi, g_alpha);
   s.axis[kBeta].gains = DeadbeatPiGains(s.a_pi, g);
@@ -461,6 +525,8 @@ void ErmController::PiSample(const ErmInputs& in) {
                                   fw::Fault::kTrackingErrorRho};
   const float limit[kAxes] = {config_.max_tracking_error_rad, config_.max_tracking_error_rad,
                               config_.max_tracking_error_rho_mm};
+  float request[kAxes];
+  float speed2 = 0.0F;  // (L_r - L)^2 summed over the three orthogonal arcs
   for (int i = 0; i < kAxes; ++i) {
     AxisState& a = s.axis[i];
     if (std::fabs(a.desired - a.measured) > limit[i]) {
@@ -468,8 +534,22 @@ void ErmController::PiSample(const ErmInputs& in) {
       return;
     }
     const float u = PiStep(a.gains, &a.pi, a.desired - a.feedback);
-    a.arc_requested_mm = a.k_arc * (u - a.origin);  // L_r = K_rho u (Fig. 8)
+    request[i] = a.k_arc * (u - a.origin);  // L_r = K_rho u (Fig. 8)
+    const float d = request[i] - a.arc_mm;
+    speed2 += d * d;
   }
+  // The planner moves the wrist at (L_r - L) / tau: keep that under the speed cap.  Limited,
+  // the PI does not integrate this sample (no wind-up); the error stays and is taken up as
+  // the wrist gets there.
+  const float cap = config_.correction_speed_fraction * workspace_.v_max_mm_s * s.tau_s;
+  const bool limited = speed2 > cap * cap;
+  const float k = limited ? cap / std::sqrt(speed2) : 1.0F;
+  for (int i = 0; i < kAxes; ++i) {
+    AxisState& a = s.axis[i];
+    a.arc_requested_mm = a.arc_mm + (request[i] - a.arc_mm) * k;
+    if (limited) a.pi.integral -= a.gains.ki * a.pi.error;
+  }
+  if (limited) ++s.rate_limited;
 }
 
 ErmOutputs ErmController::HoldOutputs() const {
@@ -551,6 +631,7 @@ ErmOutputs ErmController::Step(const ErmInputs& in, float dt) {
   // A period that differs by more than 1 % from the one the constants were made for (a
   // different SYNC rate) gets new constants; jitter below that is absorbed.
   if (std::fabs(dt - s.dt_s) > 0.01F * s.dt_s) SetTau(s.tau_s, dt, false);
+  s.since_pi_s += dt;
 
   s.alpha_measured = AlphaFromEncoders(q.theta2_rad, q.theta3_rad, in.theta4_rad);  // ERM eq. 14
   s.beta_measured = BetaFromEncoders(in.theta5_rad);                              // ERM eq. 14

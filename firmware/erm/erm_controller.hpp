@@ -7,23 +7,39 @@
 //   commands -> validated targets (alpha*, beta*, rho*) -> desired spherical trajectory
 //   (trapezoidal profile lasting profile_duration_tau * tau, or the joystick's rate)
 //   every PI period T (= pi_period_fraction * tau <= tau / 10, a whole number of Steps):
-//     RLS update of rho (erm_rls.hpp), dead-beat PI per variable (erm_pi.hpp) retuned with
-//     the estimate, requested arc L_r = K_rho (u - origin)
+//     fulcrum estimate (erm_fulcrum.hpp), re-plan about it, dead-beat PI per variable
+//     (erm_pi.hpp) retuned with the estimate, requested arc L_r = K_rho (u - origin), limited
+//     so the wrist never moves faster than a fraction of v_max (eq. 20)
 //   every Step: state generator (eq. 6 at the control rate, which after T/dt steps is eq. 6
 //   at period T exactly), path generator on the sphere of radius rho' about the planning
 //   fulcrum F', inverse kinematics -> joint position and velocity setpoints.
 //
-// Planning sphere.  At each new command the controller re-plans: F' = W - rho_hat n from the
-// measured wrist centre and the latest estimate, rho' = rho_hat, and the planner and PI states
-// are re-expressed about F' so the setpoints do not jump.  alpha and beta are absolute
+// Planning sphere.  At each new command and at every PI sample the controller re-plans:
+// F' = W - rho_hat n from the measured wrist centre and the latest estimate, rho' = rho_hat,
+// and the planner and PI states are re-expressed about F' so the setpoints do not jump.  So
+// the sphere follows a breathing or knocked fulcrum across the optic at once, and a move
+// whose estimate improves on the way stops pushing the optic along its axis.  alpha and beta are absolute
 // (encoder) angles and never change meaning; rho numbers (targets, presets) are relative to
 // the planning fulcrum and are shifted at a re-plan so the *physical* depth of the optic is
 // held: a revision of the estimate never moves the optic along its axis by itself.  The rho
 // loop's feedback is |W - F'| (exact kinematics about F').
 //
+// Corrections within the motors' limits.  The dead-beat PI asks for K_P e at once (K_P ~ 20
+// at T = tau / 10): a fulcrum knocked 3 mm would ask the wrist for ~60 mm in one planner time
+// constant.  The request is limited so that the planner's speed (L_r - L) / tau stays under
+// correction_speed_fraction * v_max (eq. 20, the speed no joint saturates at anywhere in the
+// workspace), with conditional integration (no wind-up); commanded moves never reach it
+// (their peak is v_max / 4), so their dead-beat response is untouched.
+//
+// Depth.  The insertion limit is checked on the deepest the tip may be: the estimate minus
+// its margin (FulcrumDepthMargin: k sigma along the optic + the fulcrum's observed
+// excursion).  A target that goes no deeper (or no further outside the task range) than the
+// present pose is never refused for depth or range, so a first estimate far off still lets
+// the robot move, and learn, where it is.
+//
 // Faults (fw::FaultLatch, latched until ResetFaults()): non-finite measurement, bad dt,
-// tracking error beyond limits, IK of the planned point unreachable, rho estimate out of
-// range or numerically broken.  While latched: no motion (hold, zero velocity), commands
+// tracking error beyond limits, IK of the planned point unreachable, fulcrum estimate
+// numerically broken, or confidently outside its plausible range.  While latched: no motion (hold, zero velocity), commands
 // refused.  Bad commands are never faults: each is refused with a reason (a fw::Fault value)
 // and counted per reason; nothing moves.
 //
@@ -35,7 +51,7 @@
 #include "firmware/erm/erm_kinematics.hpp"
 #include "firmware/erm/erm_manipulability.hpp"
 #include "firmware/erm/erm_pi.hpp"
-#include "firmware/erm/erm_rls.hpp"
+#include "firmware/erm/erm_fulcrum.hpp"
 #include "firmware/erm/erm_robot.hpp"
 
 namespace erm {
@@ -45,7 +61,7 @@ constexpr int kPresetSlots = 10;  // AESOP offered 3
 struct ErmControllerConfig {
   ErmRobot robot;
   ErmTaskLimits limits;
-  RhoRlsConfig rls;
+  FulcrumConfig fulcrum;
   float control_period_s = 0.001F;     // nominal Step period (1 kHz; 0.002 for 500 Hz)
   float tau_floor_s = 0.6F;            // comfort floor on tau (section 6)
   float pi_period_fraction = 0.1F;     // T / tau, <= 0.1 (section 3: T <= tau / 10)
@@ -57,12 +73,17 @@ struct ErmControllerConfig {
   float joystick_wrist_speed_fraction = 0.8F;  // cap, as a fraction of v_max, on the wrist speed
   float joystick_timeout_s = 0.15F;    // dead-man: no joystick event for this long = stop
   float rho_initial_mm = 200.0F;       // estimate before any motion
-  float max_tracking_error_rad = 5.0F * kDegToRad;  // |sigma_d - sigma| at a PI sample
+  // |sigma_d - sigma| at a PI sample.  Generous: a trocar knocked 15 mm at rho = 130 mm turns
+  // the view by 6.6 deg, which the loop corrects and is no fault; a loop that diverges is.
+  float max_tracking_error_rad = 15.0F * kDegToRad;
   float max_tracking_error_rho_mm = 15.0F;
+  float max_following_error_mm = 10.0F;  // planned wrist centre vs measured, per spherical axis
   // Feed the PIs the angle the optic will have once the joints reach their last setpoint
   // (measured angle + g * the joints' lag expressed in planning coordinates), so the servo lag
   // of the drives and the CAN delay do not enter the dead-beat loop (see PiSample).
   bool servo_lag_compensation = true;
+  float correction_speed_fraction = 0.8F;  // cap on the planner's wrist speed, of v_max (eq. 20)
+  float confident_sigma_mm = 10.0F;    // an estimate clamped at its range with sigma below this: fault
   uint16_t psi_grid_theta2 = 37;       // workspace sweep at Init (5 deg steps)
   uint16_t psi_grid_theta3 = 166;      // |theta3| 5..170 deg, 1 deg steps
 };
@@ -122,7 +143,7 @@ struct ErmRejections {
 struct ErmControllerState {
   ErmMode mode = ErmMode::kUninitialised;
   AxisState axis[kAxes];
-  RhoRlsState rls;
+  FulcrumState fulcrum;
   Vec3<float> fulcrum_plan;       // F' (mm, base frame)
   float rho_plan_mm = 0.0F;       // rho' of the current plan
   float elbow_sign = 1.0F;
@@ -131,6 +152,7 @@ struct ErmControllerState {
   float dt_s = 0.0F;              // period the constants below were computed for
   uint16_t pi_ticks = 1;          // T / dt
   uint16_t ticks_to_pi = 0;
+  float since_pi_s = 0.0F;        // time since the last PI sample (the estimator's dt)
   float a_pi = 0.0F;              // e^{-T/tau}
   float a_tick = 0.0F;            // e^{-dt/tau}
   float profile_time_s = 0.0F;
@@ -148,6 +170,9 @@ struct ErmControllerState {
   uint32_t pi_samples = 0;
   uint32_t replans = 0;
   uint32_t saturation_warnings = 0;  // a joint setpoint rate beyond the motor's speed
+  uint32_t rate_limited = 0;         // PI samples whose request was limited to the speed cap
+  float rho_relabel_total_mm = 0.0F; // sum of the re-plans' rho relabels: desired rho minus this
+                                     // is the physical depth asked for, whatever the re-plans
   bool relabel_presets = false;      // set by ResetFaults, consumed by the re-initialisation
 };
 
@@ -185,6 +210,7 @@ class ErmController {
   void InitialiseFrom(const ErmInputs& in);
   void SetTau(float tau, float dt, bool new_move);
   void Replan(const ErmInputs& in);
+  void ReplanAbout(const Vec3<float>& w, const Vec3<float>& n);
   void HandleCommand(const ErmCommand& c, const ErmInputs& in, float dt);
   bool TryMove(float alpha, float beta, float rho, float dt);
   fw::Fault CheckTarget(float alpha, float beta, float rho) const;

@@ -51,13 +51,9 @@ bool ConfigValid(const ErmPlantConfig& c) {
   return true;
 }
 
-// The patient's fulcrum at time t: breathing plus every bump that has happened.
-ErmVec3 FulcrumOf(const ErmPlantConfig& c, const ErmVec3& breathing_dir, double t) {
-  const ErmBreathing& b = c.breathing;
+// The patient's fulcrum at time t without breathing: every bump that has happened.
+ErmVec3 MeanFulcrumOf(const ErmPlantConfig& c, double t) {
   ErmVec3 f = c.fulcrum_mm;
-  if (b.amplitude_mm > 0.0) {
-    f = f + breathing_dir * (b.amplitude_mm * std::sin(2.0 * kErmPi * t / b.period_s + b.phase_rad));
-  }
   for (size_t i = 0; i < c.bump_count; ++i) {
     const ErmBump& k = c.bumps[i];
     if (t < k.time_s) continue;
@@ -67,6 +63,16 @@ ErmVec3 FulcrumOf(const ErmPlantConfig& c, const ErmVec3& breathing_dir, double 
       if (frac > 1.0) frac = 1.0;
     }
     f = f + k.displacement_mm * frac;
+  }
+  return f;
+}
+
+// ... and breathing on top.
+ErmVec3 FulcrumOf(const ErmPlantConfig& c, const ErmVec3& breathing_dir, double t) {
+  const ErmBreathing& b = c.breathing;
+  ErmVec3 f = MeanFulcrumOf(c, t);
+  if (b.amplitude_mm > 0.0) {
+    f = f + breathing_dir * (b.amplitude_mm * std::sin(2.0 * kErmPi * t / b.period_s + b.phase_rad));
   }
   return f;
 }
@@ -247,6 +253,7 @@ void ErmPlant::ResetMetrics() {
 }
 
 ErmVec3 ErmPlant::FulcrumAt(double t_s) const { return FulcrumOf(config_, breathing_dir_, t_s); }
+ErmVec3 ErmPlant::MeanFulcrumAt(double t_s) const { return MeanFulcrumOf(config_, t_s); }
 
 double ErmPlant::JointCountResolution(ErmJoint j) const {
   const double cpr = static_cast<double>(Joint(j).motor.params().encoder_counts_per_rev);

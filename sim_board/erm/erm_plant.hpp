@@ -163,6 +163,8 @@ class ErmPlant {
   double InsertionDepthMm() const { return config_.optic_length_mm - wrist_.rho_mm; }
   // The fulcrum the patient puts at time t (breathing + bumps), independent of the arm.
   ErmVec3 FulcrumAt(double t_s) const;
+  // ... without breathing (bumps only): the fulcrum a breath oscillates about.
+  ErmVec3 MeanFulcrumAt(double t_s) const;
 
   // Metrics since construction or ResetMetrics().
   double SpeedFraction(ErmJoint j) const;       // |motor speed| / limit, now

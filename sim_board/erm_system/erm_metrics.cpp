@@ -70,6 +70,7 @@ void ErmMetrics::Add(const ErmMetricsSample& s) {
       taken_ = taken_ || s.replans != cmd_replans_ || !s.holding;
       if (taken_ && s.holding && in_band && s.t_s > m.command_s) {
         in_move_ = false;
+        if (!s.breathing) m.rho_error_end_mm = std::fabs(s.rho_estimate_mm - s.rho_mm);
         if (converged_s_ < 0.0) converged_s_ = s.t_s;
       }
     }
@@ -82,14 +83,44 @@ void ErmMetrics::Add(const ErmMetricsSample& s) {
     ++hold_n_;
   }
 
-  if (!have_ref_ || s.replans != ref_replans_) {
-    have_ref_ = true;
-    ref_replans_ = s.replans;
-    ref_rho_true_ = s.rho_mm;
-    ref_rho_d_ = s.desired_rho_mm;
+  // Depth: the whole run against its first sample, in physical terms.
+  if (!have_depth_ref_) {
+    have_depth_ref_ = true;
+    depth_ref_rho_true_ = s.rho_mm;
+    depth_ref_rho_d_ = s.desired_rho_physical_mm;
+    f0_x_ = s.fulcrum_x;
+    f0_y_ = s.fulcrum_y;
+    f0_z_ = s.fulcrum_z;
   }
-  const double ins = std::fabs((s.rho_mm - ref_rho_true_) - (s.desired_rho_mm - ref_rho_d_));
+  const double ins = std::fabs((s.rho_mm - depth_ref_rho_true_) - (s.desired_rho_physical_mm - depth_ref_rho_d_));
   if (ins > max_insertion_mm_) max_insertion_mm_ = ins;
+  const double along = (s.fulcrum_x - f0_x_) * s.n_x + (s.fulcrum_y - f0_y_) * s.n_y + (s.fulcrum_z - f0_z_) * s.n_z;
+  const double unasked = ins - std::fabs(along);
+  if (unasked > max_unasked_mm_) max_unasked_mm_ = unasked;
+  if (s.tip_depth_mm > deepest_tip_mm_) deepest_tip_mm_ = s.tip_depth_mm;
+  const double margin = s.max_insertion_mm - s.tip_depth_mm;
+  if (margin < min_tip_margin_mm_) min_tip_margin_mm_ = margin;
+
+  // The estimate.
+  last_rho_error_mm_ = std::fabs(s.rho_estimate_mm - s.rho_mm);
+  last_breathing_ = s.breathing;
+  if (in_window_ && move_count_ > 0) {
+    ErmMoveResult& m = moves_[move_count_ - 1];
+    if (s.tau_s > m.tau_s) m.tau_s = s.tau_s;
+  }
+  if (s.breathing && s.holding && !in_move_ && conv >= 0.0 && s.t_s >= conv) {
+    const double e = s.rho_estimate_mm - s.rho_mean_true_mm;
+    breath_e2_ += e * e;
+    ++breath_n_;
+  }
+}
+
+double ErmMetrics::worst_rho_error_after_move_mm() const {
+  double worst = -1.0;
+  for (int i = 0; i < move_count_; ++i) {
+    if (moves_[i].rho_error_end_mm > worst) worst = moves_[i].rho_error_end_mm;
+  }
+  return worst;
 }
 
 void ErmMetrics::CloseMove() {

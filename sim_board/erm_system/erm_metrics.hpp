@@ -16,8 +16,17 @@
 //   holding     the controller is in hold, no move is in progress, and the estimator has
 //               converged (from the end of the first move, or from hold_after_s if given):
 //               RMS of the true angle minus its target.
-//   insertion   the physical depth change since the last re-plan against the change the
-//               desired rho trajectory asked for: |(rho_true - rho_true_0) - (rho_d - rho_d_0)|.
+//   insertion   unasked depth: the true depth change since the run started against the change
+//               the desired rho trajectory asked for (in physical terms, re-plans' relabels
+//               removed): |(rho_true - rho_true_0) - (rho_d - rho_d_0)|; and the same beyond the
+//               fulcrum's own displacement along the optic, which no line shows and no
+//               controller can follow: max(0, that - |(F - F_0) . n|).
+//   tip         deepest true tip past the true fulcrum, against the robot's insertion limit.
+//   estimate    |rho_hat - rho_true| at the end of each move on a still patient (no breathing);
+//               while breathing, RMS over the holding samples of |rho_hat - rho_mean|, rho_mean
+//               the true outer distance about the fulcrum a breath oscillates about (the part
+//               of the breath along the optic is unobservable from the lines).
+#include <cmath>
 #include <cstdint>
 
 namespace sim {
@@ -32,6 +41,16 @@ struct ErmMetricsSample {
   double desired_rho_mm = 0.0;    // controller's desired rho (planning fulcrum)
   uint32_t replans = 0;           // controller re-plan counter
   bool holding = false;           // controller in hold
+  // Depth and the estimate (true values from the plant).
+  double desired_rho_physical_mm = 0.0;  // desired rho minus the re-plans' relabels
+  double fulcrum_x = 0.0, fulcrum_y = 0.0, fulcrum_z = 0.0;  // true fulcrum (mm)
+  double n_x = 0.0, n_y = 0.0, n_z = 1.0;                    // true optic direction
+  double tip_depth_mm = 0.0;      // optic length - rho_true
+  double max_insertion_mm = 265.0;
+  double rho_estimate_mm = 0.0;
+  double rho_mean_true_mm = 0.0;  // true rho about the breath's mean fulcrum
+  bool breathing = false;         // the patient breathes
+  double tau_s = 0.6;             // the controller's time constant of the present move
 };
 
 struct ErmMoveResult {
@@ -42,6 +61,8 @@ struct ErmMoveResult {
   bool alpha_move = false;
   double max_alpha_dev_deg = 0.0;
   double max_beta_dev_deg = 0.0;
+  double tau_s = 0.0;             // the controller's tau for the move (max over its window)
+  double rho_error_end_mm = -1.0; // |rho_hat - rho_true| when the move ended (< 0: not ended)
 };
 
 class ErmMetrics {
@@ -68,6 +89,14 @@ class ErmMetrics {
   double rms_beta_dev_deg() const;
   uint32_t hold_samples() const { return hold_n_; }
   double max_insertion_error_mm() const { return max_insertion_mm_; }
+  // Unasked depth beyond the fulcrum's own displacement along the optic.
+  double max_unasked_insertion_mm() const { return max_unasked_mm_; }
+  double deepest_tip_mm() const { return deepest_tip_mm_; }
+  double deepest_tip_margin_mm() const { return min_tip_margin_mm_; }  // < 0: past the limit
+  // |rho_hat - rho_true| at the end of moves on a still patient: the worst one (-1: none).
+  double worst_rho_error_after_move_mm() const;
+  double rms_rho_error_breathing_mm() const { return breath_n_ == 0 ? 0.0 : std::sqrt(breath_e2_ / breath_n_); }
+  uint32_t breathing_hold_samples() const { return breath_n_; }
   double converged_from_s() const { return converged_s_; }
 
   static constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
@@ -96,10 +125,17 @@ class ErmMetrics {
   double converged_s_ = -1.0;
   double sum_a2_ = 0.0, sum_b2_ = 0.0;
   uint32_t hold_n_ = 0;
-  bool have_ref_ = false;
-  uint32_t ref_replans_ = 0;
-  double ref_rho_true_ = 0.0, ref_rho_d_ = 0.0;
   double max_insertion_mm_ = 0.0;
+  bool have_depth_ref_ = false;
+  double depth_ref_rho_true_ = 0.0, depth_ref_rho_d_ = 0.0;
+  double f0_x_ = 0.0, f0_y_ = 0.0, f0_z_ = 0.0;
+  double max_unasked_mm_ = 0.0;
+  double deepest_tip_mm_ = -1e9;
+  double min_tip_margin_mm_ = 1e9;
+  double last_rho_error_mm_ = 0.0;
+  bool last_breathing_ = false;
+  double breath_e2_ = 0.0;
+  uint32_t breath_n_ = 0;
 };
 
 }  // namespace sim

@@ -168,6 +168,21 @@ ErmMetricsSample ErmSystem::MetricsSample() const {
   m.desired_rho_mm = static_cast<double>(st.axis[erm::kRho].desired);
   m.replans = st.replans;
   m.holding = st.mode == erm::ErmMode::kHold;
+  m.desired_rho_physical_mm = static_cast<double>(st.axis[erm::kRho].desired - st.rho_relabel_total_mm);
+  const ErmVec3 f = plant_.Fulcrum();
+  const ErmVec3 n = plant_.OpticDirection();
+  m.fulcrum_x = f.x;
+  m.fulcrum_y = f.y;
+  m.fulcrum_z = f.z;
+  m.n_x = n.x;
+  m.n_y = n.y;
+  m.n_z = n.z;
+  m.tip_depth_mm = plant_.InsertionDepthMm();
+  m.max_insertion_mm = static_cast<double>(master_.controller().config().robot.max_insertion_mm);
+  m.rho_estimate_mm = static_cast<double>(st.fulcrum.rho_mm);
+  m.rho_mean_true_mm = ErmDot(plant_.WristCentre() - plant_.MeanFulcrumAt(time_s()), n);
+  m.breathing = config_.plant.breathing.amplitude_mm > 0.0;
+  m.tau_s = static_cast<double>(st.tau_s);
   return m;
 }
 

@@ -70,7 +70,7 @@ void Run(const Scenario& s, sim::ErmSystem* sys, Result* r) {
       double a = static_cast<double>(st.axis[erm::kAlpha].target) / kDeg;
       double b = static_cast<double>(st.axis[erm::kBeta].target) / kDeg;
       double rho = sys->host().have_pose ? static_cast<double>(erm_master::CmmToMm(sys->host().pose.rho_estimate_cmm))
-                                         : static_cast<double>(st.rls.rho_mm);
+                                         : static_cast<double>(st.fulcrum.rho_mm);
       if (c.has_alpha) a = c.alpha_deg;
       if (c.has_beta) b = c.beta_deg;
       if (c.has_rho) rho = c.rho_mm;
@@ -107,7 +107,7 @@ void Run(const Scenario& s, sim::ErmSystem* sys, Result* r) {
   r->max_beta_dev_deg = metrics.max_beta_dev_deg();
   r->move_count = metrics.move_count();
   r->beta_move = metrics.move_count() > 0 && metrics.move(0).beta_move;
-  r->rho_estimate_mm = st.rls.rho_mm;
+  r->rho_estimate_mm = st.fulcrum.rho_mm;
   r->rho_true_mm = tr.rho_mm;
   r->master_faults = ActiveCount(sys->master().faults());
   r->first_master_fault = static_cast<uint16_t>(sys->master().faults().First());

@@ -105,7 +105,7 @@ erm_master::HostCommand HostFor(const ScenarioCommand& c, uint8_t seq, const erm
     case CmdKind::kVoice: h = erm_master::HostCommand::Voice(seq, c.voice); break;
     case CmdKind::kTarget: {
       double a = st.axis[erm::kAlpha].target / kDeg, b = st.axis[erm::kBeta].target / kDeg;
-      double rr = host.have_pose ? erm_master::CmmToMm(host.pose.rho_estimate_cmm) : static_cast<double>(st.rls.rho_mm);
+      double rr = host.have_pose ? erm_master::CmmToMm(host.pose.rho_estimate_cmm) : static_cast<double>(st.fulcrum.rho_mm);
       if (c.relative) {
         a += c.alpha_deg;
         b += c.beta_deg;
@@ -342,7 +342,7 @@ bool RunScenarioOnBus(const Scenario& s, const std::string& bus, const char* arg
   j["max_insertion_error_mm"] = r->metrics.max_insertion_error_mm();
   j["peak_speed_fraction"] = t["peak_speed_fraction"];
   j["saturated"] = t["saturated"];
-  j["rho_estimate_mm"] = st.rls.rho_mm;
+  j["rho_estimate_mm"] = st.fulcrum.rho_mm;
   j["rho_true_mm"] = t["final"][2];
   json faults = json::array();
   for (int n = 1; n <= fw::kMaxFaultNumber; ++n) {

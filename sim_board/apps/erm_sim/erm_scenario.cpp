@@ -400,7 +400,7 @@ erm_master::HostCommand ToHost(const ScenarioCommand& c, uint8_t seq, const sim:
       const erm::ErmControllerState& st = sys.master().controller().state();
       double a = st.axis[erm::kAlpha].target / kDeg, b = st.axis[erm::kBeta].target / kDeg;
       double r = sys.host().have_pose ? erm_master::CmmToMm(sys.host().pose.rho_estimate_cmm)
-                                      : static_cast<double>(st.rls.rho_mm);
+                                      : static_cast<double>(st.fulcrum.rho_mm);
       if (c.relative) {
         a += c.alpha_deg;
         b += c.beta_deg;
@@ -518,7 +518,7 @@ RunResult RunScenario(const Scenario& s, const RunOptions& o) {
                       st.alpha_measured * R, tr.alpha_rad * R, st.axis[erm::kBeta].desired * R,
                       st.axis[erm::kBeta].planned * R, st.beta_measured * R, tr.beta_rad * R,
                       static_cast<double>(st.axis[erm::kRho].desired), static_cast<double>(st.axis[erm::kRho].planned),
-                      static_cast<double>(st.axis[erm::kRho].measured), tr.rho_mm, static_cast<double>(st.rls.rho_mm),
+                      static_cast<double>(st.axis[erm::kRho].measured), tr.rho_mm, static_cast<double>(st.fulcrum.rho_mm),
                       static_cast<double>(out.position.d1_mm), out.position.theta2_rad * R,
                       out.position.theta3_rad * R, sys->plant().JointPosition(sim::ErmJoint::kD1),
                       sys->plant().JointPosition(sim::ErmJoint::kTheta2) * R,
@@ -554,9 +554,22 @@ RunResult RunScenario(const Scenario& s, const RunOptions& o) {
   j["rms_beta_dev_deg"] = r.metrics.rms_beta_dev_deg();
   j["hold_samples"] = r.metrics.hold_samples();
   j["max_insertion_error_mm"] = r.metrics.max_insertion_error_mm();
+  j["max_unasked_insertion_mm"] = r.metrics.max_unasked_insertion_mm();
+  j["deepest_tip_mm"] = r.metrics.deepest_tip_mm();
+  j["deepest_tip_margin_mm"] = r.metrics.deepest_tip_margin_mm();
+  j["worst_rho_error_after_move_mm"] = r.metrics.worst_rho_error_after_move_mm();
+  j["rms_rho_error_breathing_mm"] = r.metrics.rms_rho_error_breathing_mm();
+  j["fulcrum_estimate"] = {{"rho_mm", st.fulcrum.rho_mm},
+                           {"sigma_along_mm", st.fulcrum.sigma_along_mm},
+                           {"depth_margin_mm", erm::FulcrumDepthMargin(sys->master().controller().config().fulcrum, st.fulcrum)},
+                           {"excursion_mm", st.fulcrum.excursion_mm},
+                           {"updates", st.fulcrum.updates},
+                           {"jumps", st.fulcrum.jumps},
+                           {"clamps", st.fulcrum.clamps}};
+  j["corrections_rate_limited"] = st.rate_limited;
   j["peak_speed_fraction"] = sys->plant().PeakSpeedFraction();
   j["saturated"] = sys->plant().Saturated();
-  j["rho_estimate_mm"] = st.rls.rho_mm;
+  j["rho_estimate_mm"] = st.fulcrum.rho_mm;
   j["rho_true_mm"] = tr.rho_mm;
   json faults = json::array();
   FaultList(sys->master().faults(), "", &faults);
@@ -584,7 +597,9 @@ RunResult RunScenario(const Scenario& s, const RunOptions& o) {
                      {"settle_time_s", m.reached ? json(m.settle_time_s) : json(nullptr)},
                      {"kind", m.beta_move ? "beta" : m.alpha_move ? "alpha" : "other"},
                      {"max_alpha_dev_deg", m.max_alpha_dev_deg},
-                     {"max_beta_dev_deg", m.max_beta_dev_deg}});
+                     {"max_beta_dev_deg", m.max_beta_dev_deg},
+                     {"tau_s", m.tau_s},
+                     {"rho_error_end_mm", m.rho_error_end_mm < 0.0 ? json(nullptr) : json(m.rho_error_end_mm)}});
   }
   j["moves"] = moves;
   j["all_moves_reached"] = r.metrics.AllMovesReached();

@@ -323,7 +323,7 @@ int KinErm(int argc, char** argv) {
         br.push_back((s.axis[erm::kBeta].pi.output + beta_offset) / kDeg);
         bm.push_back(s.beta_measured / kDeg);
         am.push_back(s.alpha_measured / kDeg);
-        re.push_back(s.rls.rho_mm);
+        re.push_back(s.fulcrum.rho_mm);
         rt.push_back(erm::Norm(erm::Sub(erm::WristCentre(robot, q), fulcrum)));
       }
     }

@@ -106,7 +106,7 @@ TEST(ErmScenarios, TwentyRandomPlacements) {
   LONGS_EQUAL(20, reached);
 }
 
-// Regressions of the rho estimator (firmware/erm/erm_rls.cpp).  Both used to latch
+// Regressions of the rho estimator (firmware/erm/erm_fulcrum.cpp).  Both used to latch
 // kRhoEstimateOutOfRange: after reacquire_after outliers the estimator accepted the regression
 // of a window that started before the fulcrum moved (a bump; or breathing moving the fulcrum
 // inside the window as fast as the wrist), and the estimate jumped to a bound.  It now drops

@@ -110,7 +110,7 @@ TEST(ErmController, Fig14AltitudeMoveWithRhoOff50mm) {
     Rig r;
     r.Setup(rho_true);
     const float alpha0 = r.Alpha();
-    const float rho_meas0 = r.Axis(erm::kRho).measured;
+    const double rho_true0 = r.plant.TrueRho();
     r.Send(ErmCommand::Absolute(alpha0, -43.1F * kDegF, r.Axis(erm::kRho).target));
     DOUBLES_EQUAL(0.6, r.ctl->state().tau_s, 1e-6);  // eq. 13 gives < 0.6 s: the floor
     DOUBLES_EQUAL(0.06, r.ctl->state().pi_period_s, 1e-6);
@@ -118,7 +118,8 @@ TEST(ErmController, Fig14AltitudeMoveWithRhoOff50mm) {
     for (int k = 0; k < 4000; ++k) {
       r.Run(1);
       max_alpha_dev = std::fmax(max_alpha_dev, std::fabs(r.Alpha() - alpha0));
-      max_rho_dev = std::fmax(max_rho_dev, std::fabs(r.Axis(erm::kRho).measured - rho_meas0));
+      // On the truth: the depth the optic really has, not the estimate's label for it.
+      max_rho_dev = std::fmax(max_rho_dev, static_cast<float>(std::fabs(r.plant.TrueRho() - rho_true0)));
     }
     CHECK(!r.faults.Any());
     // Target reached (3 s profile + settling) despite the 50 mm error, alpha held (Fig. 15: 0.6 deg).
@@ -127,7 +128,7 @@ TEST(ErmController, Fig14AltitudeMoveWithRhoOff50mm) {
     DOUBLES_EQUAL(alpha0, r.Alpha(), 0.02F * kDegF);
     CHECK(max_rho_dev < 1.0F);
     // The estimate found the true outer distance (it changes a little along the move, eq. 4).
-    DOUBLES_EQUAL(r.plant.TrueRho(), r.ctl->state().rls.rho_mm, 1.0);
+    DOUBLES_EQUAL(r.plant.TrueRho(), r.ctl->state().fulcrum.rho_mm, 1.0);
     LONGS_EQUAL(0, r.ctl->state().saturation_warnings);
   }
 }
@@ -139,8 +140,8 @@ TEST(ErmController, DeadbeatOnceTheEstimateHasConverged) {
   rig.Setup(240.0);
   rig.Send(ErmCommand::Absolute(rig.Alpha(), -44.0F * kDegF, rig.Axis(erm::kRho).target));
   rig.Run(3500);
-  DOUBLES_EQUAL(240.0, rig.ctl->state().rls.rho_mm, 1.0);
-  const float g = rig.ctl->state().rho_plan_mm / rig.ctl->state().rls.rho_mm;
+  DOUBLES_EQUAL(240.0, rig.ctl->state().fulcrum.rho_mm, 1.0);
+  const float g = rig.ctl->state().rho_plan_mm / rig.ctl->state().fulcrum.rho_mm;
   const erm::CharPoly2 p = erm::ClosedLoopCharPoly(rig.ctl->state().a_pi, g, rig.Axis(erm::kBeta).gains);
   DOUBLES_EQUAL(0.0, p.c1, 1e-4);
   DOUBLES_EQUAL(0.0, p.c0, 1e-4);
@@ -171,6 +172,16 @@ TEST(ErmController, EachVoiceWordMovesItsVariableOnly) {
     for (const char* word : {c.en, c.es}) {
       Rig r;
       r.Setup(200.0);
+      // An uncertain depth refuses "in" (the tip may be deeper than estimated); a small move
+      // teaches the depth first.
+      if (c.axis == erm::kRho && c.sign < 0) {
+        r.Send(ErmCommand::Voice(word));
+        CHECK(r.ctl->state().last_command_result == fw::Fault::kInsertionLimit);
+      }
+      r.Send(ErmCommand::Absolute(r.Alpha(), r.Beta() + 2.0F * kDegF, r.Axis(erm::kRho).target));
+      r.Run(4000);
+      r.Send(ErmCommand::Absolute(r.Alpha(), r.Beta() - 2.0F * kDegF, r.Axis(erm::kRho).target));
+      r.Run(4000);
       const float v0[3] = {r.Alpha(), r.Beta(), r.Axis(erm::kRho).measured};
       const float lever = 400.0F - v0[2];  // tip past the fulcrum, estimated
       const float expect[3] = {10.0F / (lever * std::fabs(std::sin(v0[1]))), 10.0F / lever, 10.0F};
@@ -411,7 +422,7 @@ TEST(ErmController, ToleratesServoLagAndWristQuantisation) {
     DOUBLES_EQUAL(b0 + 5.0F * kDegF, r.Beta(), 1.5 * count);
     DOUBLES_EQUAL(a0, r.Alpha(), 1.5 * count);
     CHECK(max_alpha_dev < 0.6F * kDegF);
-    DOUBLES_EQUAL(r.plant.TrueRho(), r.ctl->state().rls.rho_mm, 5.0);
+    DOUBLES_EQUAL(r.plant.TrueRho(), r.ctl->state().fulcrum.rho_mm, 5.0);
   }
 }
 
@@ -552,7 +563,7 @@ TEST(ErmController, PeriodJitterIsAbsorbed) {
 }
 
 TEST(ErmController, ImplausibleRhoEstimateLatches) {
-  rig.config.rls.rho_max_mm = 235.0F;  // the true 260 mm is outside what the estimator may believe
+  rig.config.fulcrum.rho_max_mm = 235.0F;  // the true 260 mm is outside what the estimator may believe
   rig.Setup(260.0);
   rig.Send(ErmCommand::Voice("down"));
   for (int k = 0; k < 4000 && !rig.faults.Any(); ++k) rig.Run(1);

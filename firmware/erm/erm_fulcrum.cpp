@@ -1,0 +1,153 @@
+#include "firmware/erm/erm_fulcrum.hpp"
+
+#include <cmath>
+
+namespace erm {
+
+namespace {
+
+bool FiniteVec(const Vec3<float>& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+
+// Component of v across the unit vector n: P v = v - (v . n) n.
+Vec3<float> AcrossPart(const Vec3<float>& v, const Vec3<float>& n) { return Sub(v, Scale(n, Dot(v, n))); }
+
+}  // namespace
+
+void FulcrumReset(const FulcrumConfig& c, FulcrumState* s, const Vec3<float>& w, const Vec3<float>& n,
+                  float rho0_mm) {
+  *s = FulcrumState{};
+  s->rho_mm = rho0_mm;
+  s->var_mm2 = c.sigma0_along_mm * c.sigma0_along_mm;
+  s->sigma_along_mm = c.sigma0_along_mm;
+  s->f = s->f_hold_mean = FulcrumFromRho(w, n, rho0_mm);
+  s->w_prev = w;
+  s->n_prev = n;
+  s->have_prev = true;
+}
+
+namespace {
+
+void OpenWindow(FulcrumState* s, const Vec3<float>& w, const Vec3<float>& n, const Vec3<float>& n_desired) {
+  s->w_ref = w;
+  s->n_ref = n;
+  s->n_desired_ref = n_desired;
+  s->rho_since_ref_mm = 0.0F;
+  s->window_age_s = 0.0F;
+  s->have_ref = true;
+}
+
+}  // namespace
+
+FulcrumResult FulcrumObserve(const FulcrumConfig& c, FulcrumState* s, const Vec3<float>& w,
+                             const Vec3<float>& n, const Vec3<float>& n_desired, float dt_s,
+                             bool robot_holding) {
+  if (!FiniteVec(w) || !FiniteVec(n) || !FiniteVec(n_desired) || !std::isfinite(dt_s) || !(dt_s > 0.0F)) {
+    ++s->refused;
+    return FulcrumResult::kNotFinite;
+  }
+  if (!s->have_prev) {
+    s->w_prev = w;
+    s->n_prev = n;
+    s->f = s->f_hold_mean = FulcrumFromRho(w, n, s->rho_mm);
+    s->have_prev = true;
+    OpenWindow(s, w, n, n_desired);
+    return FulcrumResult::kFirstSample;
+  }
+  const FulcrumState before = *s;  // restored if the arithmetic breaks down
+  // Time update: rho follows the radial motion since the previous sample.
+  const float drho = Dot(Sub(w, s->w_prev), s->n_prev) + s->rho_mm * (1.0F - Dot(n, s->n_prev));
+  s->rho_mm += drho;
+  s->rho_since_ref_mm += drho;
+  s->var_mm2 += c.drift_mm2_per_s * dt_s;
+  s->window_age_s += dt_s;
+
+  // The fulcrum's motion across the optic since the last sample, as this estimate sees it.
+  const Vec3<float> step = AcrossPart(Sub(FulcrumFromRho(w, n, s->rho_mm), s->f), n);
+  const float step2 = Dot(step, step);
+  const Vec3<float> turn = Scale(AcrossPart(s->n_prev, n), -1.0F);
+  const float sensor = 2.0F * (c.angle_noise_rad * c.angle_noise_rad * s->rho_mm * s->rho_mm +
+                               c.position_noise_mm * c.position_noise_mm);
+  const float expected2 = s->speed_var_mm2_s2 * dt_s * dt_s + s->var_mm2 * Dot(turn, turn) + sensor;
+  const bool jump = step2 > c.gate_sigma * c.gate_sigma * expected2 && step2 > c.jump_floor_mm * c.jump_floor_mm;
+
+  FulcrumResult result = FulcrumResult::kPredicted;
+  if (jump) {
+    // Knocked: this window spans the move; drop it, and allow that the fulcrum moved as far
+    // along the optic as across it.
+    s->var_mm2 += step2;
+    ++s->jumps;
+    OpenWindow(s, w, n, n_desired);
+    result = FulcrumResult::kJump;
+  } else if (!s->have_ref) {
+    OpenWindow(s, w, n, n_desired);
+  } else {
+    const Vec3<float> z = AcrossPart(Sub(n_desired, s->n_desired_ref), n);
+    const float z_norm = Norm(z);
+    if (z_norm >= c.window_turn_rad) {
+      // (*) over the window, with the instrument z.
+      const Vec3<float> y = AcrossPart(Sub(w, s->w_ref), n);
+      const Vec3<float> x = Scale(AcrossPart(s->n_ref, n), -1.0F);
+      const float rho_r = s->rho_mm - s->rho_since_ref_mm;
+      const float zx = Dot(z, x);
+      // Teach only when the optic turned the way it was told (instrument and regressor agree
+      // in direction), so the information only grows.
+      if (zx > 0.5F * z_norm * Norm(x)) {
+        const float h = zx / z_norm;  // effective regressor (rad)
+        const float innovation = Dot(z, Sub(y, Scale(x, rho_r))) / z_norm;  // mm
+        // The patient's motion over the window, and no less than its whole excursion: breathing
+        // is slow against a window, so successive windows of one move see the same breath
+        // (their errors add up, they do not average out).
+        float motion = s->speed_var_mm2_s2 * s->window_age_s * s->window_age_s;
+        const float whole = 2.0F * s->excursion_mm * s->excursion_mm;
+        if (motion < whole) motion = whole;
+        const float sv = h * h * s->var_mm2 + sensor + motion;
+        const float k = s->var_mm2 * h / sv;
+        s->rho_mm += k * innovation;
+        s->var_mm2 *= (1.0F - k * h);
+        s->last_innovation_mm = innovation;
+        ++s->updates;
+        result = FulcrumResult::kUpdated;
+      }
+      OpenWindow(s, w, n, n_desired);
+    } else if (s->window_age_s > c.window_max_s) {
+      OpenWindow(s, w, n, n_desired);  // too little commanded turn for too long: start afresh
+    }
+  }
+  // Speed level and excursion of the patient's fulcrum, while the robot holds (then the line
+  // moves because the fulcrum does).
+  const Vec3<float> f_new = FulcrumFromRho(w, n, s->rho_mm);
+  if (robot_holding) {
+    const float k_m = dt_s / (c.motion_time_constant_s + dt_s);
+    s->speed_var_mm2_s2 += k_m * (step2 / (dt_s * dt_s) - s->speed_var_mm2_s2);
+    s->f_hold_mean = Add(s->f_hold_mean, Scale(Sub(f_new, s->f_hold_mean), k_m));
+  } else {
+    // The robot moves the line: the mean's across part goes with it.
+    s->f_hold_mean = Add(f_new, Scale(n, Dot(Sub(s->f_hold_mean, f_new), n)));
+  }
+  const float dev = Norm(AcrossPart(Sub(f_new, s->f_hold_mean), n));
+  const float decay = std::exp(-dt_s / c.excursion_time_constant_s);
+  s->excursion_mm = dev > s->excursion_mm * decay ? dev : s->excursion_mm * decay;
+
+  // Bounds: plausible range, variance floor and cap.
+  if (s->rho_mm < c.rho_min_mm || s->rho_mm > c.rho_max_mm) {
+    s->rho_mm = s->rho_mm < c.rho_min_mm ? c.rho_min_mm : c.rho_max_mm;
+    ++s->clamps;
+    result = FulcrumResult::kClamped;
+  }
+  const float cap2 = c.sigma_along_max_mm * c.sigma_along_max_mm;
+  if (s->var_mm2 > cap2) s->var_mm2 = cap2;
+  if (s->var_mm2 < 1e-4F) s->var_mm2 = 1e-4F;
+  if (!std::isfinite(s->rho_mm) || !std::isfinite(s->var_mm2) || !std::isfinite(s->speed_var_mm2_s2) ||
+      !FiniteVec(s->f_hold_mean)) {
+    *s = before;
+    ++s->refused;
+    return FulcrumResult::kNotFinite;
+  }
+  s->sigma_along_mm = std::sqrt(s->var_mm2);
+  s->f = f_new;
+  s->w_prev = w;
+  s->n_prev = n;
+  return result;
+}
+
+}  // namespace erm

@@ -1,0 +1,124 @@
+#pragma once
+// Online estimate of the fulcrum (the trocar), for a patient who breathes and a trocar that is
+// knocked (ERM paper, section 3: the outer distance rho is unknown and estimated online;
+// section 6: the robot adapts "to the insertion point and to perturbations such as the
+// patient's breathing").  Replaces the paper's RLS of rho as a static gain, which a moving
+// fulcrum throws across its range.
+//
+// What is measured.  The encoders give the wrist centre W (the arm, eq. 15) and the optic
+// direction n (eq. 14) exactly, up to quantisation.  The optic passes through the fulcrum F,
+// so every sample says: F lies on the line {W + t n}.  Across the line F is known at once (two
+// of its three coordinates); along it, F = W - rho n with rho unknown.  rho becomes observable
+// only when the line turns about F, i.e. when the robot moves the wrist across the optic.
+//
+// Estimator.  The fulcrum is held as F_now = W - rho n: on the present line (exact across
+// the optic, whatever the patient does) at the estimated depth rho along it.  rho is learnt
+// from a window: between its first sample r and the present one k, for a fulcrum that did not
+// move,
+//     y = P (W_k - W_r) = rho_r x,      x = -P n_r,   P = I - n_k n_k^T       (*)
+// (the wrist's motion across the new optic is rho times the optic's turn); a time update
+// rho_k = rho_j + (W_k - W_j) . n_j + rho_j (1 - n_k . n_j) follows in/out motion exactly
+// between samples, so rho_r = rho_k - (the time updates since r).  A window closes (and
+// teaches) once the desired optic has turned window_turn_rad since r, or is dropped after
+// window_max_s: long baselines, so the encoders' quantisation is small against the turn.
+// The patient breaks (*) by dF, the fulcrum's own motion across the optic:  y = rho x + P dF.
+// With the robot holding, the line turns about W (x != 0, y = 0): an ordinary least-squares
+// fit reads that as "the fulcrum sits at the wrist" and runs rho to zero.  So (*) is fitted
+// with an instrumental variable, z = the turn of the *desired* optic direction over the window
+// (what the surgeon commanded, which the patient's breathing does not know about): a scalar
+// Kalman update of rho on the innovation z . (y - rho_r x) / |z|.  A hold (z = 0) teaches
+// nothing, whatever the patient does, and the encoders' noise on x does not bias it.
+// The noise of (*) is the encoders' (sigma_angle rho, sigma_w) plus the fulcrum's own motion
+// over the window, v^2 dt^2 (v^2: the mean squared speed of the fulcrum across the optic,
+// measured while the robot holds), and no less than twice the squared excursion (breathing is
+// slow against a window, so the windows of one move see the same breath and their errors add
+// up): a breathing patient makes each window weigh less instead of biasing the estimate.
+//
+// Uncertainty.  sigma_along, the standard deviation of rho (the fulcrum along the optic), plus
+// the fulcrum's observed excursion (a patient who breathes +-5 mm across the optic may breathe
+// as much along it, which no line shows): depth_margin_mm = k sigma_along + excursion.  The
+// controller checks the insertion limit against rho - depth_margin (the deepest the tip may
+// really be).
+//
+// Safeguards.  A sample whose fulcrum moved across the optic by more than gate_sigma standard
+// deviations of what is expected (a knocked trocar) teaches no rho, restarts the window and
+// widens sigma_along by the jump (the fulcrum may have moved as far along the optic, which no
+// line shows); F_now follows the new line at once.  Only windows where the optic turned the
+// way it was told (z . x > 0) teach.  rho is kept inside [rho_min, rho_max] (counted);
+// sigma_along is capped at sigma_along_max.  Non-finite inputs are refused and change nothing.
+#include <cstdint>
+
+#include "firmware/erm/erm_kinematics.hpp"
+
+namespace erm {
+
+struct FulcrumConfig {
+  float sigma0_along_mm = 60.0F;     // first estimate's standard deviation along the optic
+  float drift_mm2_per_s = 0.02F;     // random walk of the fulcrum along the optic (variance growth)
+  float angle_noise_rad = 0.0006F;   // direction noise: 4096-count wrist encoders (1.53 mrad / sqrt 12) + arm
+  float position_noise_mm = 0.05F;   // wrist-centre noise (arm encoders, servo ripple)
+  float motion_time_constant_s = 3.0F;  // memory of the fulcrum's speed level
+  float gate_sigma = 6.0F;           // across motion beyond this many sigmas: a jump of the fulcrum
+  float jump_floor_mm = 1.5F;        // ... and beyond this size
+  float window_turn_rad = 0.01F;     // desired turn that closes a window (0.57 deg)
+  float window_max_s = 2.0F;         // a window older than this is dropped
+  float sigma_along_max_mm = 80.0F;  // cap on the along-axis standard deviation
+  float excursion_time_constant_s = 10.0F;  // decay of the observed excursion envelope
+  float margin_sigmas = 2.0F;        // depth margin = margin_sigmas * sigma_along + excursion
+  float rho_min_mm = 40.0F;          // plausible outer distances; outside: clamped
+  float rho_max_mm = 450.0F;
+};
+
+enum class FulcrumResult : uint8_t {
+  kFirstSample, // no pair yet
+  kPredicted,   // time update only (the window is still open, or nothing was commanded)
+  kUpdated,     // rho learnt from this pair
+  kJump,        // the fulcrum jumped across the optic: rho not taught, sigma widened
+  kClamped,     // rho left the plausible range and was put back
+  kNotFinite,   // input NaN/inf: refused, nothing changed
+};
+
+struct FulcrumState {
+  float rho_mm = 0.0F;         // outer distance W -> F along the optic (the fulcrum's depth)
+  float var_mm2 = 0.0F;        // its variance
+  float sigma_along_mm = 0.0F; // sqrt(var)
+  float speed_var_mm2_s2 = 0.0F;  // mean squared speed of the fulcrum across the optic (holding)
+  float excursion_mm = 0.0F;   // envelope of the fulcrum's observed excursion across the optic
+  Vec3<float> f;               // F_now at the last sample (mm)
+  Vec3<float> f_hold_mean;     // slow mean of F_now while holding (excursion)
+  Vec3<float> w_prev, n_prev;          // last sample (time update, motion)
+  Vec3<float> w_ref, n_ref, n_desired_ref;  // window start
+  float rho_since_ref_mm = 0.0F;       // time updates since the window start
+  float window_age_s = 0.0F;
+  bool have_prev = false;
+  bool have_ref = false;               // a window is open (needs a desired direction)
+  float last_innovation_mm = 0.0F;
+  uint32_t updates = 0;
+  uint32_t jumps = 0;
+  uint32_t clamps = 0;
+  uint32_t refused = 0;
+};
+
+// Starts at rho0 (the first guess) on the line of the first sample.
+void FulcrumReset(const FulcrumConfig& c, FulcrumState* s, const Vec3<float>& w, const Vec3<float>& n,
+                  float rho0_mm);
+
+// One sample dt seconds after the previous: measured wrist centre (mm), optic direction (unit),
+// the desired optic direction (unit: the instrument; the controller's commanded trajectory,
+// never a measurement), and whether the robot holds (the line's motion is then the patient's).
+FulcrumResult FulcrumObserve(const FulcrumConfig& c, FulcrumState* s, const Vec3<float>& w,
+                             const Vec3<float>& n, const Vec3<float>& n_desired, float dt_s,
+                             bool robot_holding);
+
+// The fulcrum on the current line: W - rho n.
+inline Vec3<float> FulcrumNow(const FulcrumState& s, const Vec3<float>& w, const Vec3<float>& n) {
+  return FulcrumFromRho(w, n, s.rho_mm);
+}
+
+// How much shallower than the estimate the fulcrum may really be (mm): the tip may be this much
+// deeper than the estimate says.
+inline float FulcrumDepthMargin(const FulcrumConfig& c, const FulcrumState& s) {
+  return c.margin_sigmas * s.sigma_along_mm + s.excursion_mm;
+}
+
+}  // namespace erm

@@ -1,0 +1,274 @@
+// Fulcrum estimator (firmware/erm/erm_fulcrum.hpp) against ground truth: a scene in double
+// precision that puts the optic through a true fulcrum (still, breathing, knocked) and reads
+// the wrist the way the robot does, with 4096-count wrist encoders (the direction is
+// quantised in theta4 and theta5, eq. 14).
+#include <cmath>
+
+#include "CppUTest/TestHarness.h"
+#include "firmware/erm/erm_fulcrum.hpp"
+
+using erm::Vec3;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = kPi / 180.0;
+constexpr double kT = 0.06;  // PI period at tau = 0.6 s
+
+double Quantise(double angle, int counts) {
+  const double step = 2.0 * kPi / counts;
+  return std::round(angle / step) * step;
+}
+
+struct Scene {
+  Vec3<double> fulcrum0{650.0, 20.0, 150.0};
+  Vec3<double> breath_dir{0.0, 0.0, 1.0};
+  double breath_amp_mm = 0.0;
+  double breath_period_s = 4.0;
+  Vec3<double> jump{0.0, 0.0, 0.0};
+  double jump_time_s = 1e9;
+  int counts = 4096;  // 0: exact direction
+
+  Vec3<double> Fulcrum(double t) const {
+    Vec3<double> f = fulcrum0;
+    if (breath_amp_mm > 0.0) f = erm::Add(f, erm::Scale(breath_dir, breath_amp_mm * std::sin(2.0 * kPi * t / breath_period_s)));
+    if (t >= jump_time_s) f = erm::Add(f, jump);
+    return f;
+  }
+  // The robot puts the wrist centre w; the optic through the true fulcrum at t gives n, read
+  // through the encoders.
+  void Read(double t, const Vec3<double>& w, Vec3<float>* wf, Vec3<float>* nf) const {
+    const erm::Spherical<double> s = erm::SphericalFromVector(erm::Sub(w, Fulcrum(t)));
+    double a = s.alpha_rad, b = s.beta_rad;
+    if (counts > 0) {
+      a = Quantise(a, counts);
+      b = Quantise(b, counts);
+    }
+    const Vec3<double> n = erm::OpticDirection(a, b);
+    *wf = {static_cast<float>(w.x), static_cast<float>(w.y), static_cast<float>(w.z)};
+    *nf = {static_cast<float>(n.x), static_cast<float>(n.y), static_cast<float>(n.z)};
+  }
+  // Wrist centre that puts the optic at (alpha, beta) about the fulcrum at t, rho from where
+  // the fulcrum started: what a perfect controller commands, following the fulcrum across the
+  // optic (observable) and not along it (not).
+  Vec3<double> WristFor(double t, double alpha, double beta, double rho) const {
+    const Vec3<double> n = erm::OpticDirection(alpha, beta);
+    Vec3<double> d = erm::Sub(Fulcrum(t), Fulcrum(0.0));
+    d = erm::Sub(d, erm::Scale(n, erm::Dot(d, n)));
+    return erm::Add(erm::Add(Fulcrum(0.0), d), erm::Scale(n, rho));
+  }
+};
+
+// Along-optic and across-optic errors of the estimate against the true fulcrum.
+struct Errors {
+  double along, across;
+};
+Errors ErrorsOf(const erm::FulcrumState& s, const Vec3<double>& truth, const Vec3<float>& n) {
+  const Vec3<double> e{s.f.x - truth.x, s.f.y - truth.y, s.f.z - truth.z};
+  const Vec3<double> nd{n.x, n.y, n.z};
+  const double along = erm::Dot(e, nd);
+  const Vec3<double> across = erm::Sub(e, erm::Scale(nd, along));
+  return {along, erm::Norm(across)};
+}
+
+}  // namespace
+
+TEST_GROUP(ErmFulcrum) {
+  erm::FulcrumConfig cfg;
+  erm::FulcrumState st;
+  Scene scene;
+  Vec3<float> w, n;
+
+  // Holds the optic at (alpha, beta, rho) about the true fulcrum for `seconds`, perfect tracking.
+  void Hold(double* t, double seconds, double alpha, double beta, double rho, bool track = true) {
+    const Vec3<double> w_fixed = scene.WristFor(*t, alpha, beta, rho);
+    const int k_end = static_cast<int>(std::lround(seconds / kT));
+    for (int k = 0; k < k_end; ++k) {
+      *t += kT;
+      scene.Read(*t, track ? scene.WristFor(*t, alpha, beta, rho) : w_fixed, &w, &n);
+      erm::FulcrumObserve(cfg, &st, w, n, Desired(alpha, beta), static_cast<float>(kT), true);
+    }
+  }
+  // Moves the optic from (a0, b0) to (a1, b1) in `seconds` (smooth), perfect tracking.
+  void Move(double* t, double seconds, double a0, double b0, double a1, double b1, double rho) {
+    const int k_end = static_cast<int>(std::lround(seconds / kT));
+    for (int k = 1; k <= k_end; ++k) {
+      *t += kT;
+      const double u = 0.5 - 0.5 * std::cos(kPi * k / k_end);
+      const double a = a0 + (a1 - a0) * u, b = b0 + (b1 - b0) * u;
+      scene.Read(*t, scene.WristFor(*t, a, b, rho), &w, &n);
+      erm::FulcrumObserve(cfg, &st, w, n, Desired(a, b), static_cast<float>(kT), false);
+    }
+  }
+  static Vec3<float> Desired(double alpha, double beta) {
+    const Vec3<double> d = erm::OpticDirection(alpha, beta);
+    return {static_cast<float>(d.x), static_cast<float>(d.y), static_cast<float>(d.z)};
+  }
+  void Start(double t, double alpha, double beta, double rho, double first_error_mm) {
+    scene.Read(t, scene.WristFor(t, alpha, beta, rho), &w, &n);
+    erm::FulcrumReset(cfg, &st, w, n, static_cast<float>(rho + first_error_mm));
+  }
+};
+
+TEST(ErmFulcrum, StillPatientAFig14MoveFindsTheFulcrumFromAFarFirstGuess) {
+  for (double err : {-60.0, -30.0, 30.0, 60.0, 90.0}) {
+    double t = 0.0;
+    Start(t, 0.0, -48.1 * kDeg, 200.0, err);
+    DOUBLES_EQUAL(200.0 + err, st.rho_mm, 0.5);  // starts where it was told
+    Hold(&t, 1.0, 0.0, -48.1 * kDeg, 200.0);
+    CHECK(std::fabs(st.rho_mm - 200.0) > 0.5 * std::fabs(err));  // holding teaches nothing
+    Move(&t, 3.0, 0.0, -48.1 * kDeg, 0.0, -43.1 * kDeg, 200.0);
+    const Errors e = ErrorsOf(st, scene.Fulcrum(t), n);
+    DOUBLES_EQUAL(0.0, e.along, 2.0);   // the campaign's bound after a move on a still patient
+    DOUBLES_EQUAL(0.0, e.across, 0.3);
+    CHECK(st.sigma_along_mm < 8.0F);
+    CHECK(st.sigma_along_mm > std::fabs(e.along) / 2.0);  // the uncertainty covers the error
+  }
+}
+
+TEST(ErmFulcrum, HoldingStillGrowsNoConfidenceAndNoDrift) {
+  double t = 0.0;
+  Start(t, 0.3, -40.0 * kDeg, 180.0, 25.0);
+  const float sigma0 = st.sigma_along_mm;
+  Hold(&t, 30.0, 0.3, -40.0 * kDeg, 180.0);
+  DOUBLES_EQUAL(205.0, st.rho_mm, 1.0);  // a line alone says nothing along itself
+  CHECK(st.sigma_along_mm >= sigma0 * 0.99F);
+  DOUBLES_EQUAL(0.0, ErrorsOf(st, scene.Fulcrum(t), n).across, 0.3);
+}
+
+TEST(ErmFulcrum, BreathingWhileHoldingIsFollowedAcrossTheOpticAndNeverThrowsTheDepth) {
+  // The robot holds the wrist still (worst case: no tracking) while the patient breathes
+  // +-10 mm: every line turns about W, which looks like rho -> 0 to a naive fit.
+  for (double amp : {2.0, 5.0, 10.0}) {
+    for (double period : {2.0, 4.0, 8.0}) {
+      scene = Scene{};
+      scene.breath_amp_mm = amp;
+      scene.breath_period_s = period;
+      double t = 0.0;
+      Start(t, 0.0, -48.1 * kDeg, 200.0, 0.0);
+      double worst_across = 0.0;
+      const Vec3<double> w_fixed = scene.WristFor(0.0, 0.0, -48.1 * kDeg, 200.0);
+      for (int k = 0; k < 500; ++k) {  // 30 s
+        t += kT;
+        scene.Read(t, w_fixed, &w, &n);
+        erm::FulcrumObserve(cfg, &st, w, n, Desired(0.0, -48.1 * kDeg), static_cast<float>(kT), true);
+        // What the controller uses: F_now on the present line.
+        const Vec3<float> fn = erm::FulcrumNow(st, w, n);
+        const Vec3<double> truth = scene.Fulcrum(t);
+        const Vec3<double> e{fn.x - truth.x, fn.y - truth.y, fn.z - truth.z};
+        const Vec3<double> nd{n.x, n.y, n.z};
+        const double across = erm::Norm(erm::Sub(e, erm::Scale(nd, erm::Dot(e, nd))));
+        if (k > 0 && across > worst_across) worst_across = across;
+      }
+      // Along the optic the breathing is unobservable (amp cos 48 deg); the estimate must stay
+      // within it, not run to a bound.
+      const double along_amp = amp * std::cos(48.1 * kDeg);
+      CHECK_TRUE(std::fabs(st.rho_mm - 200.0) <= along_amp + 3.0);
+      CHECK_TRUE(worst_across < 0.6);  // across: exact at every sample (quantisation only)
+      CHECK_EQUAL(0u, st.clamps);
+      // The margin covers the breathing the lines show.
+      CHECK_TRUE(erm::FulcrumDepthMargin(cfg, st) >= 0.8 * amp * std::sin(48.1 * kDeg));
+    }
+  }
+}
+
+TEST(ErmFulcrum, BreathingDuringAMoveSlowsLearningButNeverThrowsTheEstimate) {
+  for (double amp : {2.0, 5.0, 10.0}) {
+    for (double err : {-60.0, 0.0, 60.0}) {
+      scene = Scene{};
+      scene.breath_amp_mm = amp;
+      scene.breath_period_s = 4.0;
+      double t = 0.0;
+      Start(t, 0.0, -48.1 * kDeg, 200.0, err);
+      Hold(&t, 4.0, 0.0, -48.1 * kDeg, 200.0);  // the robot tracks; the estimator learns the motion level
+      Move(&t, 3.0, 0.0, -48.1 * kDeg, 0.0, -43.1 * kDeg, 200.0);
+      const Errors e = ErrorsOf(st, scene.Fulcrum(t), n);
+      // One move cannot tell a breath from a wrong depth: the estimate may move, but the
+      // uncertainty it reports covers where the fulcrum is (plus the unobservable breath along
+      // the optic), and it is never thrown to a bound.
+      CHECK_TRUE(std::fabs(e.along) <= 2.0 * st.sigma_along_mm + amp);
+      CHECK_TRUE(st.sigma_along_mm > 20.0F);
+      CHECK_EQUAL(0u, st.clamps);
+      CHECK_TRUE(st.rho_mm > 100.0F && st.rho_mm < 300.0F);
+    }
+  }
+}
+
+TEST(ErmFulcrum, KnockedTrocarIsTakenAtOnceAcrossTheOpticAndWidensTheDepthUncertainty) {
+  for (double mm : {3.0, 8.0, 15.0}) {
+    scene = Scene{};
+    scene.jump = {0.0, mm, -0.3 * mm};
+    scene.jump_time_s = 2.0;
+    double t = 0.0;
+    Start(t, 0.0, -48.1 * kDeg, 200.0, 20.0);
+    Move(&t, 1.5, 0.0, -48.1 * kDeg, 0.2, -44.0 * kDeg, 200.0);  // learn first
+    const float sigma_before = st.sigma_along_mm;
+    // The robot holds the wrist still through the knock.
+    const Vec3<double> w_fixed = scene.WristFor(t, 0.2, -44.0 * kDeg, 200.0);
+    for (int k = 0; k < 20; ++k) {
+      t += kT;
+      scene.Read(t, w_fixed, &w, &n);
+      erm::FulcrumObserve(cfg, &st, w, n, Desired(0.2, -44.0 * kDeg), static_cast<float>(kT), true);
+    }
+    const Errors e = ErrorsOf(st, scene.Fulcrum(t), n);
+    CHECK_TRUE(e.across < 0.6);
+    CHECK_TRUE(st.jumps >= 1u);
+    CHECK_TRUE(st.sigma_along_mm > sigma_before);
+    CHECK_TRUE(std::fabs(e.along) < mm + 3.0);
+  }
+}
+
+TEST(ErmFulcrum, PoorExcitationTeachesLittle) {
+  // A 0.1 deg turn with a 50 mm first error: the estimate may move, but not past the truth
+  // and not far.
+  double t = 0.0;
+  Start(t, 0.0, -48.1 * kDeg, 200.0, 50.0);
+  Move(&t, 1.0, 0.0, -48.1 * kDeg, 0.0, -48.0 * kDeg, 200.0);
+  CHECK_TRUE(st.rho_mm > 200.0F);
+  CHECK_TRUE(st.rho_mm <= 251.0F);
+  CHECK_TRUE(st.sigma_along_mm > 10.0F);  // and says it does not know
+}
+
+TEST(ErmFulcrum, NoisyEncodersStillConvergeOverAnAlphaMove) {
+  scene.counts = 4096;
+  double t = 0.0;
+  Start(t, -0.3, -35.0 * kDeg, 170.0, -40.0);
+  Move(&t, 3.0, -0.3, -35.0 * kDeg, 0.5, -35.0 * kDeg, 170.0);
+  const Errors e = ErrorsOf(st, scene.Fulcrum(t), n);
+  DOUBLES_EQUAL(0.0, e.along, 2.0);
+  DOUBLES_EQUAL(0.0, e.across, 0.3);
+}
+
+TEST(ErmFulcrum, RefusesNonFiniteInputAndChangesNothing) {
+  double t = 0.0;
+  Start(t, 0.0, -48.1 * kDeg, 200.0, 10.0);
+  const erm::FulcrumState before = st;
+  const float nan = std::nanf("");
+  CHECK(erm::FulcrumObserve(cfg, &st, Vec3<float>{nan, 0.0F, 0.0F}, n, n, 0.06F, true) == erm::FulcrumResult::kNotFinite);
+  CHECK(erm::FulcrumObserve(cfg, &st, w, Vec3<float>{0.0F, nan, 1.0F}, n, 0.06F, true) == erm::FulcrumResult::kNotFinite);
+  CHECK(erm::FulcrumObserve(cfg, &st, w, n, n, 0.0F, true) == erm::FulcrumResult::kNotFinite);
+  CHECK_EQUAL(3u, st.refused);
+  DOUBLES_EQUAL(before.rho_mm, st.rho_mm, 0.0);
+  DOUBLES_EQUAL(before.f.x, st.f.x, 0.0);
+  DOUBLES_EQUAL(before.var_mm2, st.var_mm2, 0.0);
+}
+
+TEST(ErmFulcrum, RhoStaysInsideItsPlausibleRange) {
+  // Lines that all cross near W (a fulcrum that seems to sit at the wrist) pull rho down; the
+  // range holds it and counts.
+  double t = 0.0;
+  cfg.gate_sigma = 1e6F;  // no jump gate: the range must hold alone
+  Start(t, 0.0, -48.1 * kDeg, 60.0, 0.0);
+  const Vec3<double> w_fixed = scene.WristFor(0.0, 0.0, -48.1 * kDeg, 60.0);
+  for (int k = 0; k < 50; ++k) {
+    t += kT;
+    // The optic swings about W (as if the fulcrum were at W), and the instrument agrees (it
+    // is the measured direction here): nothing but the range stops rho.
+    const Vec3<double> nd = erm::OpticDirection(0.3 * std::sin(k * 0.3), (-48.1 + 10.0 * std::sin(k * 0.2)) * kDeg);
+    w = {static_cast<float>(w_fixed.x), static_cast<float>(w_fixed.y), static_cast<float>(w_fixed.z)};
+    n = {static_cast<float>(nd.x), static_cast<float>(nd.y), static_cast<float>(nd.z)};
+    erm::FulcrumObserve(cfg, &st, w, n, n, static_cast<float>(kT), false);
+    CHECK_TRUE(st.rho_mm >= cfg.rho_min_mm);
+  }
+  CHECK_TRUE(st.clamps > 0u);
+}
