@@ -610,8 +610,12 @@ void ErmMasterNode::RunController() {
     last_result_ = st.last_command_result;
   }
   command_count_ = 0;
-  // Master-side insertion check on the measured depth (targets are checked by the controller).
-  if (st.mode != erm::ErmMode::kUninitialised) {
+  // Master-side insertion check on the measured depth (targets are checked by the controller
+  // against the estimate's margin).  Only a confident estimate can latch it: an uncertain one
+  // past the limit is a first guess, not a measurement, and the controller already refuses
+  // every deeper move while it is uncertain.
+  if (st.mode != erm::ErmMode::kUninitialised &&
+      st.fulcrum.sigma_along_mm < config_.controller.confident_sigma_mm) {
     const float depth = config_.controller.robot.optic_length_mm - st.axis[erm::kRho].measured;
     if (depth > config_.controller.robot.max_insertion_mm + config_.insertion_margin_mm) {
       Latch(fw::Fault::kInsertionLimit);

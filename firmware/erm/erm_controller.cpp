@@ -51,7 +51,9 @@ bool ErmController::Init() {
        f.angle_noise_rad >= 0.0F && f.position_noise_mm > 0.0F && f.motion_time_constant_s > 0.0F &&
        f.jump_floor_mm >= 0.0F && f.gate_sigma > 0.0F && f.sigma_along_max_mm >= f.sigma0_along_mm &&
        f.excursion_time_constant_s > 0.0F && f.margin_sigmas >= 0.0F && c.correction_speed_fraction > 0.0F &&
-       c.correction_speed_fraction <= 1.0F && c.max_tracking_error_rad > 0.0F && c.max_following_error_mm > 0.0F;
+       c.correction_speed_fraction <= 1.0F && c.max_tracking_error_rad > 0.0F && c.max_following_error_mm > 0.0F &&
+       c.acquire_turn_rad > 0.0F && c.acquire_period_s > 0.0F && c.acquire_cycles >= 1 &&
+       c.acquire_speed_fraction > 0.0F && c.acquire_speed_fraction <= 1.0F && c.acquire_sigma_floor_mm > 0.0F;
   config_ok_ = ok;
   state_ = ErmControllerState{};
   if (!ok) {
@@ -169,6 +171,41 @@ void ErmController::InitialiseFrom(const ErmInputs& in) {
   s.setpoint_rate = ArmJoints<float>{};
   s.mode = ErmMode::kHold;
   SetTau(config_.tau_floor_s, config_.control_period_s, true);
+  s.acquire_pending = config_.acquire_at_start && s.fulcrum.sigma_along_mm > config_.acquire_sigma_mm;
+  s.hold_time_s = 0.0F;
+}
+
+// The acquisition wiggle: alpha = alpha0 + A sin(2 pi t / P) sin^2(pi t / D), D = cycles P.
+void ErmController::StartAcquisition(const Vec3<float>& w, const Vec3<float>& n) {
+  ErmControllerState& s = state_;
+  const ErmControllerConfig& c = config_;
+  s.acquire_pending = false;
+  if (s.fulcrum.excursion_mm > c.acquire_max_excursion_mm) return;
+  float sb = std::fabs(std::sin(s.axis[kBeta].desired));
+  if (sb < 0.05F) return;  // optic near vertical: alpha turns nothing
+  float amp = c.acquire_turn_rad / sb;
+  if (amp > 2.0F * kDegToRad) amp = 2.0F * kDegToRad;
+  // Peak wrist speed A |sin b| rho_hi 2 pi / P within the cap, rho_hi the deepest plausible.
+  const float rho_hi = s.fulcrum.rho_mm + 2.0F * s.fulcrum.sigma_along_mm;
+  const float speed = amp * sb * rho_hi * 2.0F * kPi / c.acquire_period_s;
+  const float cap = c.acquire_speed_fraction * workspace_.v_max_mm_s;
+  if (speed > cap) amp *= cap / speed;
+  s.acquire_alpha0 = s.axis[kAlpha].desired;
+  s.acquire_amp_rad = amp;
+  s.acquire_time_s = 0.0F;
+  s.mode = ErmMode::kAcquire;
+  ++s.acquisitions;
+  FulcrumLockInBegin(&s.lockin, w, n, OpticDirection(s.axis[kAlpha].desired, s.axis[kBeta].desired));
+}
+
+void ErmController::EndAcquisition(bool completed) {
+  ErmControllerState& s = state_;
+  s.acquired = completed && FulcrumLockInEnd(config_.fulcrum, &s.lockin, &s.fulcrum, config_.acquire_sigma_floor_mm);
+  s.lockin.active = false;
+  if (s.mode == ErmMode::kAcquire) {
+    s.axis[kAlpha].desired = s.axis[kAlpha].target = s.axis[kAlpha].profile_start = s.acquire_alpha0;
+    s.mode = ErmMode::kHold;
+  }
 }
 
 // Re-plan about the latest fulcrum estimate without moving the setpoints (see header).
@@ -298,6 +335,15 @@ void ErmController::StopMotion() {
 
 void ErmController::HandleCommand(const ErmCommand& c, const ErmInputs& in, float dt) {
   ErmControllerState& s = state_;
+  // The surgeon comes first: any command but a preset save ends the acquisition where it is
+  // (or cancels the one still due).
+  if (c.type != CommandType::kNone && c.type != CommandType::kPresetSave) {
+    s.acquire_pending = false;
+    if (s.mode == ErmMode::kAcquire) {
+      s.lockin.active = false;
+      StopMotion();
+    }
+  }
   switch (c.type) {
     case CommandType::kNone:
       return;
@@ -413,6 +459,20 @@ void ErmController::HandleCommand(const ErmCommand& c, const ErmInputs& in, floa
 
 void ErmController::AdvanceDesired(float dt) {
   ErmControllerState& s = state_;
+  if (s.mode == ErmMode::kAcquire) {
+    s.acquire_time_s += dt;
+    const float duration = config_.acquire_period_s * static_cast<float>(config_.acquire_cycles);
+    if (s.acquire_time_s >= duration) {
+      EndAcquisition(true);
+      return;
+    }
+    const float env = std::sin(kPi * s.acquire_time_s / duration);
+    AxisState& a = s.axis[kAlpha];
+    a.desired = s.acquire_alpha0 +
+                s.acquire_amp_rad * env * env * std::sin(2.0F * kPi * s.acquire_time_s / config_.acquire_period_s);
+    a.target = a.profile_start = s.acquire_alpha0;
+    return;
+  }
   if (s.mode == ErmMode::kProfile) {
     s.profile_time_s += dt;
     const float u = Trapezoid(s.profile_time_s, s.profile_duration_s,
@@ -468,6 +528,16 @@ void ErmController::PiSample(const ErmInputs& in) {
   if (fr == FulcrumResult::kClamped && s.fulcrum.sigma_along_mm < config_.confident_sigma_mm) {
     Latch(fw::Fault::kRhoEstimateOutOfRange);
     return;
+  }
+  if (s.mode == ErmMode::kAcquire) {
+    const float duration = config_.acquire_period_s * static_cast<float>(config_.acquire_cycles);
+    const float hann = std::sin(kPi * s.acquire_time_s / duration);
+    FulcrumLockInSample(&s.lockin, w, n, n_desired, hann * hann, s.fulcrum.last_time_update_mm);
+  }
+  // The acquisition, once the patient's motion level is known, and only on a still patient
+  // (and never past its end: a mid-move fulcrum reaches the lock-in only through a command).
+  if (s.acquire_pending && s.mode == ErmMode::kHold && s.hold_time_s >= config_.acquire_delay_s) {
+    StartAcquisition(w, n);
   }
   // Follow the fulcrum: the plan about the fresh estimate on the present line.
   ReplanAbout(w, n);
@@ -632,6 +702,7 @@ ErmOutputs ErmController::Step(const ErmInputs& in, float dt) {
   // different SYNC rate) gets new constants; jitter below that is absorbed.
   if (std::fabs(dt - s.dt_s) > 0.01F * s.dt_s) SetTau(s.tau_s, dt, false);
   s.since_pi_s += dt;
+  s.hold_time_s = s.mode == ErmMode::kHold ? s.hold_time_s + dt : 0.0F;
 
   s.alpha_measured = AlphaFromEncoders(q.theta2_rad, q.theta3_rad, in.theta4_rad);  // ERM eq. 14
   s.beta_measured = BetaFromEncoders(in.theta5_rad);                              // ERM eq. 14

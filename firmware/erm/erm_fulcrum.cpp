@@ -58,6 +58,7 @@ FulcrumResult FulcrumObserve(const FulcrumConfig& c, FulcrumState* s, const Vec3
   const float drho = Dot(Sub(w, s->w_prev), s->n_prev) + s->rho_mm * (1.0F - Dot(n, s->n_prev));
   s->rho_mm += drho;
   s->rho_since_ref_mm += drho;
+  s->last_time_update_mm = drho;
   s->var_mm2 += c.drift_mm2_per_s * dt_s;
   s->window_age_s += dt_s;
 
@@ -148,6 +149,54 @@ FulcrumResult FulcrumObserve(const FulcrumConfig& c, FulcrumState* s, const Vec3
   s->w_prev = w;
   s->n_prev = n;
   return result;
+}
+
+void FulcrumLockInBegin(FulcrumLockIn* l, const Vec3<float>& w, const Vec3<float>& n,
+                        const Vec3<float>& n_desired) {
+  *l = FulcrumLockIn{};
+  l->active = true;
+  l->w0 = w;
+  l->n0 = n;
+  l->nd0 = n_desired;
+}
+
+void FulcrumLockInSample(FulcrumLockIn* l, const Vec3<float>& w, const Vec3<float>& n,
+                         const Vec3<float>& n_desired, float weight, float rho_step_mm) {
+  if (!l->active || !FiniteVec(w) || !FiniteVec(n) || !FiniteVec(n_desired) || !std::isfinite(weight)) return;
+  l->rho_since_start_mm += rho_step_mm;
+  const Vec3<float> y = AcrossPart(Sub(w, l->w0), n);
+  const Vec3<float> x = Scale(AcrossPart(l->n0, n), -1.0F);
+  const Vec3<float> z = AcrossPart(Sub(n_desired, l->nd0), n);
+  const float zy = Dot(z, y), zx = Dot(z, x);
+  l->num += weight * zy;
+  l->den += weight * zx;
+  const float w2 = weight * weight;
+  l->syy += w2 * zy * zy;
+  l->syx += w2 * zy * zx;
+  l->sxx += w2 * zx * zx;
+  l->den_abs += weight * Norm(z) * Norm(x);
+  ++l->samples;
+}
+
+bool FulcrumLockInEnd(const FulcrumConfig& c, FulcrumLockIn* l, FulcrumState* s, float sigma_floor_mm) {
+  const bool was_active = l->active;
+  l->active = false;
+  // The turn must have followed the instrument (not a stalled arm, not noise).
+  if (!was_active || l->samples < 8 || !(l->den > 0.7F * l->den_abs) || !(l->den > 0.0F)) return false;
+  const float rho0 = l->num / l->den;
+  const float rho = rho0 + l->rho_since_start_mm;
+  if (!std::isfinite(rho) || rho < c.rho_min_mm || rho > c.rho_max_mm) return false;
+  const float residual2 = l->syy - 2.0F * rho0 * l->syx + rho0 * rho0 * l->sxx;
+  float var = 4.0F * (residual2 > 0.0F ? residual2 : 0.0F) / (l->den * l->den);
+  if (var < sigma_floor_mm * sigma_floor_mm) var = sigma_floor_mm * sigma_floor_mm;
+  // The lock-in replaces the estimate only where it knows more.
+  if (!std::isfinite(var) || var >= s->var_mm2) return false;
+  s->rho_mm = rho;
+  s->var_mm2 = var;
+  s->sigma_along_mm = std::sqrt(var);
+  s->have_ref = false;  // a fresh window from here
+  ++s->acquisitions;
+  return true;
 }
 
 }  // namespace erm

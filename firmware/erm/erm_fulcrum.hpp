@@ -93,7 +93,9 @@ struct FulcrumState {
   bool have_prev = false;
   bool have_ref = false;               // a window is open (needs a desired direction)
   float last_innovation_mm = 0.0F;
+  float last_time_update_mm = 0.0F;  // the time update of the last sample
   uint32_t updates = 0;
+  uint32_t acquisitions = 0;         // lock-in results taken
   uint32_t jumps = 0;
   uint32_t clamps = 0;
   uint32_t refused = 0;
@@ -109,6 +111,34 @@ void FulcrumReset(const FulcrumConfig& c, FulcrumState* s, const Vec3<float>& w,
 FulcrumResult FulcrumObserve(const FulcrumConfig& c, FulcrumState* s, const Vec3<float>& w,
                              const Vec3<float>& n, const Vec3<float>& n_desired, float dt_s,
                              bool robot_holding);
+
+// Acquisition (lock-in).  A commanded wiggle of the optic (a sinusoid of known frequency,
+// the instrument z_k = P (n_desired,k - n_desired,0)) teaches rho even while the patient
+// breathes: over whole cycles, weighted by a Hann window w_k, the sums
+//     N = sum w z . y,   D = sum w z . x,   y = P (W_k - W_0),  x = -P n_0
+// give rho_0 = N / D, and the breath, at another frequency, leaks in only through the
+// window's side lobes.  rho now = rho_0 + the time updates since the start.
+struct FulcrumLockIn {
+  bool active = false;
+  Vec3<float> w0, n0, nd0;
+  float rho_since_start_mm = 0.0F;
+  float num = 0.0F, den = 0.0F;  // N, D
+  float den_abs = 0.0F;          // sum w |z| |x| (how much the instrument and the turn agree)
+  float syy = 0.0F, syx = 0.0F, sxx = 0.0F;  // sums of w^2 (z.y)^2, w^2 (z.y)(z.x), w^2 (z.x)^2
+  uint16_t samples = 0;
+};
+
+void FulcrumLockInBegin(FulcrumLockIn* l, const Vec3<float>& w, const Vec3<float>& n,
+                        const Vec3<float>& n_desired);
+// One sample with weight w (the Hann window at this sample); rho_step_mm the time update the
+// filter applied since the last sample (FulcrumState::last_time_update_mm).
+void FulcrumLockInSample(FulcrumLockIn* l, const Vec3<float>& w, const Vec3<float>& n,
+                         const Vec3<float>& n_desired, float weight, float rho_step_mm);
+// Ends the acquisition: on a clean result (the turn followed the instrument) sets rho and its
+// variance, var = k sum w^2 (z . (y - rho_0 x))^2 / D^2 (the instrumental-variable variance,
+// k = 4 for residuals that are not white, at least sigma_floor_mm^2), and returns true;
+// otherwise changes nothing and returns false.
+bool FulcrumLockInEnd(const FulcrumConfig& c, FulcrumLockIn* l, FulcrumState* s, float sigma_floor_mm);
 
 // The fulcrum on the current line: W - rho n.
 inline Vec3<float> FulcrumNow(const FulcrumState& s, const Vec3<float>& w, const Vec3<float>& n) {

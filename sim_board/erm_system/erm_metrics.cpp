@@ -17,6 +17,7 @@ void ErmMetrics::OnMotionCommand(double t_s) {
   cmd_target_alpha_ = last_target_alpha_;
   cmd_target_beta_ = last_target_beta_;
   cmd_replans_ = last_replans_;
+  cmd_rejections_ = last_rejections_;
   taken_ = false;
   last_violation_s_ = -1.0;
 }
@@ -33,6 +34,7 @@ void ErmMetrics::Add(const ErmMetricsSample& s) {
   last_target_alpha_ = s.target_alpha_rad;
   last_target_beta_ = s.target_beta_rad;
   last_replans_ = s.replans;
+  last_rejections_ = s.rejections;
 
   const double ea = std::fabs(s.alpha_rad - s.target_alpha_rad);
   const double eb = std::fabs(s.beta_rad - s.target_beta_rad);
@@ -53,7 +55,7 @@ void ErmMetrics::Add(const ErmMetricsSample& s) {
         classified_ = true;
       }
     }
-    if (in_move_) {
+    if (in_move_ && !m.refused) {
       if (m.beta_move) {
         const double d = ea * kRadToDeg;
         if (d > m.max_alpha_dev_deg) m.max_alpha_dev_deg = d;
@@ -67,6 +69,11 @@ void ErmMetrics::Add(const ErmMetricsSample& s) {
       // The move is over once the controller has taken the command (it re-planned or left
       // hold: the master hands commands over at its next SYNC period, not at once) and then
       // holds with the angles in the band.
+      if (!taken_ && s.rejections != cmd_rejections_) {
+        // Refused: nothing moved and nothing is judged.
+        m.refused = true;
+        in_move_ = false;
+      }
       taken_ = taken_ || s.replans != cmd_replans_ || !s.holding;
       if (taken_ && s.holding && in_band && s.t_s > m.command_s) {
         in_move_ = false;
@@ -126,8 +133,10 @@ double ErmMetrics::worst_rho_error_after_move_mm() const {
 void ErmMetrics::CloseMove() {
   if (!in_window_) return;
   ErmMoveResult& m = moves_[move_count_ - 1];
-  m.reached = last_in_band_ && !in_move_;
-  if (m.reached) {
+  m.reached = m.refused || (last_in_band_ && !in_move_);
+  if (m.refused) {
+    m.settle_time_s = 0.0;
+  } else if (m.reached) {
     m.settle_time_s = last_violation_s_ < 0.0 ? 0.0 : last_violation_s_ + dt_ - m.command_s;
   } else {
     m.settle_time_s = -1.0;

@@ -10,6 +10,8 @@
 //               alpha or beta exceeded settle_band before the end of the move's window (the
 //               next motion command or the end of the run), plus one sample; "reached" if the
 //               error is within the band at the end of the window.
+//   refused     the command was refused (the master's or the controller's count rose before
+//               the controller took it): nothing moved; such a move is not judged.
 //   beta move   the command changed the beta target and not the alpha target (and the other
 //               way round): max |alpha - alpha target| over a beta move's samples is
 //               max_alpha_dev (and max_beta_dev over alpha moves).
@@ -50,6 +52,7 @@ struct ErmMetricsSample {
   double rho_estimate_mm = 0.0;
   double rho_mean_true_mm = 0.0;  // true rho about the breath's mean fulcrum
   bool breathing = false;         // the patient breathes
+  uint32_t rejections = 0;        // commands refused so far (master and controller)
   double tau_s = 0.6;             // the controller's time constant of the present move
 };
 
@@ -63,6 +66,7 @@ struct ErmMoveResult {
   double max_beta_dev_deg = 0.0;
   double tau_s = 0.0;             // the controller's tau for the move (max over its window)
   double rho_error_end_mm = -1.0; // |rho_hat - rho_true| when the move ended (< 0: not ended)
+  bool refused = false;           // the command was refused before anything moved (not judged)
 };
 
 class ErmMetrics {
@@ -114,6 +118,7 @@ class ErmMetrics {
   bool classified_ = false;
   bool taken_ = false;         // the controller has acted on the move's command
   uint32_t cmd_replans_ = 0, last_replans_ = 0;
+  uint32_t cmd_rejections_ = 0, last_rejections_ = 0;
   double cmd_target_alpha_ = 0.0, cmd_target_beta_ = 0.0;
   bool have_targets_ = false;
   double last_target_alpha_ = 0.0, last_target_beta_ = 0.0;

@@ -183,6 +183,7 @@ ErmMetricsSample ErmSystem::MetricsSample() const {
   m.rho_mean_true_mm = ErmDot(plant_.WristCentre() - plant_.MeanFulcrumAt(time_s()), n);
   m.breathing = config_.plant.breathing.amplitude_mm > 0.0;
   m.tau_s = static_cast<double>(st.tau_s);
+  m.rejections = st.rejections.total + master_.counters().host_rejected;
   return m;
 }
 

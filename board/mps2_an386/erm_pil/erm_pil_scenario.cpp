@@ -40,6 +40,7 @@ sim::ErmSystemConfig SystemConfig(const Scenario& s) {
   pc.rho0_mm = s.rho0_mm;
   pc.elbow_sign = s.elbow;
   c.master.controller.rho_initial_mm = static_cast<float>(pc.rho0_mm + s.rho_estimate_error_mm);
+  c.master.controller.acquire_at_start = s.acquisition;
   c.master.sync_period_us = static_cast<uint32_t>(std::lround(1e6 / s.sync_hz));
   c.master.telemetry_divider = static_cast<uint8_t>(s.telemetry_divider);
   return c;

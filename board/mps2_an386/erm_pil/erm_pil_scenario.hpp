@@ -31,6 +31,7 @@ struct Scenario {
   double alpha0_deg, beta0_deg, rho0_mm;
   int elbow;
   double rho_estimate_error_mm;
+  bool acquisition;
   double sync_hz;
   int telemetry_divider;
   double hold_after_s;

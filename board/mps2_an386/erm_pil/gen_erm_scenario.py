@@ -11,7 +11,7 @@ import json
 import sys
 
 SUPPORTED_TOP = {"name", "description", "duration_s", "fulcrum_mm", "initial", "rho_estimate_error_mm",
-                 "commands", "sync_hz", "telemetry_divider", "elbow", "metrics", "log_period_ms"}
+                 "commands", "sync_hz", "telemetry_divider", "elbow", "metrics", "log_period_ms", "acquisition"}
 
 
 def fail(msg):
@@ -60,6 +60,7 @@ def main():
         f"    {num(ini['alpha_deg'])}, {num(ini['beta_deg'])}, {num(ini['rho_mm'])},  // initial alpha, beta, rho",
         f"    {int(j.get('elbow', 1))},  // elbow",
         f"    {num(j.get('rho_estimate_error_mm', 0.0))},  // rho_estimate_error_mm",
+        f"    {'true' if j.get('acquisition', True) else 'false'},  // acquisition",
         f"    {num(j.get('sync_hz', 500.0))},  // sync_hz",
         f"    {int(j.get('telemetry_divider', 10))},  // telemetry_divider",
         f"    {num(m.get('hold_after_s', -1.0))}, {num(m.get('settle_band_deg', 0.1))},  // metrics",

@@ -246,7 +246,7 @@ class TscCycleCounter final : public hal::CycleCounter {
 Scenario ParseScenario(const json& j, const std::string& file) {
   CheckKeys(j, "", {"name", "description", "duration_s", "seed", "fulcrum_mm", "initial", "elbow",
                     "rho_estimate_error_mm", "breathing", "bumps", "commands", "placement", "sync_hz",
-                    "telemetry_divider", "metrics", "log_period_ms"});
+                    "telemetry_divider", "metrics", "log_period_ms", "acquisition"});
   Scenario s;
   s.file = file;
   if (const json* n = Find(j, "name")) {
@@ -307,6 +307,7 @@ Scenario ParseScenario(const json& j, const std::string& file) {
   }
   s.rho_estimate_error_mm = NumberOr(j, "", "rho_estimate_error_mm", -100.0, 100.0, 0.0);
   mc.controller.rho_initial_mm = static_cast<float>(pc.rho0_mm + s.rho_estimate_error_mm);
+  mc.controller.acquire_at_start = Bool(j, "", "acquisition", true);
 
   if (const json* b = Find(j, "breathing")) {
     CheckKeys(*b, "breathing", {"amplitude_mm", "period_s", "direction", "phase_deg"});
@@ -599,6 +600,7 @@ RunResult RunScenario(const Scenario& s, const RunOptions& o) {
                      {"max_alpha_dev_deg", m.max_alpha_dev_deg},
                      {"max_beta_dev_deg", m.max_beta_dev_deg},
                      {"tau_s", m.tau_s},
+                     {"refused", m.refused},
                      {"rho_error_end_mm", m.rho_error_end_mm < 0.0 ? json(nullptr) : json(m.rho_error_end_mm)}});
   }
   j["moves"] = moves;

@@ -43,8 +43,10 @@ struct Rig {
 
   // Arm at (250 mm, -0.4, 1.5 rad); optic at alpha 0.2 rad, beta -48.1 deg (Fig. 14); true
   // rho = rho_true; the controller starts believing rho_initial.
-  void Setup(double rho_true, float rho_initial = 200.0F) {
+  // The paper's experiments start without the acquisition wiggle (its own tests below).
+  void Setup(double rho_true, float rho_initial = 200.0F, bool acquire = false) {
     config.rho_initial_mm = rho_initial;
+    config.acquire_at_start = acquire;
     ctl = new (storage) erm::ErmController(config, &faults);
     CHECK(ctl->Init());
     plant.q = {250.0F, -0.4F, 1.5F};
@@ -569,4 +571,42 @@ TEST(ErmController, ImplausibleRhoEstimateLatches) {
   for (int k = 0; k < 4000 && !rig.faults.Any(); ++k) rig.Run(1);
   CHECK(rig.faults.Active(fw::Fault::kRhoEstimateOutOfRange));
   CHECK(rig.last.hold);
+}
+
+TEST(ErmController, AcquisitionWiggleLearnsTheDepthThenHolds) {
+  // A still patient, the first estimate 60 mm off either way: the start-up wiggle (<= 2 deg
+  // of alpha) finds rho, ends holding where it began, and "in" is then accepted.
+  for (double rho_true : {140.0, 260.0}) {
+    Rig r;
+    r.Setup(rho_true, 200.0F, true);
+    CHECK(r.ctl->state().mode == erm::ErmMode::kHold);  // it first learns how still the patient is
+    r.Run(2100);
+    CHECK(r.ctl->state().mode == erm::ErmMode::kAcquire);
+    const float alpha0 = r.Alpha(), beta0 = r.Beta();
+    float max_dev = 0.0F;
+    for (int k = 0; k < 8000 && r.ctl->state().mode == erm::ErmMode::kAcquire; ++k) {
+      r.Run(1);
+      max_dev = std::fmax(max_dev, std::fabs(r.Alpha() - alpha0));
+    }
+    CHECK(r.ctl->state().mode == erm::ErmMode::kHold);
+    CHECK(r.ctl->state().acquired);
+    CHECK(max_dev <= 2.0F * kDegF);
+    r.Run(2000);
+    DOUBLES_EQUAL(alpha0, r.Alpha(), 0.02F * kDegF);
+    DOUBLES_EQUAL(beta0, r.Beta(), 0.02F * kDegF);
+    DOUBLES_EQUAL(r.plant.TrueRho(), r.ctl->state().fulcrum.rho_mm, 2.0);
+    CHECK(r.ctl->state().fulcrum.sigma_along_mm < 5.0F);
+    CHECK(!r.faults.Any());
+  }
+}
+
+TEST(ErmController, ACommandEndsTheAcquisitionAtOnce) {
+  rig.Setup(200.0, 250.0F, true);
+  rig.Run(2400);
+  CHECK(rig.ctl->state().mode == erm::ErmMode::kAcquire);
+  rig.Send(ErmCommand::Absolute(rig.Axis(erm::kAlpha).target, rig.Beta() + 3.0F * kDegF, rig.Axis(erm::kRho).target));
+  CHECK(rig.ctl->state().mode == erm::ErmMode::kProfile);
+  CHECK(!rig.ctl->state().lockin.active);
+  rig.RunUntilHold(2000);
+  CHECK(!rig.faults.Any());
 }
