@@ -171,7 +171,6 @@ void ErmController::InitialiseFrom(const ErmInputs& in) {
   s.setpoint_rate = ArmJoints<float>{};
   s.mode = ErmMode::kHold;
   SetTau(config_.tau_floor_s, config_.control_period_s, true);
-  s.acquire_pending = config_.acquire_at_start && s.fulcrum.sigma_along_mm > config_.acquire_sigma_mm;
   s.hold_time_s = 0.0F;
 }
 
@@ -179,8 +178,6 @@ void ErmController::InitialiseFrom(const ErmInputs& in) {
 void ErmController::StartAcquisition(const Vec3<float>& w, const Vec3<float>& n) {
   ErmControllerState& s = state_;
   const ErmControllerConfig& c = config_;
-  s.acquire_pending = false;
-  if (s.fulcrum.excursion_mm > c.acquire_max_excursion_mm) return;
   float sb = std::fabs(std::sin(s.axis[kBeta].desired));
   if (sb < 0.05F) return;  // optic near vertical: alpha turns nothing
   float amp = c.acquire_turn_rad / sb;
@@ -335,14 +332,10 @@ void ErmController::StopMotion() {
 
 void ErmController::HandleCommand(const ErmCommand& c, const ErmInputs& in, float dt) {
   ErmControllerState& s = state_;
-  // The surgeon comes first: any command but a preset save ends the acquisition where it is
-  // (or cancels the one still due).
-  if (c.type != CommandType::kNone && c.type != CommandType::kPresetSave) {
-    s.acquire_pending = false;
-    if (s.mode == ErmMode::kAcquire) {
-      s.lockin.active = false;
-      StopMotion();
-    }
+  // The surgeon comes first: any command but a preset save ends the acquisition where it is.
+  if (s.mode == ErmMode::kAcquire && c.type != CommandType::kNone && c.type != CommandType::kPresetSave) {
+    s.lockin.active = false;
+    StopMotion();
   }
   switch (c.type) {
     case CommandType::kNone:
@@ -516,8 +509,10 @@ void ErmController::PiSample(const ErmInputs& in) {
   const Vec3<float> n = OpticDirection(s.alpha_measured, s.beta_measured);
   // The instrument: the desired optic direction (the commands' trajectory, never a measurement).
   const Vec3<float> n_desired = OpticDirection(s.axis[kAlpha].desired, s.axis[kBeta].desired);
-  const FulcrumResult fr = FulcrumObserve(config_.fulcrum, &s.fulcrum, w, n, n_desired, s.since_pi_s,
-                                          s.mode == ErmMode::kHold);
+  const FulcrumMotion motion = s.mode == ErmMode::kHold      ? FulcrumMotion::kHolding
+                               : s.mode == ErmMode::kAcquire ? FulcrumMotion::kAcquiring
+                                                             : FulcrumMotion::kCommanded;
+  const FulcrumResult fr = FulcrumObserve(config_.fulcrum, &s.fulcrum, w, n, n_desired, s.since_pi_s, motion);
   s.since_pi_s = 0.0F;
   if (fr == FulcrumResult::kNotFinite) {
     Latch(fw::Fault::kRhoCovarianceBlowUp);
@@ -534,9 +529,13 @@ void ErmController::PiSample(const ErmInputs& in) {
     const float hann = std::sin(kPi * s.acquire_time_s / duration);
     FulcrumLockInSample(&s.lockin, w, n, n_desired, hann * hann, s.fulcrum.last_time_update_mm);
   }
-  // The acquisition, once the patient's motion level is known, and only on a still patient
-  // (and never past its end: a mid-move fulcrum reaches the lock-in only through a command).
-  if (s.acquire_pending && s.mode == ErmMode::kHold && s.hold_time_s >= config_.acquire_delay_s) {
+  // The acquisition: after a hold long enough to know how the patient moves, while the depth
+  // is uncertain and a wiggle promises to halve the uncertainty (the RMS turn of the Hann-
+  // enveloped sinusoid is 0.43 of its amplitude).
+  if (config_.acquire_at_start && s.mode == ErmMode::kHold && s.hold_time_s >= config_.acquire_delay_s &&
+      s.fulcrum.sigma_along_mm > config_.acquire_sigma_mm &&
+      FulcrumLockInSigma(config_.fulcrum, s.fulcrum, 0.43F * config_.acquire_turn_rad, config_.acquire_sigma_floor_mm) <
+          0.5F * s.fulcrum.sigma_along_mm) {
     StartAcquisition(w, n);
   }
   // Follow the fulcrum: the plan about the fresh estimate on the present line.

@@ -84,19 +84,18 @@ struct ErmControllerConfig {
   bool servo_lag_compensation = true;
   float correction_speed_fraction = 0.8F;  // cap on the planner's wrist speed, of v_max (eq. 20)
   float confident_sigma_mm = 10.0F;    // an estimate clamped at its range with sigma below this: fault
-  // Acquisition wiggle at start (erm_fulcrum.hpp, lock-in): while the depth is unknown the optic
-  // turns +-acquire_turn_rad in alpha, acquire_cycles times at acquire_period_s, inside a Hann
-  // envelope; a motion command ends it at once.
-  bool acquire_at_start = true;
-  float acquire_sigma_mm = 10.0F;      // start it when sigma_along is above this
+  // Acquisition wiggle (erm_fulcrum.hpp, lock-in): while the depth is uncertain and the robot
+  // has held for acquire_delay_s, the optic turns +-acquire_turn_rad in alpha, acquire_cycles
+  // times at acquire_period_s, inside a Hann envelope, if that promises to halve the
+  // uncertainty (a breathing patient leaks into it); any command ends it at once.
+  bool acquire_at_start = true;        // (at start, and after anything that widened the uncertainty)
+  float acquire_sigma_mm = 10.0F;      // wiggle when sigma_along is above this
   float acquire_turn_rad = 0.6F * kDegToRad;  // optic turn amplitude (<= 2 deg in alpha)
   float acquire_period_s = 1.0F;
   uint8_t acquire_cycles = 6;
   float acquire_speed_fraction = 0.5F; // of v_max: the wiggle's peak wrist speed at most
   float acquire_sigma_floor_mm = 1.0F;
   float acquire_delay_s = 2.0F;        // hold this long first: the patient's motion level is learnt
-  float acquire_max_excursion_mm = 1.0F;  // a patient moving more than this: no wiggle (it would
-                                          // not tell the breath from the depth; see erm_fulcrum.hpp)
   uint16_t psi_grid_theta2 = 37;       // workspace sweep at Init (5 deg steps)
   uint16_t psi_grid_theta3 = 166;      // |theta3| 5..170 deg, 1 deg steps
 };
@@ -174,7 +173,6 @@ struct ErmControllerState {
   FulcrumLockIn lockin;           // acquisition in progress
   float acquire_time_s = 0.0F;
   float hold_time_s = 0.0F;       // since the controller started holding (the acquisition's delay)
-  bool acquire_pending = false;   // a wiggle is due once the delay has passed
   float acquire_alpha0 = 0.0F;    // rad
   float acquire_amp_rad = 0.0F;   // alpha amplitude
   uint32_t acquisitions = 0;      // wiggles started

@@ -40,7 +40,8 @@ void OpenWindow(FulcrumState* s, const Vec3<float>& w, const Vec3<float>& n, con
 
 FulcrumResult FulcrumObserve(const FulcrumConfig& c, FulcrumState* s, const Vec3<float>& w,
                              const Vec3<float>& n, const Vec3<float>& n_desired, float dt_s,
-                             bool robot_holding) {
+                             FulcrumMotion motion) {
+  const bool robot_holding = motion == FulcrumMotion::kHolding;
   if (!FiniteVec(w) || !FiniteVec(n) || !FiniteVec(n_desired) || !std::isfinite(dt_s) || !(dt_s > 0.0F)) {
     ++s->refused;
     return FulcrumResult::kNotFinite;
@@ -79,7 +80,7 @@ FulcrumResult FulcrumObserve(const FulcrumConfig& c, FulcrumState* s, const Vec3
     ++s->jumps;
     OpenWindow(s, w, n, n_desired);
     result = FulcrumResult::kJump;
-  } else if (!s->have_ref) {
+  } else if (!s->have_ref || motion == FulcrumMotion::kAcquiring) {
     OpenWindow(s, w, n, n_desired);
   } else {
     const Vec3<float> z = AcrossPart(Sub(n_desired, s->n_desired_ref), n);
@@ -98,10 +99,10 @@ FulcrumResult FulcrumObserve(const FulcrumConfig& c, FulcrumState* s, const Vec3
         // The patient's motion over the window, and no less than its whole excursion: breathing
         // is slow against a window, so successive windows of one move see the same breath
         // (their errors add up, they do not average out).
-        float motion = s->speed_var_mm2_s2 * s->window_age_s * s->window_age_s;
+        float patient = s->speed_var_mm2_s2 * s->window_age_s * s->window_age_s;
         const float whole = 2.0F * s->excursion_mm * s->excursion_mm;
-        if (motion < whole) motion = whole;
-        const float sv = h * h * s->var_mm2 + sensor + motion;
+        if (patient < whole) patient = whole;
+        const float sv = h * h * s->var_mm2 + sensor + patient;
         const float k = s->var_mm2 * h / sv;
         s->rho_mm += k * innovation;
         s->var_mm2 *= (1.0F - k * h);
@@ -151,6 +152,10 @@ FulcrumResult FulcrumObserve(const FulcrumConfig& c, FulcrumState* s, const Vec3
   return result;
 }
 
+float FulcrumLockInSigma(const FulcrumConfig& c, const FulcrumState& s, float turn_rms_rad, float sigma_floor_mm) {
+  return sigma_floor_mm + c.lockin_leakage * s.excursion_mm / (turn_rms_rad > 1e-6F ? turn_rms_rad : 1e-6F);
+}
+
 void FulcrumLockInBegin(FulcrumLockIn* l, const Vec3<float>& w, const Vec3<float>& n,
                         const Vec3<float>& n_desired) {
   *l = FulcrumLockIn{};
@@ -167,13 +172,10 @@ void FulcrumLockInSample(FulcrumLockIn* l, const Vec3<float>& w, const Vec3<floa
   const Vec3<float> y = AcrossPart(Sub(w, l->w0), n);
   const Vec3<float> x = Scale(AcrossPart(l->n0, n), -1.0F);
   const Vec3<float> z = AcrossPart(Sub(n_desired, l->nd0), n);
-  const float zy = Dot(z, y), zx = Dot(z, x);
-  l->num += weight * zy;
-  l->den += weight * zx;
-  const float w2 = weight * weight;
-  l->syy += w2 * zy * zy;
-  l->syx += w2 * zy * zx;
-  l->sxx += w2 * zx * zx;
+  l->num += weight * Dot(z, y);
+  l->den += weight * Dot(z, x);
+  l->zz += weight * Dot(z, z);
+  l->weights += weight;
   l->den_abs += weight * Norm(z) * Norm(x);
   ++l->samples;
 }
@@ -182,18 +184,16 @@ bool FulcrumLockInEnd(const FulcrumConfig& c, FulcrumLockIn* l, FulcrumState* s,
   const bool was_active = l->active;
   l->active = false;
   // The turn must have followed the instrument (not a stalled arm, not noise).
-  if (!was_active || l->samples < 8 || !(l->den > 0.7F * l->den_abs) || !(l->den > 0.0F)) return false;
-  const float rho0 = l->num / l->den;
-  const float rho = rho0 + l->rho_since_start_mm;
-  if (!std::isfinite(rho) || rho < c.rho_min_mm || rho > c.rho_max_mm) return false;
-  const float residual2 = l->syy - 2.0F * rho0 * l->syx + rho0 * rho0 * l->sxx;
-  float var = 4.0F * (residual2 > 0.0F ? residual2 : 0.0F) / (l->den * l->den);
-  if (var < sigma_floor_mm * sigma_floor_mm) var = sigma_floor_mm * sigma_floor_mm;
-  // The lock-in replaces the estimate only where it knows more.
-  if (!std::isfinite(var) || var >= s->var_mm2) return false;
+  if (!was_active || l->samples < 8 || !(l->den > 0.7F * l->den_abs) || !(l->den > 0.0F) || !(l->weights > 0.0F)) {
+    return false;
+  }
+  const float rho = l->num / l->den + l->rho_since_start_mm;
+  const float sigma = FulcrumLockInSigma(c, *s, std::sqrt(l->zz / l->weights), sigma_floor_mm);
+  if (!std::isfinite(rho) || !std::isfinite(sigma) || rho < c.rho_min_mm || rho > c.rho_max_mm) return false;
+  if (sigma * sigma >= s->var_mm2) return false;  // knows no more than the filter
   s->rho_mm = rho;
-  s->var_mm2 = var;
-  s->sigma_along_mm = std::sqrt(var);
+  s->var_mm2 = sigma * sigma;
+  s->sigma_along_mm = sigma;
   s->have_ref = false;  // a fresh window from here
   ++s->acquisitions;
   return true;

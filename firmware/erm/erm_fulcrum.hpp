@@ -65,6 +65,7 @@ struct FulcrumConfig {
   float sigma_along_max_mm = 80.0F;  // cap on the along-axis standard deviation
   float excursion_time_constant_s = 10.0F;  // decay of the observed excursion envelope
   float margin_sigmas = 2.0F;        // depth margin = margin_sigmas * sigma_along + excursion
+  float lockin_leakage = 0.03F;      // share of the breath the acquisition's window lets through
   float rho_min_mm = 40.0F;          // plausible outer distances; outside: clamped
   float rho_max_mm = 450.0F;
 };
@@ -105,12 +106,20 @@ struct FulcrumState {
 void FulcrumReset(const FulcrumConfig& c, FulcrumState* s, const Vec3<float>& w, const Vec3<float>& n,
                   float rho0_mm);
 
+// What the robot is doing at a sample.
+enum class FulcrumMotion : uint8_t {
+  kHolding,    // no commanded motion: the line moves because the patient does (motion level)
+  kCommanded,  // a commanded move: windows of commanded turn teach rho
+  kAcquiring,  // the acquisition wiggle: only the lock-in teaches (its windows would see the
+               // breath and the wiggle together)
+};
+
 // One sample dt seconds after the previous: measured wrist centre (mm), optic direction (unit),
 // the desired optic direction (unit: the instrument; the controller's commanded trajectory,
-// never a measurement), and whether the robot holds (the line's motion is then the patient's).
+// never a measurement), and what the robot is doing.
 FulcrumResult FulcrumObserve(const FulcrumConfig& c, FulcrumState* s, const Vec3<float>& w,
                              const Vec3<float>& n, const Vec3<float>& n_desired, float dt_s,
-                             bool robot_holding);
+                             FulcrumMotion motion);
 
 // Acquisition (lock-in).  A commanded wiggle of the optic (a sinusoid of known frequency,
 // the instrument z_k = P (n_desired,k - n_desired,0)) teaches rho even while the patient
@@ -124,9 +133,13 @@ struct FulcrumLockIn {
   float rho_since_start_mm = 0.0F;
   float num = 0.0F, den = 0.0F;  // N, D
   float den_abs = 0.0F;          // sum w |z| |x| (how much the instrument and the turn agree)
-  float syy = 0.0F, syx = 0.0F, sxx = 0.0F;  // sums of w^2 (z.y)^2, w^2 (z.y)(z.x), w^2 (z.x)^2
+  float zz = 0.0F, weights = 0.0F;  // sum w z.z, sum w: the instrument's RMS turn
   uint16_t samples = 0;
 };
+
+// The lock-in's standard deviation for a wiggle of RMS turn turn_rms_rad (also what the
+// controller expects of one before it starts it).
+float FulcrumLockInSigma(const FulcrumConfig& c, const FulcrumState& s, float turn_rms_rad, float sigma_floor_mm);
 
 void FulcrumLockInBegin(FulcrumLockIn* l, const Vec3<float>& w, const Vec3<float>& n,
                         const Vec3<float>& n_desired);
@@ -135,8 +148,9 @@ void FulcrumLockInBegin(FulcrumLockIn* l, const Vec3<float>& w, const Vec3<float
 void FulcrumLockInSample(FulcrumLockIn* l, const Vec3<float>& w, const Vec3<float>& n,
                          const Vec3<float>& n_desired, float weight, float rho_step_mm);
 // Ends the acquisition: on a clean result (the turn followed the instrument) sets rho and its
-// variance, var = k sum w^2 (z . (y - rho_0 x))^2 / D^2 (the instrumental-variable variance,
-// k = 4 for residuals that are not white, at least sigma_floor_mm^2), and returns true;
+// standard deviation, sigma_floor + lockin_leakage * excursion / (RMS turn): what the breath
+// (the fulcrum's excursion across the optic, measured before the wiggle) can leak through the
+// window, against the wiggle's own size; returns true if that knows more than the filter,
 // otherwise changes nothing and returns false.
 bool FulcrumLockInEnd(const FulcrumConfig& c, FulcrumLockIn* l, FulcrumState* s, float sigma_floor_mm);
 

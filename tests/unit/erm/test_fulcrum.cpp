@@ -86,7 +86,7 @@ TEST_GROUP(ErmFulcrum) {
     for (int k = 0; k < k_end; ++k) {
       *t += kT;
       scene.Read(*t, track ? scene.WristFor(*t, alpha, beta, rho) : w_fixed, &w, &n);
-      erm::FulcrumObserve(cfg, &st, w, n, Desired(alpha, beta), static_cast<float>(kT), true);
+      erm::FulcrumObserve(cfg, &st, w, n, Desired(alpha, beta), static_cast<float>(kT), erm::FulcrumMotion::kHolding);
     }
   }
   // Moves the optic from (a0, b0) to (a1, b1) in `seconds` (smooth), perfect tracking.
@@ -97,7 +97,7 @@ TEST_GROUP(ErmFulcrum) {
       const double u = 0.5 - 0.5 * std::cos(kPi * k / k_end);
       const double a = a0 + (a1 - a0) * u, b = b0 + (b1 - b0) * u;
       scene.Read(*t, scene.WristFor(*t, a, b, rho), &w, &n);
-      erm::FulcrumObserve(cfg, &st, w, n, Desired(a, b), static_cast<float>(kT), false);
+      erm::FulcrumObserve(cfg, &st, w, n, Desired(a, b), static_cast<float>(kT), erm::FulcrumMotion::kCommanded);
     }
   }
   static Vec3<float> Desired(double alpha, double beta) {
@@ -151,7 +151,7 @@ TEST(ErmFulcrum, BreathingWhileHoldingIsFollowedAcrossTheOpticAndNeverThrowsTheD
       for (int k = 0; k < 500; ++k) {  // 30 s
         t += kT;
         scene.Read(t, w_fixed, &w, &n);
-        erm::FulcrumObserve(cfg, &st, w, n, Desired(0.0, -48.1 * kDeg), static_cast<float>(kT), true);
+        erm::FulcrumObserve(cfg, &st, w, n, Desired(0.0, -48.1 * kDeg), static_cast<float>(kT), erm::FulcrumMotion::kHolding);
         // What the controller uses: F_now on the present line.
         const Vec3<float> fn = erm::FulcrumNow(st, w, n);
         const Vec3<double> truth = scene.Fulcrum(t);
@@ -208,7 +208,7 @@ TEST(ErmFulcrum, KnockedTrocarIsTakenAtOnceAcrossTheOpticAndWidensTheDepthUncert
     for (int k = 0; k < 20; ++k) {
       t += kT;
       scene.Read(t, w_fixed, &w, &n);
-      erm::FulcrumObserve(cfg, &st, w, n, Desired(0.2, -44.0 * kDeg), static_cast<float>(kT), true);
+      erm::FulcrumObserve(cfg, &st, w, n, Desired(0.2, -44.0 * kDeg), static_cast<float>(kT), erm::FulcrumMotion::kHolding);
     }
     const Errors e = ErrorsOf(st, scene.Fulcrum(t), n);
     CHECK_TRUE(e.across < 0.6);
@@ -244,9 +244,9 @@ TEST(ErmFulcrum, RefusesNonFiniteInputAndChangesNothing) {
   Start(t, 0.0, -48.1 * kDeg, 200.0, 10.0);
   const erm::FulcrumState before = st;
   const float nan = std::nanf("");
-  CHECK(erm::FulcrumObserve(cfg, &st, Vec3<float>{nan, 0.0F, 0.0F}, n, n, 0.06F, true) == erm::FulcrumResult::kNotFinite);
-  CHECK(erm::FulcrumObserve(cfg, &st, w, Vec3<float>{0.0F, nan, 1.0F}, n, 0.06F, true) == erm::FulcrumResult::kNotFinite);
-  CHECK(erm::FulcrumObserve(cfg, &st, w, n, n, 0.0F, true) == erm::FulcrumResult::kNotFinite);
+  CHECK(erm::FulcrumObserve(cfg, &st, Vec3<float>{nan, 0.0F, 0.0F}, n, n, 0.06F, erm::FulcrumMotion::kHolding) == erm::FulcrumResult::kNotFinite);
+  CHECK(erm::FulcrumObserve(cfg, &st, w, Vec3<float>{0.0F, nan, 1.0F}, n, 0.06F, erm::FulcrumMotion::kHolding) == erm::FulcrumResult::kNotFinite);
+  CHECK(erm::FulcrumObserve(cfg, &st, w, n, n, 0.0F, erm::FulcrumMotion::kHolding) == erm::FulcrumResult::kNotFinite);
   CHECK_EQUAL(3u, st.refused);
   DOUBLES_EQUAL(before.rho_mm, st.rho_mm, 0.0);
   DOUBLES_EQUAL(before.f.x, st.f.x, 0.0);
@@ -267,7 +267,7 @@ TEST(ErmFulcrum, RhoStaysInsideItsPlausibleRange) {
     const Vec3<double> nd = erm::OpticDirection(0.3 * std::sin(k * 0.3), (-48.1 + 10.0 * std::sin(k * 0.2)) * kDeg);
     w = {static_cast<float>(w_fixed.x), static_cast<float>(w_fixed.y), static_cast<float>(w_fixed.z)};
     n = {static_cast<float>(nd.x), static_cast<float>(nd.y), static_cast<float>(nd.z)};
-    erm::FulcrumObserve(cfg, &st, w, n, n, static_cast<float>(kT), false);
+    erm::FulcrumObserve(cfg, &st, w, n, n, static_cast<float>(kT), erm::FulcrumMotion::kCommanded);
     CHECK_TRUE(st.rho_mm >= cfg.rho_min_mm);
   }
   CHECK_TRUE(st.clamps > 0u);
