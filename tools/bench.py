@@ -217,6 +217,19 @@ def pa10_figures():
     return figures
 
 
+def erm_campaign_figures():
+    """erm_campaign.{cases, passed, worst_rho_error_mm, worst_unasked_insertion_mm,
+    deepest_tip_margin_mm}: tools/campaign (the normal-surgery campaign, judged on the plant's
+    truth) over CAMPAIGN_CASES cases (default 48, seed 1; the full campaign is 200)."""
+    out = os.path.join(ROOT, "build", "host", "campaign_bench.json")
+    cases = os.environ.get("CAMPAIGN_CASES", "48")
+    subprocess.run([sys.executable, os.path.join(ROOT, "tools", "campaign"), "--cases", cases, "--seed", "1",
+                    "--json", out], cwd=ROOT, stdout=subprocess.DEVNULL)
+    with open(out) as f:
+        t = json.load(f)["totals"]
+    return {"erm_campaign": t}
+
+
 def main():
     as_json = "--json" in sys.argv[1:]
     build("cortex-m4f")
@@ -232,6 +245,7 @@ def main():
     result["cpu_load_168mhz"] = nodes["cpu_load_168mhz"]
     result.update(erm_sim_figures())
     result.update(pa10_figures())
+    result.update(erm_campaign_figures())
     if as_json:
         print(json.dumps(result, indent=2, sort_keys=True))
         return
@@ -253,6 +267,11 @@ def main():
           f"{100 * load['computed_worst_case']:.1f} %, measured {100 * load['measured']:.1f} % in-process, "
           f"{'-' if load['measured_vcan'] is None else format(100 * load['measured_vcan'], '.1f') + ' %'} on vcan "
           "(target <= 50 %)")
+    c = result["erm_campaign"]
+    print("\nERM normal-surgery campaign (tools/campaign, judged on the plant's truth)")
+    print(f"  {c['passed']}/{c['cases']} cases pass; worst rho error {c['worst_rho_error_mm']:.2f} mm, "
+          f"worst unasked insertion {c['worst_unasked_insertion_mm']:.2f} mm (<= 2), "
+          f"deepest tip margin {c['deepest_tip_margin_mm']:.1f} mm (>= 0)")
     print("\nPA10 IK step vs Orocos KDL ChainIkSolverVel_wdls (host, same run)")
     print(f"  pa10_ik_vs_kdl_speedup {result['pa10_ik_vs_kdl_speedup']:.2f}x (target >= 3; float: "
           f"{result.get('pa10_ik_float_vs_kdl_speedup', float('nan')):.2f}x)")

@@ -20,3 +20,10 @@ if(NOT FW_SANITIZE AND TARGET alloc_counter)
           SOURCES test_erm_system_no_heap.cpp $<TARGET_OBJECTS:alloc_counter>
           LIBS sim_erm_system)
 endif()
+
+# The normal-surgery campaign (tools/campaign): a reduced set, judged on the criteria a
+# patient's safety rests on; `tools/campaign` runs the full 200 cases on every criterion.
+add_test(NAME campaign_erm_safety
+         COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tools/campaign --cases 32 --seed 7 -j 2 --criteria safety)
+set_tests_properties(campaign_erm_safety PROPERTIES LABELS campaign TIMEOUT 900
+                     ENVIRONMENT "ERM_SIM=$<TARGET_FILE:erm_sim>")

@@ -523,13 +523,17 @@ TEST(ErmMaster, JoystickMovesWhileDeadmanHeld) {
 }
 
 // Master-side insertion check on the measured depth: with a robot description whose limit is
-// shallower than the present depth (200 mm), the first period in Run latches kInsertionLimit
-// and the arm holds.
+// shallower than the present depth (200 mm), an uncertain first estimate latches nothing (it
+// is a guess; the controller refuses every deeper move meanwhile); once the estimate is
+// confident (the acquisition wiggle teaches it in ~8 s) kInsertionLimit latches and the arm
+// holds.
 TEST(ErmMaster, MeasuredInsertionBeyondTheLimitLatches) {
   erm_master::ErmMasterConfig c = erm_test::MasterConfig();
   c.controller.robot.max_insertion_mm = 180.0F;  // + 5 mm margin < 200 mm
   Rig r(c);
-  CHECK_TRUE(r.RunUntil(MasterState::kFault, 1.0));
+  CHECK_FALSE(r.RunUntil(MasterState::kFault, 1.0));
+  CHECK_TRUE(r.RunUntil(MasterState::kFault, 12.0));
+  CHECK_TRUE(r.master.controller().state().fulcrum.sigma_along_mm < c.controller.confident_sigma_mm);
   CHECK_TRUE(r.master.faults().Active(fw::Fault::kInsertionLimit));
   LONGS_EQUAL(static_cast<int>(fw::Fault::kInsertionLimit), static_cast<int>(r.master.faults().First()));
   const double t2 = r.Joint(J::kTheta2);
