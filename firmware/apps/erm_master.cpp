@@ -616,7 +616,7 @@ void ErmMasterNode::RunController() {
   // every deeper move while it is uncertain.
   if (st.mode != erm::ErmMode::kUninitialised &&
       st.fulcrum.sigma_along_mm < config_.controller.confident_sigma_mm) {
-    const float depth = config_.controller.robot.optic_length_mm - st.axis[erm::kRho].measured;
+    const float depth = config_.controller.robot.optic_length_mm - st.fulcrum.rho_mm;
     if (depth > config_.controller.robot.max_insertion_mm + config_.insertion_margin_mm) {
       Latch(fw::Fault::kInsertionLimit);
     }

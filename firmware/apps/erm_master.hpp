@@ -63,10 +63,11 @@
 //   kDriveFault                           a drive's statusword shows Fault in kRun, or
 //                                         an EMCY other than "error reset" from any node
 //   kEmergencyStop                        the e-stop input (hal::DigitalInput, true = pressed)
-//   kInsertionLimit                       measured insertion depth (optic length - rho about
-//                                         the planning fulcrum) beyond max_insertion_mm +
-//                                         insertion_margin_mm (targets beyond the limit are
-//                                         already refused by the controller)
+//   kInsertionLimit                       estimated insertion depth (optic length - the fulcrum
+//                                         estimate's rho) beyond max_insertion_mm +
+//                                         insertion_margin_mm, once the estimate is confident
+//                                         (targets beyond the limit on the deepest plausible
+//                                         depth are already refused by the controller)
 //   kTrackingErrorAlpha/Beta/Rho,         latched by the controller itself (|desired -
 //   kRhoEstimateOutOfRange,               measured| at each PI sample; RLS estimate outside
 //   kRhoCovarianceBlowUp, kIkUnreachable, its range or numerically broken): not duplicated

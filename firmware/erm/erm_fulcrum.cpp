@@ -103,12 +103,28 @@ FulcrumResult FulcrumObserve(const FulcrumConfig& c, FulcrumState* s, const Vec3
         const float whole = 2.0F * s->excursion_mm * s->excursion_mm;
         if (patient < whole) patient = whole;
         const float sv = h * h * s->var_mm2 + sensor + patient;
-        const float k = s->var_mm2 * h / sv;
-        s->rho_mm += k * innovation;
-        s->var_mm2 *= (1.0F - k * h);
         s->last_innovation_mm = innovation;
-        ++s->updates;
-        result = FulcrumResult::kUpdated;
+        // A wrong depth moves the wrist along the turn only; what moved across it was the
+        // fulcrum.
+        const Vec3<float> r = Sub(y, Scale(x, rho_r));
+        const Vec3<float> r_side = Sub(r, Scale(z, Dot(r, z) / (z_norm * z_norm)));
+        const float side2 = Dot(r_side, r_side);
+        const bool moved_aside = side2 > c.gate_sigma * c.gate_sigma * (sensor + patient) &&
+                                 side2 > c.side_floor_mm * c.side_floor_mm;
+        if (moved_aside || innovation * innovation > c.gate_sigma * c.gate_sigma * sv) {
+          // Far more than a wrong depth or the patient's known motion explains: the fulcrum
+          // moved during the move (a knock, slower than one sample).  Learn nothing; it may
+          // have moved as far along the optic as across it.
+          s->var_mm2 += innovation * innovation + side2;
+          ++s->jumps;
+          result = FulcrumResult::kJump;
+        } else {
+          const float k = s->var_mm2 * h / sv;
+          s->rho_mm += k * innovation;
+          s->var_mm2 *= (1.0F - k * h);
+          ++s->updates;
+          result = FulcrumResult::kUpdated;
+        }
       }
       OpenWindow(s, w, n, n_desired);
     } else if (s->window_age_s > c.window_max_s) {

@@ -41,8 +41,11 @@
 // really be).
 //
 // Safeguards.  A sample whose fulcrum moved across the optic by more than gate_sigma standard
-// deviations of what is expected (a knocked trocar) teaches no rho, restarts the window and
-// widens sigma_along by the jump (the fulcrum may have moved as far along the optic, which no
+// deviations of what is expected (a knocked trocar), or a window whose innovation is beyond
+// gate_sigma of what a wrong depth and the patient's known motion explain, or whose residual
+// lies aside the turn (a wrong depth moves the wrist only along the turn: a knock slower than
+// a sample, during a move), teaches no rho, restarts the window and widens sigma_along
+// by the jump (the fulcrum may have moved as far along the optic, which no
 // line shows); F_now follows the new line at once.  Only windows where the optic turned the
 // way it was told (z . x > 0) teach.  rho is kept inside [rho_min, rho_max] (counted);
 // sigma_along is capped at sigma_along_max.  Non-finite inputs are refused and change nothing.
@@ -60,6 +63,7 @@ struct FulcrumConfig {
   float motion_time_constant_s = 3.0F;  // memory of the fulcrum's speed level
   float gate_sigma = 6.0F;           // across motion beyond this many sigmas: a jump of the fulcrum
   float jump_floor_mm = 1.5F;        // ... and beyond this size
+  float side_floor_mm = 0.5F;        // a window whose wrist moved this far across the turn: a knock
   float window_turn_rad = 0.01F;     // desired turn that closes a window (0.57 deg)
   float window_max_s = 2.0F;         // a window older than this is dropped
   float sigma_along_max_mm = 80.0F;  // cap on the along-axis standard deviation
