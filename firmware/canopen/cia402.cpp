@@ -42,7 +42,9 @@ Cia402Step Cia402Apply(Cia402State s, uint16_t cw, uint16_t previous_cw) {
         case C::kSwitchOn: return Go(S::kSwitchedOn, 3);
         case C::kDisableVoltage:
         case C::kQuickStop: return Go(S::kSwitchOnDisabled, 7);
-        case C::kEnableOperation: return Refuse(s);
+        // CiA 402 lets a master send Enable operation here (0x06 -> 0x0F): transitions 3
+        // and 4 in one step.  Reported as 4; the caller applies 4's preconditions.
+        case C::kEnableOperation: return Go(S::kOperationEnabled, kTransition3And4);
         default: return Hold(s);
       }
     case S::kSwitchedOn:

@@ -23,9 +23,10 @@
 //   Quick stop         0 x 0 1 x   -> 7, 10, 11
 //   Fault reset        rising edge of bit 7 -> 15
 //
-// Our rule (stricter than the standard's optional "3+4 in one go"): one controlword moves the
-// drive at most one state along the diagram.  A command that is a valid CiA 402 command but
-// would skip states from the present one (e.g. Enable operation in Switch on disabled) is
+// One controlword moves the drive at most one state along the diagram, with the one exception
+// CiA 402 defines: Enable operation in Ready to switch on is transitions 3 + 4 together (what
+// masters that send 0x06 -> 0x0F rely on).  Any other command that is a valid CiA 402 command
+// but would skip states from the present one (e.g. Enable operation in Switch on disabled) is
 // refused: the state does not change and the caller counts it.
 namespace canopen {
 
@@ -70,7 +71,7 @@ constexpr uint16_t kReadyToSwitchOn = 0x0001;
 constexpr uint16_t kSwitchedOn = 0x0002;
 constexpr uint16_t kOperationEnabled = 0x0004;
 constexpr uint16_t kFault = 0x0008;
-constexpr uint16_t kVoltageEnabled = 0x0010;  // not driven: we have no DC-link sense
+constexpr uint16_t kVoltageEnabled = 0x0010;  // set while voltage is commanded (no DC-link sense)
 constexpr uint16_t kQuickStop = 0x0020;       // 0 = quick stop active
 constexpr uint16_t kSwitchOnDisabled = 0x0040;
 constexpr uint16_t kWarning = 0x0080;
@@ -85,6 +86,9 @@ constexpr uint16_t kStateMaskLong = 0x006F;
 }  // namespace statusword
 
 Cia402Command DecodeControlword(uint16_t cw);
+
+// Cia402Step::transition for Enable operation in Ready to switch on (3 then 4).
+constexpr uint8_t kTransition3And4 = 34;
 
 struct Cia402Step {
   Cia402State next;

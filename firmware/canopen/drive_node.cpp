@@ -6,6 +6,9 @@ namespace {
 constexpr uint32_t kMinWatchdogUs = 1000;  // floor, so bunched SYNCs on a busy host can't make it tiny
 constexpr uint32_t kMinPeriodUs = 100;      // SYNC intervals outside [min, max] are not periods
 constexpr uint32_t kMaxPeriodUs = 100000;
+// 0x605A = 2: how long the servo holds the frozen setpoint before the power stage goes off
+// (the joint is at rest well within it: the position loop settles in ~20 ms).
+constexpr uint64_t kQuickStopHoldUs = 100000;
 }  // namespace
 
 DriveNode::DriveNode(const DriveNodeConfig& config, hal::CanPort* can, hal::Encoder* encoder,
@@ -46,6 +49,7 @@ void DriveNode::ResetCommunication(uint64_t now_us) {
   hb_consumer_.Configure(od_.hb_consumer);
   hb_producer_.Restart(now_us, od_.hb_producer_ms);
   rpdo_pending_ = false;
+  sdo_.Reset();
   have_sync_ = false;
   measured_period_us_ = 0;
   emcy_queued_ = 0;  // what was waiting belonged to the old communication state
@@ -74,6 +78,13 @@ void DriveNode::RebuildJointConfig() {
 }
 
 uint32_t DriveNode::SyncPeriodUs() const {
+  // 0x60C2 (CiA 402: value x 10^index s, index -6..-3 here) when a master set it, else the
+  // communication cycle period 0x1006, else the measured SYNC interval.
+  if (od_.interpolation_value != 0) {
+    uint32_t us = od_.interpolation_value;
+    for (int i = od_.interpolation_index; i > -6; --i) us *= 10;
+    return us;
+  }
   return od_.cycle_period_us != 0 ? od_.cycle_period_us : measured_period_us_;
 }
 
@@ -261,9 +272,11 @@ bool DriveNode::ApplyControlword(uint16_t cw, uint64_t now_us) {
   if (step.transition == 0) return true;
   switch (step.next) {
     case Cia402State::kOperationEnabled:
-      if (step.transition == 4) {
+      if (step.transition == 4 || step.transition == kTransition3And4) {
         // Enabling needs CSP selected, an initialised encoder and no latched fault.
         if (od_.mode != kModeCyclicSyncPosition || !joint_.Enable()) {
+          // 3 + 4 that cannot enable still switches on (transition 3 alone).
+          if (step.transition == kTransition3And4) state_ = Cia402State::kSwitchedOn;
           Count(kCntControlwordRefused);
           return false;
         }
@@ -271,7 +284,16 @@ bool DriveNode::ApplyControlword(uint16_t cw, uint64_t now_us) {
       last_command_us_ = now_us;  // the watchdog starts counting from the enable
       break;
     case Cia402State::kQuickStopActive:
-      // Stop where the setpoint is now and hold it there with the servo.
+      if (od_.quick_stop_option == kQuickStopDisable) {
+        // Disable drive function: transition 11 then 12 at once, the power stage off now.
+        joint_.Disable();
+        loop_.ForceSafe();
+        state_ = Cia402State::kSwitchOnDisabled;
+        return true;
+      }
+      // Stop where the setpoint is now and hold it there with the servo (0x605A = 2 drops to
+      // Switch on disabled after kQuickStopHoldUs, in Tick).
+      quick_stop_since_us_ = now_us;
       joint_.Disable();
       if (!joint_.Enable()) {
         state_ = step.next;
@@ -311,21 +333,42 @@ void DriveNode::FaultReaction() {
 void DriveNode::Tick(uint64_t now_us) {
   now_us_ = now_us;
   loop_.Tick();
-  if (can_->BusState() == hal::CanBusState::kBusOff) faults_.Raise(fw::Fault::kCanBusOff);
   if (PowerStageOn() && !faults_.Active(fw::Fault::kCommandTimeout) &&
       now_us - last_command_us_ >= WatchdogTimeoutUs()) {
     faults_.Raise(fw::Fault::kCommandTimeout);
     Count(kCntCommandTimeouts);
   }
+  bool communication_error = false;
+  if (can_->BusState() == hal::CanBusState::kBusOff && !faults_.Active(fw::Fault::kCanBusOff)) {
+    communication_error = true;
+  }
+  if (can_->BusState() == hal::CanBusState::kBusOff) faults_.Raise(fw::Fault::kCanBusOff);
   if (hb_consumer_.TimedOut(now_us)) {
     faults_.Raise(fw::Fault::kMasterHeartbeatLost);
     Count(kCntHeartbeatLosses);
+    communication_error = true;
+  }
+  if (state_ == Cia402State::kQuickStopActive && od_.quick_stop_option == kQuickStopThenDisable &&
+      now_us - quick_stop_since_us_ >= kQuickStopHoldUs) {
+    joint_.Disable();  // transition 12: stopped, now power off
+    loop_.ForceSafe();
+    state_ = Cia402State::kSwitchOnDisabled;
   }
   if (faults_.Any() && state_ != Cia402State::kFault) FaultReaction();
   od_.counters[kCntSetpointsRejected] = joint_.state().rejected_setpoints;
   ReportNewFaults();
+  if (communication_error) ErrorBehaviour();
   DrainEmcy();
   UpdateMirrors();
+}
+
+void DriveNode::ErrorBehaviour() {
+  // 0x1029/1, after the fault reaction and its EMCY (an EMCY may not leave a stopped node).
+  if (od_.error_behaviour_comm == kErrorPreOperational && nmt_ == NmtState::kOperational) {
+    nmt_ = NmtState::kPreOperational;
+  } else if (od_.error_behaviour_comm == kErrorStopped) {
+    nmt_ = NmtState::kStopped;
+  }
 }
 
 void DriveNode::ReportNewFaults() {
@@ -397,6 +440,11 @@ void DriveNode::Send(const hal::CanFrame& f) {
 
 uint16_t DriveNode::Statusword() const {
   uint16_t sw = Cia402StateBits(state_) | statusword::kRemote;
+  // Voltage enabled: the states in which the master has asked for the power stage's supply
+  // (controlword bit 1 accepted).  There is no DC-link sense; the bit follows the command.
+  if (state_ == Cia402State::kReadyToSwitchOn || state_ == Cia402State::kSwitchedOn || PowerStageOn()) {
+    sw |= statusword::kVoltageEnabled;
+  }
   if (state_ == Cia402State::kOperationEnabled && od_.mode_display == kModeCyclicSyncPosition) {
     sw |= statusword::kCspFollowing;
   }
@@ -411,6 +459,7 @@ void DriveNode::UpdateMirrors() {
   od_.following_error_actual = js.enabled ? ToWirePosition(js.setpoint - js.position) : 0;
   od_.error_register = ErrorRegisterFor(faults_);
   od_.fault_number = static_cast<uint8_t>(faults_.First());
+  od_.error_code = faults_.Any() ? EmcyCodeFor(faults_.First()) : 0;  // 0x603F: the first fault's
   od_.mode_display = od_.mode;
 }
 
@@ -423,6 +472,11 @@ uint32_t DriveNode::BeforeWrite(const OdEntry& e, uint32_t raw) {
       if (mode != 0 && mode != kModeCyclicSyncPosition) return sdo_abort::kValueRange;
       if (PowerStageOn() && mode != kModeCyclicSyncPosition) return sdo_abort::kDeviceState;
       return 0;
+    }
+    case 0x605A: {
+      const auto v = static_cast<int16_t>(static_cast<uint16_t>(raw));
+      return v == kQuickStopDisable || v == kQuickStopThenDisable || v == kQuickStopHold
+                 ? 0 : sdo_abort::kValueRange;
     }
     case 0x607D: {
       const auto v = static_cast<int32_t>(raw);

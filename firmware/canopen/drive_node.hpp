@@ -68,8 +68,13 @@ struct DriveNodeConfig {
 //                                                                  kJointLimitExceeded, 0x8612)
 //   NMT stop / pre-op / reset comm while the power stage is on: treated as a lost connection
 //   (0x6007 = 1: fault), kCommandTimeout.
+// Communication errors (master heartbeat lost, bus-off) then take the NMT state 0x1029/1
+// says: 0 pre-operational (default, CiA 301), 1 no change, 2 stopped.
+// Quick stop (0x605A): 6 holds the frozen setpoint in Quick stop active (default), 2 holds it
+// 100 ms then goes to Switch on disabled (power off, brake on), 0 goes there at once.
 // Faults clear only on a rising edge of controlword bit 7 in Fault (EMCY 0x0000 then), or NMT
-// reset node.  Non-latching reports: RPDO of wrong length -> EMCY 0x8210 (fault byte 42), SYNC
+// reset node.  Non-latching reports: RPDO shorter than its 6 mapped bytes -> EMCY 0x8210
+// (fault byte 42; longer ones are used, padding ignored), SYNC
 // with DLC > 1 -> EMCY 0x8240; the frame is dropped and counted, nothing else changes.
 //
 // SYNC handling (NMT pre-operational or operational): the RPDO received since the previous
@@ -127,6 +132,8 @@ class DriveNode : private OdHooks {
     return state_ == Cia402State::kOperationEnabled || state_ == Cia402State::kQuickStopActive;
   }
   void CommunicationLost();
+  // 0x1029: the NMT state a communication error leads to.
+  void ErrorBehaviour();
   void FaultReaction();
   void ReportNewFaults();
   // EMCY (CiA 301 7.2.7) with the inhibit time 0x1015: the first EMCY after a quiet inhibit
@@ -161,6 +168,7 @@ class DriveNode : private OdHooks {
   uint64_t last_sync_us_ = 0;
   uint32_t measured_period_us_ = 0;  // low-passed SYNC interval
   uint64_t last_command_us_ = 0;     // last SYNC that applied a fresh RPDO (watchdog feed)
+  uint64_t quick_stop_since_us_ = 0; // entry into Quick stop active (0x605A = 2)
   uint64_t now_us_ = 0;
 
   uint64_t reported_[2] = {0, 0};  // faults already announced by EMCY

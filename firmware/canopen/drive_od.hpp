@@ -15,10 +15,14 @@
 //  1014   0    COB-ID EMCY                        U32   const   $NODEID+0x80
 //  1016   0/1  consumer heartbeat (master)        U32   rw      0x000100C8         node 1, 200 ms
 //  1017   0    producer heartbeat time (ms)       U16   rw      100
+//  1008   0    manufacturer device name           VIS_STRING const               segmented upload
+//  1009   0    manufacturer hardware version      VIS_STRING const
+//  100A   0    manufacturer software version      VIS_STRING const
 //  1018   0-4  identity                           U32   ro
+//  1029   0-1  error behaviour: communication     U8    rw      0                  0 pre-op, 1 none, 2 stopped
 //  1400   0-2  RPDO1 communication                      const   0x200+id, type 1
 //  1600   0-2  RPDO1 mapping                            const   6040/16, 607A/32
-//  1800   0-2  TPDO1 communication                      const   0x180+id, type 1
+//  1800   0-2  TPDO1 communication                      const   0x40000180+id (no RTR), type 1
 //  1A00   0-2  TPDO1 mapping                            const   6041/16, 6064/32
 //  2000   1-4  PID kp, ki, kd, kff                REAL32 rw     duty/unit, duty/(unit s), duty/(unit/s)
 //  2001   0    PWM output limit                   REAL32 rw     1.0                (0..1 duty)
@@ -28,13 +32,19 @@
 //  2010   1-16 diagnostic counters                U32   ro                         see DriveCounter
 //  6007   0    abort connection option code       I16   const   1                  -> fault
 //  6040   0    controlword                        U16   rw
+//  603F   0    error code                         U16   ro                         EMCY code of the first fault
 //  6041   0    statusword                         U16   ro
+//  605A   0    quick stop option code             I16   rw      6                  0, 2 or 6 (see DriveNode)
+//  605B   0    shutdown option code               I16   rw      0                  0 only: disable drive function
+//  605C   0    disable operation option code      I16   rw      0                  0 only
+//  605E   0    fault reaction option code         I16   rw      0                  0 only
 //  6060   0    modes of operation                 I8    rw      8                  0 or 8 only
 //  6061   0    modes of operation display         I8    ro
 //  6064   0    position actual value (u-units)    I32   ro
 //  6065   0    following error window (u-units)   U32   rw      200000             1..
 //  607A   0    target position (u-units)          I32   rw
 //  607D   1-2  software position limit min/max    I32   rw      -3000000/3000000
+//  60C2   1-2  interpolation time period          U8/I8 rw      0 / -3             value x 10^index s; 0: unset
 //  60F4   0    following error actual value       I32   ro
 //  6502   0    supported drive modes              U32   ro      0x00000080         CSP only
 // "u-units": micro-radians (rotary joint) or micrometres (linear joint), see pdo.hpp.
@@ -117,6 +127,28 @@ struct DriveObjects {
   int32_t limit_max;
   int32_t following_error_actual;
   uint32_t supported_modes;
+  // What CiA 402 / CiA 301 masters read or write besides the above (0x1029, 0x603F, 0x605A..
+  // 0x605E, 0x60C2; the strings 0x1008..0x100A are constants in the table).
+  uint8_t error_behaviour_count;
+  uint8_t error_behaviour_comm;      // 0x1029/1
+  uint16_t error_code;               // 0x603F
+  int16_t quick_stop_option;         // 0x605A
+  int16_t shutdown_option;           // 0x605B
+  int16_t disable_operation_option;  // 0x605C
+  int16_t fault_reaction_option;     // 0x605E
+  uint8_t interpolation_count;
+  uint8_t interpolation_value;       // 0x60C2/1
+  int8_t interpolation_index;        // 0x60C2/2
+};
+
+// 0x1029 sub 1 (CiA 301 7.5.2.32): the NMT state a communication error (master heartbeat
+// lost, bus-off) puts the node in.
+enum ErrorBehaviour : uint8_t { kErrorPreOperational = 0, kErrorNoChange = 1, kErrorStopped = 2 };
+// 0x605A quick stop option codes this drive implements (CiA 402 6.3.2).
+enum QuickStopOption : int16_t {
+  kQuickStopDisable = 0,  // disable drive function: PWM off, brake on, Switch on disabled
+  kQuickStopThenDisable = 2,  // stop (setpoint frozen), hold, then Switch on disabled
+  kQuickStopHold = 6,     // stop and stay in Quick stop active, holding position
 };
 
 extern const OdTable kDriveOd;
@@ -125,5 +157,9 @@ extern const OdTable kDriveOd;
 constexpr uint32_t kDriveVendorId = 0x00000000;
 constexpr uint32_t kDriveProductCode = 0x00000402;
 constexpr uint32_t kDriveRevision = 0x00010000;  // major.minor in the upper/lower 16 bits
+// 0x1008..0x100A (0x100A names the revision above).
+constexpr const char* kDriveDeviceName = "ERM joint drive";
+constexpr const char* kDriveHardwareVersion = "STM32F4 joint board A";
+constexpr const char* kDriveSoftwareVersion = "joint drive 1.0";
 
 }  // namespace canopen

@@ -35,6 +35,7 @@ OdLookup OdFind(const OdTable& t, uint16_t index, uint8_t sub) {
 uint32_t OdReadRaw(const OdEntry& e, const void* objects) {
   const auto* p = static_cast<const uint8_t*>(objects) + e.offset;
   switch (OdSize(e.type)) {
+    case 0: return 0;  // string: not in the objects struct
     case 1: { uint8_t v; std::memcpy(&v, p, 1); return v; }
     case 2: { uint16_t v; std::memcpy(&v, p, 2); return v; }
     default: { uint32_t v; std::memcpy(&v, p, 4); return v; }
@@ -44,6 +45,7 @@ uint32_t OdReadRaw(const OdEntry& e, const void* objects) {
 void OdWriteRaw(const OdEntry& e, void* objects, uint32_t raw) {
   auto* p = static_cast<uint8_t*>(objects) + e.offset;
   switch (OdSize(e.type)) {
+    case 0: break;  // string: constant, in the table
     case 1: { const auto v = static_cast<uint8_t>(raw); std::memcpy(p, &v, 1); break; }
     case 2: { const auto v = static_cast<uint16_t>(raw); std::memcpy(p, &v, 2); break; }
     default: std::memcpy(p, &raw, 4); break;

@@ -14,16 +14,24 @@ enum class OdType : uint16_t {
   kU16 = 0x0006,
   kU32 = 0x0007,
   kReal32 = 0x0008,
+  kVisibleString = 0x0009,  // constant text in OdEntry::text (identity strings 0x1008..0x100A)
 };
 
 enum class OdAccess : uint8_t { kRo = 0, kWo = 1, kRw = 2, kConst = 3 };
 
+// Bytes of a value in the objects struct; 0 for a string (its text is in the table).
 constexpr int OdSize(OdType t) {
   switch (t) {
     case OdType::kBool: case OdType::kI8: case OdType::kU8: return 1;
     case OdType::kI16: case OdType::kU16: return 2;
+    case OdType::kVisibleString: return 0;
     default: return 4;
   }
+}
+constexpr size_t OdTextLength(const char* s) {
+  size_t n = 0;
+  while (s != nullptr && s[n] != '\0') ++n;
+  return n;
 }
 constexpr bool OdSigned(OdType t) {
   return t == OdType::kI8 || t == OdType::kI16 || t == OdType::kI32;
@@ -56,6 +64,7 @@ struct OdEntry {
   float fdef;
   float fmin;
   float fmax;
+  const char* text;  // kVisibleString only: the (const) value
 };
 
 // Integer-typed entry.  Limits only when `flags` has kLimits.
@@ -63,13 +72,18 @@ constexpr OdEntry OdVar(uint16_t index, uint8_t sub, OdType type, OdAccess acces
                         const char* name, int64_t def, uint8_t flags = 0, int64_t min = 0,
                         int64_t max = 0) {
   return OdEntry{index, sub, type, access, flags, static_cast<uint16_t>(offset), name, def, min, max,
-                 0.0F, 0.0F, 0.0F};
+                 0.0F, 0.0F, 0.0F, nullptr};
+}
+// Constant VISIBLE_STRING (longer than 4 bytes: read by segmented SDO upload).
+constexpr OdEntry OdText(uint16_t index, uint8_t sub, const char* name, const char* text) {
+  return OdEntry{index, sub, OdType::kVisibleString, OdAccess::kConst, 0, 0, name, 0, 0, 0,
+                 0.0F, 0.0F, 0.0F, text};
 }
 // REAL32 entry, always range-checked (and NaN/inf refused).
 constexpr OdEntry OdReal(uint16_t index, uint8_t sub, OdAccess access, size_t offset,
                          const char* name, float def, float min, float max, uint8_t flags = 0) {
   return OdEntry{index, sub, OdType::kReal32, access, static_cast<uint8_t>(flags | od_flags::kLimits),
-                 static_cast<uint16_t>(offset), name, 0, 0, 0, def, min, max};
+                 static_cast<uint16_t>(offset), name, 0, 0, 0, def, min, max, nullptr};
 }
 
 // A node type's dictionary: the table (sorted by index, sub) and the size of its objects
@@ -83,8 +97,12 @@ struct OdTable {
 constexpr bool OdTableValid(const OdTable& t) {
   for (size_t i = 0; i < t.count; ++i) {
     const OdEntry& e = t.entries[i];
-    if (e.offset + static_cast<size_t>(OdSize(e.type)) > t.object_size) return false;
-    if (e.offset % static_cast<size_t>(OdSize(e.type)) != 0) return false;
+    if (e.type == OdType::kVisibleString) {
+      if (e.text == nullptr || e.access != OdAccess::kConst) return false;
+    } else {
+      if (e.offset + static_cast<size_t>(OdSize(e.type)) > t.object_size) return false;
+      if (e.offset % static_cast<size_t>(OdSize(e.type)) != 0) return false;
+    }
     if (i > 0) {
       const OdEntry& p = t.entries[i - 1];
       if (p.index > e.index || (p.index == e.index && p.sub >= e.sub)) return false;
@@ -100,7 +118,7 @@ struct OdLookup {
 };
 OdLookup OdFind(const OdTable& t, uint16_t index, uint8_t sub);
 
-// Raw little-endian value of an entry (the lowest OdSize bytes are meaningful).
+// Raw little-endian value of an entry (the lowest OdSize bytes are meaningful; 0 for a string).
 uint32_t OdReadRaw(const OdEntry& e, const void* objects);
 void OdWriteRaw(const OdEntry& e, void* objects, uint32_t raw);
 

@@ -4,7 +4,9 @@ namespace canopen {
 
 PdoDecode DecodeRpdo1(const hal::CanFrame& f, uint8_t node_id, Rpdo1* out) {
   if (f.id != kCobRpdo1Base + node_id) return PdoDecode::kNotThisPdo;
-  if (f.rtr || f.dlc != kRpdo1Length) return PdoDecode::kBadLength;
+  // CiA 301 7.2.2: a PDO longer than its mapping is used (the mapped bytes, padding ignored:
+  // masters pad to 8); only a shorter one is an error (EMCY 0x8210).
+  if (f.rtr || f.dlc < kRpdo1Length || f.dlc > 8) return PdoDecode::kBadLength;
   out->controlword = GetU16(&f.data[0]);
   out->target_position = GetI32(&f.data[2]);
   return PdoDecode::kOk;

@@ -8,10 +8,13 @@
 // reconfigurable, so a drive and a master built from this tree always agree.
 //
 //   PDO    COB-ID      DLC  trans. type             bytes  object                       type
-//   RPDO1  0x200+id    6    1 (applied at next SYNC) 0..1  0x6040 controlword           UNSIGNED16
+//   RPDO1  0x200+id    6-8  1 (applied at next SYNC) 0..1  0x6040 controlword           UNSIGNED16
 //                                                    2..5  0x607A target position      INTEGER32
 //   TPDO1  0x180+id    6    1 (sent on every SYNC)   0..1  0x6041 statusword            UNSIGNED16
 //                                                    2..5  0x6064 position actual value INTEGER32
+//
+// RPDO1 frames of 7 or 8 bytes (padded by the master) are accepted and their mapped bytes
+// used; fewer than 6 bytes is a length error.  TPDO1's COB-ID has bit 30 set: no RTR.
 //
 // Position units on the wire: INTEGER32 in micro-units of the joint's SI unit — micro-radians
 // for a rotary joint, micrometres for a linear (lead-screw) joint.  +-2147 rad / +-2147 m of

@@ -11,7 +11,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const hal::CanFrame f = fuzz::ReadFrame(&r, r.U8() & 1 ? static_cast<uint16_t>(0x200 + node) : 0xFFFF);
     canopen::Rpdo1 p;
     if (canopen::DecodeRpdo1(f, node, &p) == canopen::PdoDecode::kOk) {
-      fuzz::Require(f.dlc == 6);
+      fuzz::Require(f.dlc >= 6 && f.dlc <= 8 && !f.rtr);  // padded RPDOs carry the mapped 6 bytes
       const hal::CanFrame back = canopen::EncodeRpdo1(node, p);
       fuzz::Require(std::memcmp(back.data, f.data, 6) == 0);
       // Round trip through float joint units stays within one wire unit while the float's

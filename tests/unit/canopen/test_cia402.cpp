@@ -89,7 +89,7 @@ TEST(Cia402, TheEnableSequenceAndBack) {
 TEST(Cia402, SkippingStatesIsRefused) {
   struct Row { S s; uint16_t cw; };
   const Row refused[] = {
-      {S::kSwitchOnDisabled, 0x07}, {S::kSwitchOnDisabled, 0x0F}, {S::kReadyToSwitchOn, 0x0F},
+      {S::kSwitchOnDisabled, 0x07}, {S::kSwitchOnDisabled, 0x0F},
       {S::kQuickStopActive, 0x06},  {S::kQuickStopActive, 0x07},
   };
   for (const Row& r : refused) {
@@ -97,6 +97,15 @@ TEST(Cia402, SkippingStatesIsRefused) {
     CHECK_TRUE(st.refused);
     CHECK_TRUE(st.next == r.s);
   }
+}
+
+// Masters that send 0x06 then 0x0F: Enable operation in Ready to switch on is 3 + 4.
+TEST(Cia402, EnableFromReadyToSwitchOnIsTransitions3And4) {
+  const Cia402Step st = Cia402Apply(S::kReadyToSwitchOn, 0x0F, 0x06);
+  CHECK_FALSE(st.refused);
+  CHECK_TRUE(st.next == S::kOperationEnabled);
+  LONGS_EQUAL(kTransition3And4, st.transition);
+  CHECK_TRUE(Cia402Apply(S::kReadyToSwitchOn, 0x1F, 0x06).next == S::kOperationEnabled);  // bit 4: mode-specific
 }
 
 TEST(Cia402, FaultResetOnlyOnRisingEdge) {
@@ -120,6 +129,7 @@ TEST(Cia402, ExhaustiveOnlyDiagramEdges) {
       {S::kSwitchedOn, S::kSwitchOnDisabled},      {S::kOperationEnabled, S::kQuickStopActive},
       {S::kQuickStopActive, S::kSwitchOnDisabled}, {S::kFault, S::kSwitchOnDisabled},
       {S::kQuickStopActive, S::kOperationEnabled},
+      {S::kReadyToSwitchOn, S::kOperationEnabled},  // 3 + 4 (CiA 402 allows it in one step)
   };
   for (int si = 0; si <= 7; ++si) {
     const auto s = static_cast<S>(si);

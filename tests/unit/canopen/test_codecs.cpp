@@ -184,7 +184,15 @@ TEST(Pdo, Rpdo1LayoutMatchesMappingTable) {
   LONGS_EQUAL(-2, d.target_position);
   CHECK_TRUE(DecodeRpdo1(f, 3, &d) == PdoDecode::kNotThisPdo);
   CHECK_TRUE(DecodeRpdo1(Frame(0x204, {1, 2, 3, 4, 5}), 4, &d) == PdoDecode::kBadLength);
-  CHECK_TRUE(DecodeRpdo1(Frame(0x204, {1, 2, 3, 4, 5, 6, 7}), 4, &d) == PdoDecode::kBadLength);
+  // Padded to 7 or 8 bytes (CiA 301: the mapped bytes are used).
+  CHECK_TRUE(DecodeRpdo1(Frame(0x204, {0x06, 0, 3, 0, 0, 0, 0xAA}), 4, &d) == PdoDecode::kOk);
+  LONGS_EQUAL(6, d.controlword);
+  LONGS_EQUAL(3, d.target_position);
+  CHECK_TRUE(DecodeRpdo1(Frame(0x204, {0x0F, 0, 0xFE, 0xFF, 0xFF, 0xFF, 0x55, 0x55}), 4, &d) == PdoDecode::kOk);
+  LONGS_EQUAL(-2, d.target_position);
+  hal::CanFrame rtr = Frame(0x204, {1, 2, 3, 4, 5, 6});
+  rtr.rtr = true;
+  CHECK_TRUE(DecodeRpdo1(rtr, 4, &d) == PdoDecode::kBadLength);
 }
 
 TEST(Pdo, Tpdo1RoundTrip) {

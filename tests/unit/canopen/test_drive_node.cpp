@@ -153,17 +153,17 @@ TEST(DriveNode, ControlwordSequenceReportsEachStatusword) {
   Rig r;
   r.Nmt(NmtCommand::kStart);
   r.Cycle(0x06, r.Actual());
-  LONGS_EQUAL(0x0221, r.LastTpdoStatus());
+  LONGS_EQUAL(0x0231, r.LastTpdoStatus());  // bit 4: voltage enabled from here on
   r.Cycle(0x07, r.Actual());
-  LONGS_EQUAL(0x0223, r.LastTpdoStatus());
+  LONGS_EQUAL(0x0233, r.LastTpdoStatus());
   CHECK_TRUE(r.Safe());  // Switched on: still no torque
   r.Cycle(0x0F, r.Actual());
-  LONGS_EQUAL(0x1237 & ~0x0010, r.LastTpdoStatus());  // 0x1227: CSP following + remote
+  LONGS_EQUAL(0x1237, r.LastTpdoStatus());  // CSP following + remote + voltage enabled
   CHECK_TRUE(r.hw.pwm.Enabled());
   CHECK_FALSE(r.hw.brake.Get());
   r.Cycle(0x0B, r.Actual());  // quick stop
   CHECK_TRUE(r.node.drive_state() == S::kQuickStopActive);
-  LONGS_EQUAL(0x0207, r.LastTpdoStatus());
+  LONGS_EQUAL(0x0217, r.LastTpdoStatus());
   CHECK_TRUE(r.hw.pwm.Enabled());  // holding position under servo
   r.Cycle(0x0F, r.Actual());
   CHECK_TRUE(r.node.drive_state() == S::kOperationEnabled);
@@ -434,7 +434,7 @@ TEST(DriveNode, BadInputIsCountedAndChangesNothing) {
       {Frame(0x000, {0x02, 3}), kCntNmtOtherNode},
       {Frame(0x000, {0x99, kId}), kCntNmtBadCommand},
       {Frame(0x202, {0x0F, 0, 0, 0}), kCntPdoLength},          // RPDO of 4 bytes
-      {Frame(0x202, {0x0F, 0, 0, 0, 0, 0, 0, 0}), kCntPdoLength},
+      {Frame(0x202, {0x0F, 0, 0, 0, 0}), kCntPdoLength},      // 5 bytes: one short
   };
   for (const Bad& b : bad) {
     const uint32_t before = r.node.counter(b.counter);
@@ -471,9 +471,8 @@ TEST(DriveNode, BadInputIsCountedAndChangesNothing) {
   r.Cycle(0x0F, r.Actual());
   CHECK_TRUE(r.node.drive_state() == S::kSwitchOnDisabled);
   LONGS_EQUAL(1, r.node.counter(kCntControlwordRefused));
-  r.Cycle(0x06, r.Actual());
-  r.Cycle(0x0F, r.Actual());  // Ready -> Operation enabled skips Switched on
-  CHECK_TRUE(r.node.drive_state() == S::kReadyToSwitchOn);
+  r.Cycle(0x07, r.Actual());  // Switch on from Switch on disabled skips Ready to switch on
+  CHECK_TRUE(r.node.drive_state() == S::kSwitchOnDisabled);
   LONGS_EQUAL(2, r.node.counter(kCntControlwordRefused));
   CHECK_TRUE(r.Safe());
   CHECK_FALSE(r.node.faults().Any());
@@ -645,4 +644,132 @@ TEST(DriveNode, SyncCounterByte) {
   r.Ticks(1);
   LONGS_EQUAL(1, r.can.SentWithId(0x182).size());
   LONGS_EQUAL(1, r.node.counter(kCntBadDlc));
+}
+
+// What a generic CiA 402 master does that this project's master does not.
+TEST(DriveNode, ShutdownThenEnableOperationIsTransitions3And4) {
+  Rig r;
+  r.Nmt(NmtCommand::kStart);
+  r.Cycle(0x06, r.Actual());
+  CHECK_TRUE(r.node.drive_state() == S::kReadyToSwitchOn);
+  r.Cycle(0x0F, r.Actual());
+  CHECK_TRUE(r.node.drive_state() == S::kOperationEnabled);
+  CHECK_TRUE(r.hw.pwm.Enabled());
+  LONGS_EQUAL(0x1237, r.LastTpdoStatus());
+  LONGS_EQUAL(0, r.node.counter(kCntControlwordRefused));
+  // By SDO too; and without CSP selected the drive only switches on (transition 3).
+  Rig q;
+  CHECK_TRUE(q.Sdo(SdoDownloadRequest(kId, 0x6040, 0, 0x06, 2)).kind == SdoReply::kDownloadOk);
+  CHECK_TRUE(q.Sdo(SdoDownloadRequest(kId, 0x6060, 0, 0, 1)).kind == SdoReply::kDownloadOk);
+  LONGS_EQUAL(0x08000022, q.Sdo(SdoDownloadRequest(kId, 0x6040, 0, 0x0F, 2)).value);
+  CHECK_TRUE(q.node.drive_state() == S::kSwitchedOn);
+  CHECK_TRUE(q.Safe());
+}
+
+TEST(DriveNode, PaddedRpdoIsUsedShortOneIsReported) {
+  Rig r;
+  r.Enable();
+  const int32_t target = r.Actual() + 2000;
+  for (int i = 0; i < 30; ++i) {
+    const auto t = static_cast<uint32_t>(target);
+    r.Send(Frame(0x202, {0x0F, 0x00, static_cast<uint8_t>(t), static_cast<uint8_t>(t >> 8),
+                         static_cast<uint8_t>(t >> 16), static_cast<uint8_t>(t >> 24), 0xAA, 0x55}));
+    r.Send(Frame(0x080, {}));
+    r.Ticks(10);
+  }
+  CHECK_TRUE(r.node.drive_state() == S::kOperationEnabled);  // the watchdog was fed
+  LONGS_EQUAL(target, r.node.objects().target_position);
+  LONGS_EQUAL(0, r.node.counter(kCntPdoLength));
+  CHECK_FALSE(r.HasEmcy(0x8210));
+  r.Send(Frame(0x202, {0x0F, 0x00, 0, 0, 0}));
+  r.Ticks(1);
+  LONGS_EQUAL(1, r.node.counter(kCntPdoLength));
+  CHECK_TRUE(r.HasEmcy(0x8210));
+}
+
+TEST(DriveNode, ErrorCodeObjectHoldsTheFaultsEmcyCode) {
+  Rig r;
+  LONGS_EQUAL(0, r.Sdo(SdoUploadRequest(kId, 0x603F, 0)).value);
+  r.Enable();
+  r.Ticks(200);  // the master goes silent: command watchdog
+  CHECK_TRUE(r.node.drive_state() == S::kFault);
+  LONGS_EQUAL(0x8250, r.Sdo(SdoUploadRequest(kId, 0x603F, 0)).value);
+  r.Cycle(0x00, r.Actual());
+  r.Cycle(0x80, r.Actual());  // fault reset
+  LONGS_EQUAL(0, r.Sdo(SdoUploadRequest(kId, 0x603F, 0)).value);
+}
+
+// 0x605A: 6 holds in Quick stop active, 2 holds then powers off, 0 powers off at once.
+TEST(DriveNode, QuickStopOptionCodeSelectsTheBehaviour) {
+  for (int16_t option : {int16_t{6}, int16_t{2}, int16_t{0}}) {
+    Rig r;
+    CHECK_TRUE(r.Sdo(SdoDownloadRequest(kId, 0x605A, 0, static_cast<uint16_t>(option), 2)).kind ==
+               SdoReply::kDownloadOk);
+    r.Enable();
+    const int32_t held = r.Actual();
+    r.Cycle(0x02, held);  // quick stop
+    if (option == 0) {
+      CHECK_TRUE(r.node.drive_state() == S::kSwitchOnDisabled);
+      CHECK_TRUE(r.Safe());
+      continue;
+    }
+    CHECK_TRUE(r.node.drive_state() == S::kQuickStopActive);
+    CHECK_TRUE(r.hw.pwm.Enabled());  // stopping under servo
+    for (int i = 0; i < 95; ++i) r.Cycle(0x02, held);  // 95 ms: still stopping under servo
+    CHECK_TRUE(r.node.drive_state() == S::kQuickStopActive);
+    CHECK_TRUE(r.hw.pwm.Enabled());
+    for (int i = 0; i < 10; ++i) r.Cycle(0x02, held);  // past the 100 ms hold
+    if (option == 6) {
+      CHECK_TRUE(r.node.drive_state() == S::kQuickStopActive);
+      CHECK_TRUE(r.hw.pwm.Enabled());
+    } else {
+      CHECK_TRUE(r.node.drive_state() == S::kSwitchOnDisabled);
+      CHECK_TRUE(r.Safe());
+    }
+    LONGS_EQUAL(0, r.node.faults().Any() ? 1 : 0);
+  }
+  Rig r;
+  for (uint16_t bad : {uint16_t{1}, uint16_t{3}, uint16_t{5}, uint16_t{7}, uint16_t{0xFFFF}}) {
+    LONGS_EQUAL(0x06090030, r.Sdo(SdoDownloadRequest(kId, 0x605A, 0, bad, 2)).value);
+  }
+  LONGS_EQUAL(6, r.Sdo(SdoUploadRequest(kId, 0x605A, 0)).value);
+  // 0x605B/C/E: only "disable drive function" (what the drive does) is accepted.
+  for (uint16_t index : {uint16_t{0x605B}, uint16_t{0x605C}, uint16_t{0x605E}}) {
+    CHECK_TRUE(r.Sdo(SdoDownloadRequest(kId, index, 0, 0, 2)).kind == SdoReply::kDownloadOk);
+    LONGS_EQUAL(0x06090030, r.Sdo(SdoDownloadRequest(kId, index, 0, 1, 2)).value);
+  }
+}
+
+// 0x1029/1 on a lost master heartbeat: 0 pre-operational (default), 1 no change, 2 stopped.
+TEST(DriveNode, ErrorBehaviourPicksTheNmtStateOnCommunicationError) {
+  const NmtState expect[] = {NmtState::kPreOperational, NmtState::kOperational, NmtState::kStopped};
+  for (uint8_t v = 0; v <= 2; ++v) {
+    Rig r;
+    if (v != 0) CHECK_TRUE(r.Sdo(SdoDownloadRequest(kId, 0x1029, 1, v, 1)).kind == SdoReply::kDownloadOk);
+    r.Enable();
+    for (int i = 0; i < 5; ++i) {
+      r.Send(Frame(0x701, {0x05}));
+      r.Cycle(0x0F, r.Actual());
+    }
+    r.can.Clear();
+    for (int i = 0; i < 220; ++i) r.Cycle(0x0F, r.Actual());
+    CHECK_TRUE(r.node.faults().Active(fw::Fault::kMasterHeartbeatLost));
+    CHECK_TRUE(r.HasEmcy(0x8130));  // sent before the state change, also when it stops
+    CHECK_TRUE(r.node.nmt_state() == expect[v]);
+    CHECK_TRUE(r.Safe());
+  }
+  Rig r;
+  LONGS_EQUAL(0x06090030, r.Sdo(SdoDownloadRequest(kId, 0x1029, 1, 3, 1)).value);
+}
+
+TEST(DriveNode, InterpolationTimePeriodSetsThePeriod) {
+  Rig r;
+  CHECK_TRUE(r.Sdo(SdoDownloadRequest(kId, 0x60C2, 1, 2, 1)).kind == SdoReply::kDownloadOk);
+  LONGS_EQUAL(2000, r.node.SyncPeriodUs());  // 2 x 10^-3 s
+  LONGS_EQUAL(6000, r.node.WatchdogTimeoutUs());
+  CHECK_TRUE(r.Sdo(SdoDownloadRequest(kId, 0x60C2, 2, static_cast<uint8_t>(-4), 1)).kind == SdoReply::kDownloadOk);
+  LONGS_EQUAL(200, r.node.SyncPeriodUs());
+  LONGS_EQUAL(0x06090030, r.Sdo(SdoDownloadRequest(kId, 0x60C2, 2, static_cast<uint8_t>(-2), 1)).value);
+  CHECK_TRUE(r.Sdo(SdoDownloadRequest(kId, 0x60C2, 1, 0, 1)).kind == SdoReply::kDownloadOk);
+  LONGS_EQUAL(0, r.node.SyncPeriodUs());  // unset again: measured (no SYNC yet)
 }

@@ -125,6 +125,10 @@ void CheckAgainstTable(const std::string& file, const OdTable& t) {
     STRCMP_EQUAL_TEXT(e.name, Get(s, "parametername", where).c_str(), where.c_str());
     LONGS_EQUAL_TEXT((e.flags & od_flags::kPdoMappable) ? 1 : 0, ParseInt(Get(s, "pdomapping", where)).value,
                      where.c_str());
+    if (e.type == OdType::kVisibleString) {
+      STRCMP_EQUAL_TEXT(e.text, Get(s, "defaultvalue", where).c_str(), where.c_str());
+      continue;
+    }
     if (e.type == OdType::kReal32) {
       const float d = std::strtof(Get(s, "defaultvalue", where).c_str(), nullptr);
       const float lo = std::strtof(Get(s, "lowlimit", where).c_str(), nullptr);
@@ -191,7 +195,7 @@ TEST(Eds, PdoMappingObjectsMatchTheCodec) {
   DriveObjects o{};
   OdApplyDefaults(kDriveOd, &o, 2, false);
   LONGS_EQUAL(0x202, o.rpdo1_cob_id);
-  LONGS_EQUAL(0x182, o.tpdo1_cob_id);
+  LONGS_EQUAL(0x40000182, o.tpdo1_cob_id);  // bit 30: RTR not allowed
   // Mapping entries: index << 16 | sub << 8 | bit length; lengths sum to the PDO's DLC.
   LONGS_EQUAL(6 * 8, (o.rpdo1_map[0] & 0xFF) + (o.rpdo1_map[1] & 0xFF));
   LONGS_EQUAL(6 * 8, (o.tpdo1_map[0] & 0xFF) + (o.tpdo1_map[1] & 0xFF));

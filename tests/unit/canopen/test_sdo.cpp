@@ -62,7 +62,7 @@ TEST(Sdo, UploadExpeditedWithSize) {
   r = fx.Ask(SdoUploadRequest(kNode, 0x1014, 0));
   LONGS_EQUAL(0x83, r.value);
   r = fx.Ask(SdoUploadRequest(kNode, 0x1800, 1));
-  LONGS_EQUAL(0x183, r.value);
+  LONGS_EQUAL(0x40000183, r.value);
 }
 
 TEST(Sdo, DownloadExpeditedStoresAndConfirms) {
@@ -113,7 +113,8 @@ TEST(Sdo, AbortCodes) {
       {Req(0xC0, 0x1017, 0), 0x05040001},                           // block download
       {Req(0xA0, 0x1017, 0), 0x05040001},                           // block upload
       {Req(0xE0, 0x1017, 0), 0x05040001},                           // ccs 7
-      {Req(0x21, 0x1017, 0, 2), 0x05040001},                        // segmented initiate
+      {Req(0x21, 0x1017, 0, 4), 0x06070010},                        // segmented, 4 bytes to a U16
+      {Req(0x21, 0x1008, 0, 4), 0x06010002},                        // segmented to a const string
   };
   uint32_t aborts = 0;
   for (const Case& c : cases) {
@@ -122,9 +123,10 @@ TEST(Sdo, AbortCodes) {
     CHECK_TRUE(r.kind == SdoReply::kAbort);
     LONGS_EQUAL(c.code, r.value);
     LONGS_EQUAL(0x80, fx.raw.data[0]);
-    // The abort echoes index and sub-index.
-    LONGS_EQUAL(GetU16(&c.q.data[1]), r.index);
-    LONGS_EQUAL(c.q.data[3], r.sub);
+    // The abort echoes index and sub-index (a segment has none: 0 then).
+    const bool segment = (c.q.data[0] >> 5) == 0 || (c.q.data[0] >> 5) == 3;
+    LONGS_EQUAL(segment ? 0 : GetU16(&c.q.data[1]), r.index);
+    LONGS_EQUAL(segment ? 0 : c.q.data[3], r.sub);
     LONGS_EQUAL(++aborts, fx.server.counters().aborts_sent);
     MEMCMP_EQUAL(&before, &fx.objects, sizeof before);  // nothing stored
   }
@@ -164,4 +166,80 @@ TEST(Sdo, LookupDistinguishesMissingIndexFromMissingSub) {
       }
     }
   }
+}
+
+namespace {
+// Client side of a segmented upload, written from CiA 301 7.2.4.3.8 (not the server's code).
+std::string SegmentedUpload(Fixture* fx, uint16_t index, uint8_t sub, uint32_t* indicated) {
+  const SdoReply init = fx->Ask(SdoUploadRequest(kNode, index, sub));
+  if (init.kind != SdoReply::kUploadSegmented) return "<not segmented>";
+  LONGS_EQUAL(0x41, fx->raw.data[0]);
+  *indicated = GetLe(&fx->raw.data[4], 4);
+  std::string out;
+  for (uint8_t t = 0; out.size() < 1000; t ^= 0x10) {
+    fx->Ask(Req(static_cast<uint8_t>(0x60 | t), 0, 0));
+    const uint8_t c = fx->raw.data[0];
+    LONGS_EQUAL(t, c & 0xF0);  // scs 0, the request's toggle
+    const int n = 7 - ((c >> 1) & 7);
+    out.append(reinterpret_cast<const char*>(&fx->raw.data[1]), static_cast<size_t>(n));
+    if (c & 1) break;
+  }
+  return out;
+}
+}  // namespace
+
+TEST(Sdo, SegmentedUploadOfTheIdentityStrings) {
+  Fixture fx;
+  uint32_t size = 0;
+  STRCMP_EQUAL(kDriveDeviceName, SegmentedUpload(&fx, 0x1008, 0, &size).c_str());
+  LONGS_EQUAL(std::strlen(kDriveDeviceName), size);
+  STRCMP_EQUAL(kDriveHardwareVersion, SegmentedUpload(&fx, 0x1009, 0, &size).c_str());
+  STRCMP_EQUAL(kDriveSoftwareVersion, SegmentedUpload(&fx, 0x100A, 0, &size).c_str());
+  LONGS_EQUAL(3, fx.server.counters().uploads);
+  // A wrong toggle aborts 0x05030000 with the transfer's index; the transfer is over.
+  CHECK_TRUE(fx.Ask(SdoUploadRequest(kNode, 0x1008, 0)).kind == SdoReply::kUploadSegmented);
+  SdoReply r = fx.Ask(Req(0x70, 0, 0));
+  CHECK_TRUE(r.kind == SdoReply::kAbort);
+  LONGS_EQUAL(0x05030000, r.value);
+  LONGS_EQUAL(0x1008, r.index);
+  LONGS_EQUAL(0x05040001, fx.Ask(Req(0x60, 0, 0)).value);
+  // A new initiate abandons an unfinished one; expedited stays the answer for small objects.
+  CHECK_TRUE(fx.Ask(SdoUploadRequest(kNode, 0x1008, 0)).kind == SdoReply::kUploadSegmented);
+  r = fx.Ask(SdoUploadRequest(kNode, 0x1017, 0));
+  CHECK_TRUE(r.kind == SdoReply::kUploadOk);
+  LONGS_EQUAL(100, r.value);
+  CHECK_FALSE(fx.server.InTransfer());
+}
+
+TEST(Sdo, SegmentedDownloadStoresOnlyACompleteCheckedValue) {
+  Fixture fx;
+  // 0x1017 = 250 ms, size indicated 2, one segment of 2 bytes (n = 5 unused, c = 1).
+  CHECK_TRUE(fx.Ask(Req(0x21, 0x1017, 0, 2)).kind == SdoReply::kDownloadOk);
+  SdoReply r = fx.Ask(Frame(0x603, {static_cast<uint8_t>(0x00 | (5 << 1) | 1), 250, 0, 0, 0, 0, 0, 0}));
+  CHECK_TRUE(r.kind == SdoReply::kDownloadSegmentOk);
+  LONGS_EQUAL(0x20, fx.raw.data[0]);
+  LONGS_EQUAL(250, fx.objects.hb_producer_ms);
+  // Size not indicated, REAL32 over two segments (toggle 0 then 1).
+  float kp = 12.5F;
+  uint32_t bits;
+  std::memcpy(&bits, &kp, 4);
+  CHECK_TRUE(fx.Ask(Req(0x20, 0x2000, 1)).kind == SdoReply::kDownloadOk);
+  r = fx.Ask(Frame(0x603, {static_cast<uint8_t>(5 << 1), static_cast<uint8_t>(bits), static_cast<uint8_t>(bits >> 8), 0, 0, 0, 0, 0}));
+  LONGS_EQUAL(0x20, fx.raw.data[0]);
+  CHECK_TRUE(fx.objects.kp != kp);  // not stored before the last segment
+  r = fx.Ask(Frame(0x603, {static_cast<uint8_t>(0x10 | (5 << 1) | 1), static_cast<uint8_t>(bits >> 16),
+                           static_cast<uint8_t>(bits >> 24), 0, 0, 0, 0, 0}));
+  LONGS_EQUAL(0x30, fx.raw.data[0]);
+  CHECK_TRUE(fx.objects.kp == kp);
+  // Too long, too short, out of range, wrong toggle: aborted, nothing stored.
+  const DriveObjects before = fx.objects;
+  CHECK_TRUE(fx.Ask(Req(0x20, 0x1017, 0)).kind == SdoReply::kDownloadOk);
+  LONGS_EQUAL(0x06070012, fx.Ask(Frame(0x603, {0x01, 1, 2, 3, 4, 5, 6, 7})).value);
+  CHECK_TRUE(fx.Ask(Req(0x20, 0x1017, 0)).kind == SdoReply::kDownloadOk);
+  LONGS_EQUAL(0x06070013, fx.Ask(Frame(0x603, {static_cast<uint8_t>((6 << 1) | 1), 9, 0, 0, 0, 0, 0, 0})).value);
+  CHECK_TRUE(fx.Ask(Req(0x20, 0x2002, 0)).kind == SdoReply::kDownloadOk);
+  LONGS_EQUAL(0x06090030, fx.Ask(Frame(0x603, {static_cast<uint8_t>((3 << 1) | 1), 0x20, 0x4E, 0, 0, 0, 0, 0})).value);
+  CHECK_TRUE(fx.Ask(Req(0x20, 0x1017, 0)).kind == SdoReply::kDownloadOk);
+  LONGS_EQUAL(0x05030000, fx.Ask(Frame(0x603, {static_cast<uint8_t>(0x10 | (5 << 1) | 1), 1, 0, 0, 0, 0, 0, 0})).value);
+  MEMCMP_EQUAL(&before, &fx.objects, sizeof before);
 }
