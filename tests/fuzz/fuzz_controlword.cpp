@@ -1,5 +1,6 @@
 // CiA 402 controlword handling: any sequence of controlwords moves the drive only along the
-// diagram's edges, one per word, and a refused word never changes the state.
+// diagram's edges, one per word (3 + 4 being the one two-edge step CiA 402 defines), and a
+// refused word never changes the state.
 #include "firmware/canopen/cia402.hpp"
 #include "tests/fuzz/fuzz_support.hpp"
 
@@ -8,7 +9,8 @@ using S = canopen::Cia402State;
 bool Edge(S a, S b) {
   switch (a) {
     case S::kSwitchOnDisabled: return b == S::kReadyToSwitchOn;
-    case S::kReadyToSwitchOn: return b == S::kSwitchedOn || b == S::kSwitchOnDisabled;
+    case S::kReadyToSwitchOn:  // Operation enabled: CiA 402's transitions 3 + 4 in one word
+      return b == S::kSwitchedOn || b == S::kSwitchOnDisabled || b == S::kOperationEnabled;
     case S::kSwitchedOn:
       return b == S::kOperationEnabled || b == S::kReadyToSwitchOn || b == S::kSwitchOnDisabled;
     case S::kOperationEnabled:

@@ -35,8 +35,16 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     fuzz::Require(q.id == 0x602 && q.dlc == 8 && !q.rtr);
     fuzz::Require(resp.id == 0x582 && resp.dlc == 8);
     const uint8_t c = resp.data[0];
-    fuzz::Require(c == 0x60 || c == 0x80 || c == 0x43 || c == 0x47 || c == 0x4B || c == 0x4F);
-    fuzz::Require(std::memcmp(&resp.data[1], &q.data[1], 3) == 0);  // echoes index/sub
+    const uint8_t ccs = static_cast<uint8_t>(q.data[0] >> 5);
+    const bool segment = ccs == 0 || ccs == 3;
+    if (segment) {
+      // Upload segment (scs 0) with the request's toggle, download segment ack, or abort.
+      fuzz::Require(c == 0x80 || (ccs == 3 && (c & 0xE0) == 0 && (c & 0x10) == (q.data[0] & 0x10)) ||
+                    (ccs == 0 && c == (0x20 | (q.data[0] & 0x10))));
+    } else {
+      fuzz::Require(c == 0x60 || c == 0x80 || c == 0x41 || c == 0x43 || c == 0x47 || c == 0x4B || c == 0x4F);
+      fuzz::Require(std::memcmp(&resp.data[1], &q.data[1], 3) == 0);  // echoes index/sub
+    }
     const canopen::SdoReply rep = canopen::ParseSdoReply(resp, kNode);
     fuzz::Require(rep.kind != canopen::SdoReply::kInvalid);
   }

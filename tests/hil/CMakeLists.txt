@@ -34,6 +34,12 @@ hil_test(hil_can_transport SOURCES test_transport.cpp)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_drive_node.cpp AND TARGET drive_node)
   hil_test(hil_drive_node SOURCES test_drive_node.cpp DEPENDS drive_node)
 endif()
+# The drive's watchdog EMCY latency and SDO round trip from kernel time stamps (tools/bench
+# reads its figures through FW_BENCH_JSON); a generic CiA 402 master against drive_node.
+if(TARGET drive_node)
+  hil_test(hil_drive_watchdog SOURCES test_drive_watchdog.cpp DEPENDS drive_node TIMEOUT 600)
+  hil_test(hil_cia402_master SOURCES test_cia402_master.cpp DEPENDS drive_node)
+endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_wrist_node.cpp AND TARGET wrist_node AND TARGET ermctl)
   hil_test(hil_wrist_node SOURCES test_wrist_node.cpp DEPENDS wrist_node ermctl)
 endif()

@@ -3,6 +3,7 @@
 // firmware/canopen, so the tests check the node's bytes, not the codec against itself).
 #include <atomic>
 #include <cstdint>
+#include <string>
 #include <thread>
 #include <utility>
 #include <vector>
@@ -12,6 +13,21 @@
 namespace hil {
 
 constexpr int64_t kReplyUs = 2000000;  // UML is slow and shared: generous, never asserted on
+
+// Statusword patterns, CiA 402 Table 30 (written out here, independent of the firmware).
+inline bool StatuswordIs(uint16_t sw, const std::string& s) {
+  if (s == "switch_on_disabled") return (sw & 0x4F) == 0x40;
+  if (s == "ready_to_switch_on") return (sw & 0x6F) == 0x21;
+  if (s == "switched_on") return (sw & 0x6F) == 0x23;
+  if (s == "operation_enabled") return (sw & 0x6F) == 0x27;
+  if (s == "quick_stop_active") return (sw & 0x6F) == 0x07;
+  if (s == "fault") return (sw & 0x4F) == 0x08;
+  return false;
+}
+
+// Waits for a TPDO1 of `node` (from a CyclicMaster's SYNCs) whose statusword shows `state`.
+inline bool WaitTpdoState(sim::SocketCanPort* port, uint8_t node, const char* state, uint16_t* sw_out,
+                          int64_t timeout_us);
 
 struct SdoResult {
   bool replied = false;
@@ -29,6 +45,52 @@ class CanopenClient {
     const auto t = static_cast<uint32_t>(target);
     return port_->Send(Frame(static_cast<uint16_t>(0x200 + node),
                              {Lo(cw), Hi(cw), B(t, 0), B(t, 1), B(t, 2), B(t, 3)}));
+  }
+
+  // A padded RPDO1 (8 bytes, as many masters send): the drive must use the 6 mapped bytes.
+  bool Rpdo1Padded(uint8_t node, uint16_t cw, int32_t target) {
+    const auto t = static_cast<uint32_t>(target);
+    return port_->Send(Frame(static_cast<uint16_t>(0x200 + node),
+                             {Lo(cw), Hi(cw), B(t, 0), B(t, 1), B(t, 2), B(t, 3), 0x00, 0x00}));
+  }
+
+  // Segmented (or expedited) upload of a string, CiA 301 7.2.4.3.3..8; false on abort or timeout.
+  bool SdoReadString(uint8_t node, uint16_t index, uint8_t sub, std::string* out, uint32_t* abort = nullptr) {
+    out->clear();
+    Drain(port_);
+    const uint16_t rx = static_cast<uint16_t>(0x600 + node);
+    const uint16_t tx = static_cast<uint16_t>(0x580 + node);
+    if (!port_->Send(Frame(rx, {0x40, Lo(index), Hi(index), sub, 0, 0, 0, 0}))) return false;
+    hal::CanFrame f;
+    if (!WaitFor(port_, tx, &f, kReplyUs) || f.dlc != 8) return false;
+    if (f.data[0] == 0x80) {
+      if (abort != nullptr) *abort = Le32(&f.data[4]);
+      return false;
+    }
+    if ((f.data[0] & 0xE0) != 0x40) return false;
+    if ((f.data[0] & 0x02) != 0) {  // expedited
+      const int n = (f.data[0] & 0x01) != 0 ? 4 - ((f.data[0] >> 2) & 3) : 4;
+      out->assign(reinterpret_cast<const char*>(&f.data[4]), static_cast<size_t>(n));
+      return true;
+    }
+    const uint32_t size = (f.data[0] & 0x01) != 0 ? Le32(&f.data[4]) : 0xFFFFFFFFu;
+    for (uint8_t t = 0; out->size() < 4096; t ^= 0x10) {
+      if (!port_->Send(Frame(rx, {static_cast<uint8_t>(0x60 | t), 0, 0, 0, 0, 0, 0, 0}))) return false;
+      if (!WaitFor(port_, tx, &f, kReplyUs) || f.dlc != 8) return false;
+      if (f.data[0] == 0x80) {
+        if (abort != nullptr) *abort = Le32(&f.data[4]);
+        return false;
+      }
+      if ((f.data[0] & 0xE0) != 0 || (f.data[0] & 0x10) != t) return false;
+      const int n = 7 - ((f.data[0] >> 1) & 7);
+      out->append(reinterpret_cast<const char*>(&f.data[1]), static_cast<size_t>(n));
+      if ((f.data[0] & 0x01) != 0) break;
+    }
+    return size == 0xFFFFFFFFu || out->size() == size;
+  }
+  static uint32_t Le32(const uint8_t* p) {
+    return static_cast<uint32_t>(p[0]) | (static_cast<uint32_t>(p[1]) << 8) | (static_cast<uint32_t>(p[2]) << 16) |
+           (static_cast<uint32_t>(p[3]) << 24);
   }
 
   SdoResult SdoRead(uint8_t node, uint16_t index, uint8_t sub) {
@@ -112,6 +174,8 @@ class CyclicMaster {
     cw_ = cw;
     target_ = target;
   }
+  // RPDO1 padded to 8 bytes (before Start).
+  void SetPadded(bool on) { padded_ = on; }
   // CLOCK_MONOTONIC time (us) of the last SYNC sent.
   int64_t last_sync_us() const { return last_sync_us_; }
   uint32_t syncs() const { return syncs_; }
@@ -125,6 +189,7 @@ class CyclicMaster {
   void Run();
   std::vector<uint8_t> nodes_;
   uint32_t period_us_;
+  bool padded_ = false;
   sim::SocketCanPort port_;
   std::thread thread_;
   std::atomic<bool> run_{false};
@@ -135,5 +200,20 @@ class CyclicMaster {
   std::atomic<int64_t> max_gap_us_{0};
   std::atomic<uint32_t> send_failures_{0};
 };
+
+inline bool WaitTpdoState(sim::SocketCanPort* port, uint8_t node, const char* state, uint16_t* sw_out,
+                          int64_t timeout_us) {
+  hal::CanFrame f;
+  const int64_t deadline = sim::MonotonicMicros() + timeout_us;
+  while (sim::MonotonicMicros() < deadline) {
+    if (!WaitFor(port, static_cast<uint16_t>(0x180 + node), &f, deadline - sim::MonotonicMicros())) return false;
+    const auto sw = static_cast<uint16_t>(f.data[0] | (f.data[1] << 8));
+    if (StatuswordIs(sw, state)) {
+      if (sw_out != nullptr) *sw_out = sw;
+      return true;
+    }
+  }
+  return false;
+}
 
 }  // namespace hil

@@ -151,7 +151,7 @@ void CyclicMaster::Run() {
   clock_gettime(CLOCK_MONOTONIC, &next);
   while (run_) {
     for (uint8_t n : nodes_) {
-      if (!c.Rpdo1(n, cw_, target_)) ++send_failures_;
+      if (!(padded_ ? c.Rpdo1Padded(n, cw_, target_) : c.Rpdo1(n, cw_, target_))) ++send_failures_;
     }
     if (!c.Sync()) ++send_failures_;
     const int64_t t = sim::MonotonicMicros();

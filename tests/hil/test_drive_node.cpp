@@ -20,17 +20,7 @@ constexpr uint16_t kEmcy = 0x080 + kNode;
 constexpr uint32_t kMasterPeriodUs = 4000;
 constexpr int64_t kWatchdogUs = 10000;
 
-// Statusword patterns, CiA 402 Table 30 (written out here, independent of the firmware).
-bool SwIs(uint16_t sw, const char* state) {
-  const std::string s = state;
-  if (s == "switch_on_disabled") return (sw & 0x4F) == 0x40;
-  if (s == "ready_to_switch_on") return (sw & 0x6F) == 0x21;
-  if (s == "switched_on") return (sw & 0x6F) == 0x23;
-  if (s == "operation_enabled") return (sw & 0x6F) == 0x27;
-  if (s == "quick_stop_active") return (sw & 0x6F) == 0x07;
-  if (s == "fault") return (sw & 0x4F) == 0x08;
-  return false;
-}
+bool SwIs(uint16_t sw, const char* state) { return hil::StatuswordIs(sw, state); }
 
 struct Tpdo {
   uint16_t sw = 0;
@@ -87,17 +77,7 @@ TEST_GROUP(DriveNode) {
   }
   // Waits for a TPDO (from a CyclicMaster's SYNCs) whose statusword shows `state`.
   bool TpdoState(const char* state, uint16_t* sw_out = nullptr) {
-    hal::CanFrame f;
-    const int64_t deadline = sim::MonotonicMicros() + hil::kReplyUs;
-    while (sim::MonotonicMicros() < deadline) {
-      if (!hil::WaitFor(&port, kTpdo, &f, deadline - sim::MonotonicMicros())) return false;
-      const auto sw = static_cast<uint16_t>(f.data[0] | (f.data[1] << 8));
-      if (SwIs(sw, state)) {
-        if (sw_out != nullptr) *sw_out = sw;
-        return true;
-      }
-    }
-    return false;
+    return hil::WaitTpdoState(&port, kNode, state, sw_out, hil::kReplyUs);
   }
   uint32_t Counter(uint8_t sub) {
     const hil::SdoResult r = c->SdoRead(kNode, 0x2010, sub);

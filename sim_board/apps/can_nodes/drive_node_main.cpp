@@ -15,9 +15,11 @@ namespace {
 
 const char* kUsage =
     "usage: drive_node --bus IFACE --node N [--joint rotary|linear] [--serial S] [--accept-all]\n"
-    "       [--tick-us T (100)] [--wake-us W (1000)] [--holdback-us H (10000)] [--free-run] [--duration S] [--verbose]\n"
+    "       [--tick-us T (100)] [--wake-us W (1000)] [--holdback-us H (0)] [--stall-us M (50000)]\n"
+    "       [--free-run] [--duration S] [--verbose]\n"
     "A CiA 402 CSP drive on a simulated motor.  ERM: node 2 = d1 (linear), 3, 4 = theta2, theta3.\n"
-    "SIGUSR1 / SIGUSR2 set / clear the simulated gate-driver fault input.\n";
+    "SIGUSR1 / SIGUSR2 set / clear the simulated gate-driver fault input.\n"
+    "A loop that wakes more than --stall-us late resets the node (PWM off), as the board's IWDG does.\n";
 
 struct Extra {
   std::string joint;  // empty: by node id
@@ -62,6 +64,17 @@ class DriveApp final : public node_runtime::NodeApp {
     hw_->StepPlant(tick_s_);
     return true;
   }
+  // A loop stalled beyond --stall-us (50 ms, the drive board's IWDG time): on the board the
+  // IWDG resets the MCU, its pins go to reset state (bridge off) and the node boots again.
+  // The same here: outputs safe at once, then the node's power-on (boot-up frame, NMT
+  // pre-operational, Switch on disabled).  The plant runs on with PWM off and the brake on.
+  void OnStall(uint64_t now_us, uint64_t behind_us) override {
+    ++stalls_;
+    std::fprintf(stderr, "drive_node: loop stalled %.1f ms (> --stall-us): reset as by the IWDG\n",
+                 static_cast<double>(behind_us) * 1e-3);
+    node_->Boot(now_us);
+  }
+  std::string Final() const override { return "stall resets " + std::to_string(stalls_); }
   // A status line at once when a fault appears (for HIL diagnostics), besides the one a second.
   bool StatusNow() override {
     const bool fault_now = node_->faults().Any();
@@ -86,6 +99,7 @@ class DriveApp final : public node_runtime::NodeApp {
   double tick_s_;
   node_runtime::SignalInput driver_fault_;
   bool reported_fault_ = false;
+  unsigned stalls_ = 0;
 };
 
 }  // namespace

@@ -250,8 +250,7 @@ bool RunScenarioOnBus(const Scenario& s, const std::string& bus, const char* arg
     opt.node = sim::kErmMasterId;
     opt.tick_us = sim::kErmSystemTickUs;
     opt.duration_s = s.duration_s;
-    // The master is the time source (SYNC): it runs at wall time, never held back waiting for
-    // newer frames as the answering nodes are (RunLoop's hold-back).
+    // The master is the time source (SYNC): it runs at wall time, never held back.
     opt.holdback_us = 0;
     struct MasterTicks final : node_runtime::NodeApp {
       explicit MasterTicks(decltype(tick)* t) : tick_fn(t) {}

@@ -19,10 +19,24 @@ struct Paced {
   uint64_t next_status_us = 1000000;
 };
 
-uint64_t PacedWake(void* ctx) {
+void PacedWake(void* ctx) {
   auto* p = static_cast<Paced*>(ctx);
   p->port->SetTimeBase(p->clock->origin_mono_us(), p->o->free_run);
-  return p->port->Refill();
+  p->port->Refill();
+}
+
+bool PacedPending(void* ctx) { return static_cast<Paced*>(ctx)->port->Pending(); }
+
+void PacedWait(void* ctx, int64_t until_mono_ns) {
+  auto* p = static_cast<Paced*>(ctx);
+  const int64_t left_us = until_mono_ns / 1000 - sim::MonotonicMicros();
+  if (left_us > 0) (void)p->port->WaitReadable(left_us);
+}
+
+void PacedStall(void* ctx, uint64_t now_us, uint64_t behind_us) {
+  auto* p = static_cast<Paced*>(ctx);
+  p->port->SetNodeTime(now_us);
+  p->app->OnStall(now_us, behind_us);
 }
 
 bool PacedStep(uint64_t now_us, void* ctx) {
@@ -45,7 +59,12 @@ bool PacedStep(uint64_t now_us, void* ctx) {
 
 LoopStats RunPaced(const NodeOptions& o, LoopClock* clock, PacedSocketPort* port, NodeApp* app) {
   Paced p{&o, clock, port, app};
-  return RunLoop(o, clock, PacedStep, &p, PacedWake);
+  LoopHooks hooks;
+  hooks.wake = PacedWake;
+  hooks.pending = PacedPending;
+  hooks.wait = PacedWait;
+  hooks.stall = PacedStall;
+  return RunLoop(o, clock, PacedStep, &p, hooks);
 }
 
 bool SignalInput::Read() const { return g_signal_input != 0; }
@@ -86,10 +105,11 @@ LoopStats NodeProcess::Run(NodeApp* app, const std::string& detail) {
   const LoopStats st = RunPaced(o_, &clock_, &paced_, app);
   if (o_.verbose) {
     const std::string fin = app->Final();
-    std::printf("%s %d: %llu ticks, %llu wake-ups, %llu late, %llu skipped%s%s\n", name_, o_.node,
+    std::printf("%s %d: %llu ticks, %llu wake-ups, %llu late, %llu skipped, %llu stalls%s%s\n", name_, o_.node,
                 static_cast<unsigned long long>(st.ticks), static_cast<unsigned long long>(st.wakeups),
                 static_cast<unsigned long long>(st.late_wakeups),
-                static_cast<unsigned long long>(st.skipped_ticks), fin.empty() ? "" : "; ", fin.c_str());
+                static_cast<unsigned long long>(st.skipped_ticks), static_cast<unsigned long long>(st.stalls),
+                fin.empty() ? "" : "; ", fin.c_str());
     std::fflush(stdout);
   }
   return st;

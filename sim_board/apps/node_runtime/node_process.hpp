@@ -34,6 +34,10 @@ class NodeApp {
   virtual bool StatusNow() { return false; }
   // --verbose: what the summary line after the loop adds about the node ("" for nothing).
   virtual std::string Final() const { return {}; }
+  // The loop woke more than --stall-us behind its next due tick (see RunLoop), at node time
+  // now_us: what the board's watchdog reset would do.  Default: nothing (the missed ticks
+  // are skipped).
+  virtual void OnStall(uint64_t /*now_us*/, uint64_t /*behind_us*/) {}
 
  protected:
   ~NodeApp() = default;

@@ -83,6 +83,10 @@ bool ParseNodeOptions(int argc, char** argv, const char* usage, NodeOptions* o, 
       if (!v || !ParseU32(v, &u) || u > 100000) return fail("--holdback-us needs 0..100000, got", v);
       o->holdback_us = u;
       ++i;
+    } else if (a == "--stall-us") {
+      if (!v || !ParseU32(v, &u) || u < 1000 || u > 10000000) return fail("--stall-us needs 1000..10000000, got", v);
+      o->stall_us = u;
+      ++i;
     } else if (a == "--accept-all") {
       o->accept_all = true;
     } else if (a == "--free-run") {
@@ -112,7 +116,7 @@ LoopStats g_stats;
 const LoopStats& CurrentLoopStats() { return g_stats; }
 
 LoopStats RunLoop(const NodeOptions& o, LoopClock* clock, bool (*step)(uint64_t, void*), void* ctx,
-                  uint64_t (*wake_fn)(void*)) {
+                  const LoopHooks& hooks) {
   LoopStats& st = g_stats;
   st = LoopStats{};
   const uint64_t tick = o.tick_us;
@@ -120,14 +124,14 @@ LoopStats RunLoop(const NodeOptions& o, LoopClock* clock, bool (*step)(uint64_t,
       o.duration_s > 0.0 ? static_cast<uint64_t>(o.duration_s * 1e6) : UINT64_MAX;
   const int64_t t0 = MonoNs();
   clock->SetOrigin(t0 / 1000);
-  if (wake_fn != nullptr) wake_fn(ctx);  // lets the caller pick up the time base
+  if (hooks.wake != nullptr) hooks.wake(ctx);  // lets the caller pick up the time base
   uint64_t node_us = 0;  // time of the next tick
   const uint64_t wake = o.wake_us == 0 ? tick : (o.wake_us < tick ? tick : o.wake_us);
   uint64_t next_free_wake = 0;
   while (!g_stop && node_us < end_us) {
     if (o.free_run) {
       if (node_us >= next_free_wake) {
-        if (wake_fn != nullptr) wake_fn(ctx);
+        if (hooks.wake != nullptr) hooks.wake(ctx);
         next_free_wake += wake;
       }
       clock->Set(node_us);
@@ -136,27 +140,26 @@ LoopStats RunLoop(const NodeOptions& o, LoopClock* clock, bool (*step)(uint64_t,
       node_us += tick;
       continue;
     }
-    // Every tick whose time has come runs now, in order, with its own time stamp.
+    // Wall time first, then the frames: everything the kernel stamped up to now and made
+    // readable is in before the ticks up to now run.
     const int64_t now_ns = MonoNs() - t0;
     const uint64_t wall_us = static_cast<uint64_t>(now_ns / 1000);
-    if (wall_us > node_us + 100000) {
-      // More than 100 ms behind (stopped in a debugger, starved): skip ahead rather than
-      // replay a burst that would look like a flood of frames.
-      const uint64_t skip = (wall_us - node_us) / tick;
+    const uint64_t horizon = wall_us > o.holdback_us ? wall_us - o.holdback_us : 0;
+    if (horizon > node_us && horizon - node_us > st.max_lateness_us) st.max_lateness_us = horizon - node_us;
+    if (horizon > node_us + o.stall_us) {
+      // Stalled (stopped, starved, in a debugger) for longer than the board's IWDG allows:
+      // the app reacts as the board's reset would, and the missed ticks are skipped rather
+      // than replayed as a burst that would look like a flood of frames.
+      ++st.stalls;
+      const uint64_t behind = horizon - node_us;
+      const uint64_t skip = behind / tick;
       st.skipped_ticks += skip;
       node_us += skip * tick;
+      clock->Set(node_us);
+      if (hooks.stall != nullptr) hooks.stall(ctx, node_us, behind);
     }
-    // Frames become readable a little after their kernel time stamp (the receive softirq can
-    // run late on a loaded host or UML).  Node time therefore advances only to the newest
-    // frame seen (the receive path is FIFO: everything older has arrived) or to wall time
-    // minus the hold-back, whichever is later, so a frame is never found after the node has
-    // already run the ticks it belongs to.  Frame-driven replies (TPDO on SYNC, SDO) are not
-    // delayed by this; only purely time-driven events are, by at most the hold-back.
-    const uint64_t newest = wake_fn != nullptr ? wake_fn(ctx) : wall_us;
-    uint64_t horizon = wall_us > o.holdback_us ? wall_us - o.holdback_us : 0;
-    if (newest > horizon) horizon = newest < wall_us ? newest : wall_us;
+    if (hooks.wake != nullptr) hooks.wake(ctx);
     if (horizon > node_us + wake + tick) ++st.late_wakeups;
-    if (wall_us > node_us && wall_us - node_us > st.max_lateness_us) st.max_lateness_us = wall_us - node_us;
     while (node_us <= horizon && node_us < end_us) {
       clock->Set(node_us);
       if (!step(node_us, ctx)) return st;
@@ -164,9 +167,16 @@ LoopStats RunLoop(const NodeOptions& o, LoopClock* clock, bool (*step)(uint64_t,
       node_us += tick;
     }
     ++st.wakeups;
-    // Next wake-up on the wall-time wake grid (absolute: no drift).
-    const uint64_t next_wake = (wall_us / wake + 1) * wake;
-    SleepUntilNs(t0 + static_cast<int64_t>(next_wake) * 1000);
+    const bool pending = hooks.pending != nullptr && hooks.pending(ctx);
+    // Next wake-up: the next wall-time wake grid point (absolute: no drift), or the next tick
+    // while a frame read waits for its tick, or earlier when a frame can be read.
+    const uint64_t next_wake = pending ? node_us : ((wall_us / wake) + 1) * wake;
+    const int64_t until_ns = t0 + static_cast<int64_t>(next_wake + o.holdback_us) * 1000;
+    if (hooks.wait != nullptr) {
+      hooks.wait(ctx, until_ns);
+    } else {
+      SleepUntilNs(until_ns);
+    }
   }
   return st;
 }

@@ -12,10 +12,15 @@ namespace node_runtime {
 //   --bus IFACE       SocketCAN interface (required)
 //   --node N          CANopen node id 1..127 (required unless the node has a default)
 //   --tick-us T       the node's step period in microseconds (default: the node's)
-//   --wake-us W       real-time mode: wake every W us and run the ticks that fell due, each
-//                     with its own time stamp (default 1000; 0 = wake for every tick)
-//   --holdback-us H   real-time mode: node time may trail wall time by up to H us while
-//                     no newer frame has been read (default 10000; see RunLoop)
+//   --wake-us W       real-time mode: wake at least every W us (and whenever a frame can be
+//                     read) and run the ticks that fell due, each with its own time stamp
+//                     (default 1000; 0 = wake for every tick)
+//   --holdback-us H   real-time mode: node time trails wall time by H us (default 0), for a
+//                     host whose receive path makes frames readable long after their time
+//                     stamp; every purely time-driven event (watchdog, heartbeat) is late by H
+//   --stall-us M      real-time mode: a wake-up more than M us behind the next due tick is a
+//                     stalled loop (default 50000: the drive board's IWDG time): the app's
+//                     OnStall() runs, the missed ticks are skipped, not replayed
 //   --accept-all      no receive filter on the socket (default: only the frames the node
 //                     consumes, as a CAN controller's acceptance filter would; with
 //                     --accept-all the node itself sees and counts every foreign frame)
@@ -27,7 +32,8 @@ struct NodeOptions {
   int node = -1;
   uint32_t tick_us = 0;
   uint32_t wake_us = 1000;
-  uint32_t holdback_us = 10000;
+  uint32_t holdback_us = 0;
+  uint32_t stall_us = 50000;
   bool free_run = false;
   bool accept_all = false;
   double duration_s = 0.0;
@@ -64,7 +70,8 @@ struct LoopStats {
   uint64_t ticks = 0;
   uint64_t wakeups = 0;
   uint64_t late_wakeups = 0;   // woke more than one wake period after the due time
-  uint64_t skipped_ticks = 0;  // ticks dropped because the process fell > 100 ms behind
+  uint64_t skipped_ticks = 0;  // ticks dropped because the loop stalled (> --stall-us behind)
+  uint64_t stalls = 0;         // wake-ups that found the loop stalled
   uint64_t max_lateness_us = 0;  // worst wall-time lag of a wake-up behind its due tick
 };
 
@@ -72,13 +79,27 @@ struct LoopStats {
 const LoopStats& CurrentLoopStats();
 
 // Calls step(now_us) once per tick_us of node time.  Real-time mode keeps node time locked
-// to CLOCK_MONOTONIC with absolute clock_nanosleep wake-ups; free-run mode never sleeps.
-// Returns when g_stop is set, step returns false, or the duration has elapsed.
-// `wake(ctx)`, if given, runs once before each burst of ticks (real time) or once per wake_us
-// of node time (free-run): the place to move received frames in with one system call.  It
-// returns the node time of the newest frame received so far (0: none), which lets node time
-// run up to it even within the hold-back.
+// to CLOCK_MONOTONIC (node time = wall time since the start, minus --holdback-us): it runs
+// whether frames arrive or not, so a silent bus trips a watchdog on time.  Free-run mode never
+// sleeps.  Returns when g_stop is set, step returns false, or the duration has elapsed.
+//   hooks.wake(ctx)               before each burst of ticks (real time) or once per wake_us of
+//                                 node time (free-run): move the received frames in.
+//   hooks.pending(ctx)            after a burst: frames read wait for a tick not yet run (the
+//                                 loop then wakes at that tick, not at the wake grid).
+//   hooks.wait(ctx, until_mono_ns) real time: sleep until that CLOCK_MONOTONIC time or until a
+//                                 frame can be read, whichever is first (null: sleep).  A frame
+//                                 is then handed to the node at the first tick at or after its
+//                                 arrival, within one tick and without waiting for the wake grid.
+//   hooks.stall(ctx, now, behind) a wake-up found the loop `behind` us (> --stall-us) behind
+//                                 (the process was stopped or starved): called at node time
+//                                 `now` (the missed ticks skipped) before any tick runs.
+struct LoopHooks {
+  void (*wake)(void* ctx) = nullptr;
+  bool (*pending)(void* ctx) = nullptr;
+  void (*wait)(void* ctx, int64_t until_mono_ns) = nullptr;
+  void (*stall)(void* ctx, uint64_t now_us, uint64_t behind_us) = nullptr;
+};
 LoopStats RunLoop(const NodeOptions& o, LoopClock* clock, bool (*step)(uint64_t now_us, void* ctx),
-                  void* ctx, uint64_t (*wake)(void* ctx) = nullptr);
+                  void* ctx, const LoopHooks& hooks = LoopHooks{});
 
 }  // namespace node_runtime

@@ -12,7 +12,8 @@ namespace node_runtime {
 // tick whose node time has reached their arrival.  So a node that catches up a burst of
 // ticks after a late wake-up still sees each SYNC and RPDO at (about) the tick it arrived
 // in, not all at the first tick of the burst: its command watchdog judges the bus, not the
-// host's scheduling.  In free-run mode (no relation to wall time) frames are released at once.
+// host's scheduling.  A frame found after its tick already ran (read late) goes to the next
+// tick.  In free-run mode (no relation to wall time) frames are released at once.
 class PacedSocketPort final : public hal::CanPort {
  public:
   explicit PacedSocketPort(sim::SocketCanPort* socket) : socket_(socket) {}
@@ -23,9 +24,8 @@ class PacedSocketPort final : public hal::CanPort {
     release_all_ = release_all;
   }
   void SetNodeTime(uint64_t node_us) { node_us_ = node_us; }
-  // Moves what the socket has into the queue; returns the node time of the newest frame
-  // received so far (0 if none yet).
-  uint64_t Refill() {
+  // Moves what the socket has into the queue.
+  void Refill() {
     Item it;
     int64_t stamp = 0;
     bool have_offset = false;
@@ -38,12 +38,14 @@ class PacedSocketPort final : public hal::CanPort {
       }
       const int64_t arrival = stamp != 0 ? stamp + offset : sim::MonotonicMicros();
       it.node_us = arrival > origin_us_ ? static_cast<uint64_t>(arrival - origin_us_) : 0;
-      if (it.node_us > newest_us_) newest_us_ = it.node_us;
       rx_.Push(it);
     }
-    return newest_us_;
   }
+  // Frames read and not yet handed to the node.
+  bool Pending() const { return !rx_.Empty(); }
 
+  // Sleeps until a frame can be read from the socket or timeout_us passed.
+  bool WaitReadable(int64_t timeout_us) const { return socket_->WaitReadable(timeout_us); }
   bool Send(const hal::CanFrame& frame) override { return socket_->Send(frame); }
   bool Receive(hal::CanFrame* frame) override {
     const Item* next = rx_.Peek();
@@ -65,7 +67,6 @@ class PacedSocketPort final : public hal::CanPort {
   fw::RingBuffer<Item, 512> rx_;
   int64_t origin_us_ = 0;
   uint64_t node_us_ = 0;
-  uint64_t newest_us_ = 0;
   bool release_all_ = false;
 };
 

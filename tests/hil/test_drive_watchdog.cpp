@@ -1,0 +1,279 @@
+// The drive_node executable's command watchdog and SDO latency over a real SocketCAN bus,
+// measured from kernel time stamps (SO_TIMESTAMPNS on a listening socket): the time from the
+// last command the drive accepted (a SYNC that followed a fresh RPDO) to its EMCY 0x8250, in
+// three ways of losing the master, 100 trials each:
+//   silent   the master stops sending anything
+//   rpdo     RPDOs stop, SYNC goes on
+//   sync     SYNC stops, RPDOs go on
+// and the expedited SDO round trip (request stamp to reply stamp) on a quiet bus.
+//
+// The master here is the test thread itself, at the ERM master's SYNC period (2 ms, so the
+// drive's watchdog is 3 periods = 6 ms), with a second socket adding unrelated traffic
+// (a busy bus) during the trials.  An EMCY before the master stops is a false trip unless the
+// kernel stamps show that the master itself fell silent for longer than the watchdog (the
+// host descheduled this thread): such a trial is repeated, never counted.
+//
+// Set FW_BENCH_JSON=path to get the figures as JSON (tools/bench).
+#include <time.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "CppUTest/TestHarness.h"
+#include "tests/hil/canopen_client.hpp"
+
+namespace {
+
+constexpr uint8_t kNode = 3;
+constexpr uint16_t kEmcy = 0x080 + kNode;
+constexpr uint16_t kTpdo = 0x180 + kNode;
+constexpr uint16_t kRpdo = 0x200 + kNode;
+constexpr int64_t kPeriodUs = 2000;     // the ERM master's SYNC period
+constexpr int64_t kWatchdogUs = 6000;   // 3 SYNC periods (<= 0x2002 = 10 ms)
+constexpr double kLimitMs = 10.0;       // the README's promise
+constexpr int kTrials = 100;
+
+int TrialsFromEnv() {
+  const char* v = std::getenv("FW_WATCHDOG_TRIALS");
+  return v != nullptr && std::atoi(v) > 0 ? std::atoi(v) : kTrials;
+}
+
+struct Stamped {
+  hal::CanFrame f;
+  int64_t t_us;
+};
+
+// The bus as a listener sees it, with kernel arrival times.
+class Sniffer {
+ public:
+  bool Open(std::string* err) { return port_.Open(hil::Interface(), err) && port_.SetReceiveBuffer(1 << 20); }
+  void Drain() {
+    hal::CanFrame f;
+    int64_t t = 0;
+    while (port_.ReceiveTimed(&f, &t)) log_.push_back({f, t});
+  }
+  void Clear() {
+    Drain();
+    log_.clear();
+  }
+  std::vector<Stamped>& log() { return log_; }
+  sim::SocketCanPort* port() { return &port_; }
+
+ private:
+  sim::SocketCanPort port_;
+  std::vector<Stamped> log_;
+};
+
+int64_t Now() { return sim::MonotonicMicros(); }
+
+void SleepUntil(int64_t t_us) {
+  timespec ts{};
+  ts.tv_sec = static_cast<time_t>(t_us / 1000000);
+  ts.tv_nsec = static_cast<long>((t_us % 1000000) * 1000);
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) != 0) {
+  }
+}
+
+enum class Loss { kSilent, kRpdo, kSync };
+
+struct Trial {
+  bool ok = false;          // measured
+  bool master_late = false; // the master itself missed the watchdog: repeat
+  bool false_trip = false;  // EMCY while the master was punctual
+  double latency_ms = 0.0;
+};
+
+double Percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const size_t i = static_cast<size_t>(p * static_cast<double>(v.size() - 1) + 0.5);
+  return v[std::min(i, v.size() - 1)];
+}
+
+}  // namespace
+
+TEST_GROUP(DriveWatchdog) {
+  sim::SocketCanPort master;
+  sim::SocketCanPort noise;
+  Sniffer sniff;
+  hil::NodeProcess drive;
+
+  void setup() override {
+    std::string err;
+    CHECK_TEXT(master.Open(hil::Interface(), &err), err.c_str());
+    CHECK_TEXT(noise.Open(hil::Interface(), &err), err.c_str());
+    CHECK_TEXT(sniff.Open(&err), err.c_str());
+    CHECK(drive.Start(hil::BinPath("drive_node"),
+                      {"--bus", hil::Interface(), "--node", std::to_string(kNode), "--accept-all"}));
+    hal::CanFrame f;
+    CHECK_TEXT(hil::WaitFor(sniff.port(), 0x700 + kNode, &f, 10000000), drive.Log().c_str());
+    master.Send(hil::Frame(0x000, {0x01, kNode}));  // NMT start
+  }
+  void teardown() override { drive.Stop(); }
+
+  void Cycle(uint16_t cw, bool rpdo, bool sync, int n_noise) {
+    if (rpdo) {
+      master.Send(hil::Frame(kRpdo, {static_cast<uint8_t>(cw), static_cast<uint8_t>(cw >> 8), 0, 0, 0, 0}));
+    }
+    if (sync) master.Send(hil::Frame(0x080, {}));
+    // Traffic the drive does not consume (another node's TPDOs and heartbeat): with
+    // --accept-all the drive reads and counts every one of them.
+    for (int i = 0; i < n_noise; ++i) noise.Send(hil::Frame(0x18A, {1, 2, 3, 4, 5, 6, 7, 8}));
+  }
+
+  // The drive's last TPDO statusword in the sniffer log since `from` (0xFFFF: none).
+  uint16_t LastStatus(size_t from) {
+    uint16_t sw = 0xFFFF;
+    for (size_t i = from; i < sniff.log().size(); ++i) {
+      const Stamped& s = sniff.log()[i];
+      if (s.f.id == kTpdo && s.f.dlc == 6) sw = static_cast<uint16_t>(s.f.data[0] | (s.f.data[1] << 8));
+    }
+    return sw;
+  }
+
+  Trial RunTrial(Loss loss) {
+    Trial t;
+    sniff.Clear();
+    // Fault reset edge, then 0x06 -> 0x0F (3 + 4), then 20 commanded periods, then the loss.
+    int64_t next = Now();
+    int enabled_cycles = -1;
+    int cycle = 0;
+    for (; cycle < 200 && enabled_cycles < 20; ++cycle) {
+      sniff.Drain();
+      const uint16_t sw = LastStatus(0);
+      uint16_t cw = 0x0F;
+      if (sw == 0xFFFF || (sw & 0x4F) == 0x08) {
+        cw = (cycle % 2 == 0) ? 0x00 : 0x80;
+      } else if ((sw & 0x4F) == 0x40) {
+        cw = 0x06;
+      }
+      if ((sw & 0x6F) == 0x27) ++enabled_cycles;
+      Cycle(cw, true, true, 2);
+      next += kPeriodUs;
+      SleepUntil(next);
+    }
+    if (enabled_cycles < 20) return t;
+    const size_t stop_index = (sniff.Drain(), sniff.log().size());
+    // The loss: 100 ms of the degraded master.
+    const int64_t end = Now() + 100000;
+    while (Now() < end) {
+      if (loss == Loss::kRpdo) Cycle(0x0F, false, true, 2);
+      if (loss == Loss::kSync) Cycle(0x0F, true, false, 2);
+      if (loss == Loss::kSilent) Cycle(0x0F, false, false, 0);
+      next += kPeriodUs;
+      SleepUntil(next);
+    }
+    sniff.Drain();
+    // The drive's last accepted command: the last SYNC that followed an RPDO.
+    const std::vector<Stamped>& log = sniff.log();
+    int64_t last_cmd = 0;
+    int64_t prev_cmd = 0;
+    int64_t worst_gap = 0;
+    bool rpdo_since_sync = false;
+    for (size_t i = 0; i < log.size(); ++i) {
+      const Stamped& s = log[i];
+      if (s.f.id == kRpdo) rpdo_since_sync = true;
+      if (s.f.id == 0x080) {
+        if (rpdo_since_sync) {
+          if (prev_cmd != 0 && i < stop_index) worst_gap = std::max(worst_gap, s.t_us - prev_cmd);
+          prev_cmd = last_cmd = s.t_us;
+        }
+        rpdo_since_sync = false;
+      }
+      if (s.f.id == kEmcy && s.f.dlc == 8 && s.f.data[0] == 0x50 && s.f.data[1] == 0x82) {
+        if (i < stop_index) {
+          // Tripped while commanded: the master's fault if it really was late.
+          if (worst_gap >= kWatchdogUs) {
+            t.master_late = true;
+          } else {
+            t.false_trip = true;
+          }
+          return t;
+        }
+        t.latency_ms = static_cast<double>(s.t_us - last_cmd) * 1e-3;
+        t.ok = true;
+        return t;
+      }
+    }
+    return t;  // no EMCY at all: t.ok false
+  }
+};
+
+TEST(DriveWatchdog, EmcyWithin10msOfTheLastCommandAndFastSdo) {
+  const int trials = TrialsFromEnv();
+  const char* names[] = {"silent", "rpdo", "sync"};
+  const Loss losses[] = {Loss::kSilent, Loss::kRpdo, Loss::kSync};
+  std::string json = "{\"drive_watchdog_ms\": {";
+  std::string report;
+  for (int k = 0; k < 3; ++k) {
+    std::vector<double> lat;
+    int repeats = 0;
+    int false_trips = 0;
+    int missing = 0;
+    while (static_cast<int>(lat.size()) < trials && repeats < trials) {
+      const Trial t = RunTrial(losses[k]);
+      if (t.master_late) {
+        ++repeats;
+        continue;
+      }
+      if (t.false_trip) ++false_trips;
+      if (!t.ok) {
+        ++missing;
+        if (missing > 3) break;
+        continue;
+      }
+      lat.push_back(t.latency_ms);
+    }
+    const double mx = lat.empty() ? 0.0 : *std::max_element(lat.begin(), lat.end());
+    const double mn = lat.empty() ? 0.0 : *std::min_element(lat.begin(), lat.end());
+    char line[256];
+    std::snprintf(line, sizeof line, "%s: %zu trials, min %.2f median %.2f max %.2f ms; %d repeated (master late), %d false trips, %d without EMCY\n",
+                  names[k], lat.size(), mn, Percentile(lat, 0.5), mx, repeats, false_trips, missing);
+    report += line;
+    char j[160];
+    std::snprintf(j, sizeof j, "%s\"%s_max\": %.3f, \"%s_median\": %.3f", k ? ", " : "", names[k], mx, names[k],
+                  Percentile(lat, 0.5));
+    json += j;
+    LONGS_EQUAL_TEXT(trials, static_cast<long>(lat.size()), (report + drive.Log()).c_str());
+    LONGS_EQUAL_TEXT(0, false_trips, report.c_str());
+    CHECK_TEXT(mx <= kLimitMs, report.c_str());
+  }
+  // SDO on a quiet bus: the drive enabled or not, nothing else on the bus.
+  std::vector<double> rt;
+  for (int i = 0; i < trials; ++i) {
+    sniff.Clear();
+    master.Send(hil::Frame(0x600 + kNode, {0x40, 0x00, 0x10, 0x00, 0, 0, 0, 0}));
+    hal::CanFrame f;
+    int64_t t_req = 0;
+    int64_t t_rep = 0;
+    const int64_t deadline = Now() + hil::kReplyUs;
+    while (Now() < deadline && t_rep == 0) {
+      int64_t ts = 0;
+      if (!sniff.port()->WaitReadable(deadline - Now()) || !sniff.port()->ReceiveTimed(&f, &ts)) continue;
+      if (f.id == 0x600 + kNode) t_req = ts;
+      if (f.id == 0x580 + kNode && t_req != 0) t_rep = ts;
+    }
+    CHECK_TEXT(t_rep != 0, "no SDO reply");
+    rt.push_back(static_cast<double>(t_rep - t_req) * 1e-3);
+    SleepUntil(Now() + 3000);
+  }
+  char line[200];
+  std::snprintf(line, sizeof line, "sdo round trip: median %.3f ms, max %.3f ms (%d requests)\n", Percentile(rt, 0.5),
+                *std::max_element(rt.begin(), rt.end()), trials);
+  report += line;
+  std::printf("\n%s", report.c_str());
+  char j[160];
+  std::snprintf(j, sizeof j, "}, \"sdo_round_trip_ms\": {\"median\": %.3f, \"max\": %.3f}}", Percentile(rt, 0.5),
+                *std::max_element(rt.begin(), rt.end()));
+  json += j;
+  if (const char* out = std::getenv("FW_BENCH_JSON")) {
+    if (FILE* fp = std::fopen(out, "w")) {
+      std::fprintf(fp, "%s\n", json.c_str());
+      std::fclose(fp);
+    }
+  }
+  CHECK_TEXT(Percentile(rt, 0.5) <= 2.0, report.c_str());
+}
