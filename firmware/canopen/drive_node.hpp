@@ -111,6 +111,11 @@ class DriveNode : private OdHooks {
   const fw::JointController& joint() const { return joint_; }
   // Present command watchdog timeout, microseconds.
   uint32_t WatchdogTimeoutUs() const;
+  // Node time at which the command watchdog trips if no command comes (UINT64_MAX while it
+  // is not armed): for a host loop that sleeps between ticks.
+  uint64_t WatchdogDeadlineUs() const {
+    return PowerStageOn() ? last_command_us_ + WatchdogTimeoutUs() : UINT64_MAX;
+  }
   // SYNC period used for interpolation, microseconds (0 = not known yet).
   uint32_t SyncPeriodUs() const;
 

@@ -14,6 +14,8 @@
 // host descheduled this thread): such a trial is repeated, never counted.
 //
 // Set FW_BENCH_JSON=path to get the figures as JSON (tools/bench).
+#include <pthread.h>
+#include <sched.h>
 #include <time.h>
 
 #include <algorithm>
@@ -69,6 +71,14 @@ class Sniffer {
 
 int64_t Now() { return sim::MonotonicMicros(); }
 
+// The master's next period start: after a late wake-up the grid restarts from now, as a real
+// master's timer would, instead of a catch-up burst of SYNCs.
+int64_t NextPeriod(int64_t next) {
+  next += kPeriodUs;
+  const int64_t now = sim::MonotonicMicros();
+  return now > next ? now : next;
+}
+
 void SleepUntil(int64_t t_us) {
   timespec ts{};
   ts.tv_sec = static_cast<time_t>(t_us / 1000000);
@@ -102,17 +112,26 @@ TEST_GROUP(DriveWatchdog) {
   hil::NodeProcess drive;
 
   void setup() override {
+    // The master must be punctual: above the drive (--rt-priority 40) where allowed (always
+    // inside UML), as hil::CyclicMaster does.
+    sched_param sp{};
+    sp.sched_priority = 50;
+    pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
     std::string err;
     CHECK_TEXT(master.Open(hil::Interface(), &err), err.c_str());
     CHECK_TEXT(noise.Open(hil::Interface(), &err), err.c_str());
     CHECK_TEXT(sniff.Open(&err), err.c_str());
     CHECK(drive.Start(hil::BinPath("drive_node"),
-                      {"--bus", hil::Interface(), "--node", std::to_string(kNode), "--accept-all"}));
+                      {"--bus", hil::Interface(), "--node", std::to_string(kNode), "--accept-all", "--rt-priority", "40"}));
     hal::CanFrame f;
     CHECK_TEXT(hil::WaitFor(sniff.port(), 0x700 + kNode, &f, 10000000), drive.Log().c_str());
     master.Send(hil::Frame(0x000, {0x01, kNode}));  // NMT start
   }
-  void teardown() override { drive.Stop(); }
+  void teardown() override {
+    drive.Stop();
+    sched_param sp{};
+    pthread_setschedparam(pthread_self(), SCHED_OTHER, &sp);
+  }
 
   void Cycle(uint16_t cw, bool rpdo, bool sync, int n_noise) {
     if (rpdo) {
@@ -137,6 +156,7 @@ TEST_GROUP(DriveWatchdog) {
   Trial RunTrial(Loss loss) {
     Trial t;
     sniff.Clear();
+    master.Send(hil::Frame(0x000, {0x01, kNode}));  // NMT start (again: harmless)
     // Fault reset edge, then 0x06 -> 0x0F (3 + 4), then 20 commanded periods, then the loss.
     int64_t next = Now();
     int enabled_cycles = -1;
@@ -152,7 +172,7 @@ TEST_GROUP(DriveWatchdog) {
       }
       if ((sw & 0x6F) == 0x27) ++enabled_cycles;
       Cycle(cw, true, true, 2);
-      next += kPeriodUs;
+      next = NextPeriod(next);
       SleepUntil(next);
     }
     if (enabled_cycles < 20) return t;
@@ -163,7 +183,7 @@ TEST_GROUP(DriveWatchdog) {
       if (loss == Loss::kRpdo) Cycle(0x0F, false, true, 2);
       if (loss == Loss::kSync) Cycle(0x0F, true, false, 2);
       if (loss == Loss::kSilent) Cycle(0x0F, false, false, 0);
-      next += kPeriodUs;
+      next = NextPeriod(next);
       SleepUntil(next);
     }
     sniff.Drain();
@@ -186,10 +206,17 @@ TEST_GROUP(DriveWatchdog) {
       if (s.f.id == kEmcy && s.f.dlc == 8 && s.f.data[0] == 0x50 && s.f.data[1] == 0x82) {
         if (i < stop_index) {
           // Tripped while commanded: the master's fault if it really was late.
+          worst_gap = std::max(worst_gap, s.t_us - last_cmd);
           if (worst_gap >= kWatchdogUs) {
             t.master_late = true;
           } else {
             t.false_trip = true;
+            std::printf("false trip: EMCY %.3f ms after the last command (worst gap %.3f ms); last frames:\n",
+                        static_cast<double>(s.t_us - last_cmd) * 1e-3, static_cast<double>(worst_gap) * 1e-3);
+            for (size_t j = i > 12 ? i - 12 : 0; j <= i; ++j) {
+              std::printf("  %+9.3f ms id 0x%03x dlc %d %02x %02x\n", static_cast<double>(log[j].t_us - s.t_us) * 1e-3,
+                          log[j].f.id, log[j].f.dlc, log[j].f.data[0], log[j].f.data[1]);
+            }
           }
           return t;
         }
@@ -208,6 +235,9 @@ TEST(DriveWatchdog, EmcyWithin10msOfTheLastCommandAndFastSdo) {
   const Loss losses[] = {Loss::kSilent, Loss::kRpdo, Loss::kSync};
   std::string json = "{\"drive_watchdog_ms\": {";
   std::string report;
+  size_t counted[3] = {0, 0, 0};
+  int false_trips_of[3] = {0, 0, 0};
+  double max_of[3] = {0, 0, 0};
   for (int k = 0; k < 3; ++k) {
     std::vector<double> lat;
     int repeats = 0;
@@ -230,16 +260,16 @@ TEST(DriveWatchdog, EmcyWithin10msOfTheLastCommandAndFastSdo) {
     const double mx = lat.empty() ? 0.0 : *std::max_element(lat.begin(), lat.end());
     const double mn = lat.empty() ? 0.0 : *std::min_element(lat.begin(), lat.end());
     char line[256];
-    std::snprintf(line, sizeof line, "%s: %zu trials, min %.2f median %.2f max %.2f ms; %d repeated (master late), %d false trips, %d without EMCY\n",
-                  names[k], lat.size(), mn, Percentile(lat, 0.5), mx, repeats, false_trips, missing);
+    std::snprintf(line, sizeof line, "%s: %zu trials, min %.2f median %.2f p90 %.2f p99 %.2f max %.2f ms; %d repeated (master late), %d false trips, %d without EMCY\n",
+                  names[k], lat.size(), mn, Percentile(lat, 0.5), Percentile(lat, 0.9), Percentile(lat, 0.99), mx, repeats, false_trips, missing);
     report += line;
     char j[160];
     std::snprintf(j, sizeof j, "%s\"%s_max\": %.3f, \"%s_median\": %.3f", k ? ", " : "", names[k], mx, names[k],
                   Percentile(lat, 0.5));
     json += j;
-    LONGS_EQUAL_TEXT(trials, static_cast<long>(lat.size()), (report + drive.Log()).c_str());
-    LONGS_EQUAL_TEXT(0, false_trips, report.c_str());
-    CHECK_TEXT(mx <= kLimitMs, report.c_str());
+    counted[k] = lat.size();
+    false_trips_of[k] = false_trips;
+    max_of[k] = mx;
   }
   // SDO on a quiet bus: the drive enabled or not, nothing else on the bus.
   std::vector<double> rt;
@@ -274,6 +304,12 @@ TEST(DriveWatchdog, EmcyWithin10msOfTheLastCommandAndFastSdo) {
       std::fprintf(fp, "%s\n", json.c_str());
       std::fclose(fp);
     }
+  }
+  // The figures are written first (tools/bench reports them either way), then judged.
+  for (int k = 0; k < 3; ++k) {
+    LONGS_EQUAL_TEXT(trials, static_cast<long>(counted[k]), (report + drive.Log()).c_str());
+    LONGS_EQUAL_TEXT(0, false_trips_of[k], report.c_str());
+    CHECK_TEXT(max_of[k] <= kLimitMs, report.c_str());
   }
   CHECK_TEXT(Percentile(rt, 0.5) <= 2.0, report.c_str());
 }

@@ -16,6 +16,7 @@ namespace {
 const char* kUsage =
     "usage: drive_node --bus IFACE --node N [--joint rotary|linear] [--serial S] [--accept-all]\n"
     "       [--tick-us T (100)] [--wake-us W (1000)] [--holdback-us H (0)] [--stall-us M (50000)]\n"
+    "       [--rt-priority P (0)]\n"
     "       [--free-run] [--duration S] [--verbose]\n"
     "A CiA 402 CSP drive on a simulated motor.  ERM: node 2 = d1 (linear), 3, 4 = theta2, theta3.\n"
     "SIGUSR1 / SIGUSR2 set / clear the simulated gate-driver fault input.\n"
@@ -75,6 +76,7 @@ class DriveApp final : public node_runtime::NodeApp {
     node_->Boot(now_us);
   }
   std::string Final() const override { return "stall resets " + std::to_string(stalls_); }
+  uint64_t NextDeadlineUs() const override { return node_->WatchdogDeadlineUs(); }
   // A status line at once when a fault appears (for HIL diagnostics), besides the one a second.
   bool StatusNow() override {
     const bool fault_now = node_->faults().Any();

@@ -27,6 +27,8 @@ void PacedWake(void* ctx) {
 
 bool PacedPending(void* ctx) { return static_cast<Paced*>(ctx)->port->Pending(); }
 
+uint64_t PacedDeadline(void* ctx) { return static_cast<Paced*>(ctx)->app->NextDeadlineUs(); }
+
 void PacedWait(void* ctx, int64_t until_mono_ns) {
   auto* p = static_cast<Paced*>(ctx);
   const int64_t left_us = until_mono_ns / 1000 - sim::MonotonicMicros();
@@ -62,6 +64,7 @@ LoopStats RunPaced(const NodeOptions& o, LoopClock* clock, PacedSocketPort* port
   LoopHooks hooks;
   hooks.wake = PacedWake;
   hooks.pending = PacedPending;
+  hooks.deadline = PacedDeadline;
   hooks.wait = PacedWait;
   hooks.stall = PacedStall;
   return RunLoop(o, clock, PacedStep, &p, hooks);

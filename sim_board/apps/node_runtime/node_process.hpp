@@ -34,6 +34,9 @@ class NodeApp {
   virtual bool StatusNow() { return false; }
   // --verbose: what the summary line after the loop adds about the node ("" for nothing).
   virtual std::string Final() const { return {}; }
+  // Node time of the app's next time-driven event (a watchdog's deadline), so the loop wakes
+  // for that tick and not only at the wake grid.  UINT64_MAX: none.
+  virtual uint64_t NextDeadlineUs() const { return UINT64_MAX; }
   // The loop woke more than --stall-us behind its next due tick (see RunLoop), at node time
   // now_us: what the board's watchdog reset would do.  Default: nothing (the missed ticks
   // are skipped).

@@ -1,5 +1,6 @@
 #include "sim_board/apps/node_runtime/node_runtime.hpp"
 
+#include <sched.h>
 #include <time.h>
 
 #include <cstdio>
@@ -33,6 +34,16 @@ void SleepUntilNs(int64_t t_ns) {
   ts.tv_nsec = static_cast<long>(t_ns % 1000000000);
   while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) != 0 && !g_stop) {
   }
+}
+// A node executable stands for a board whose loop runs from a timer interrupt: where the host
+// permits (root, CAP_SYS_NICE, RLIMIT_RTPRIO; always inside User-Mode Linux), SCHED_FIFO so
+// other processes cannot delay its ticks; otherwise plain scheduling, silently.  The loop
+// sleeps between ticks, so it never starves the machine.
+void RequestRealTimePriority(const NodeOptions& o) {
+  if (o.rt_priority == 0) return;
+  sched_param sp{};
+  sp.sched_priority = o.rt_priority;
+  (void)sched_setscheduler(0, SCHED_FIFO, &sp);
 }
 }  // namespace
 
@@ -83,6 +94,10 @@ bool ParseNodeOptions(int argc, char** argv, const char* usage, NodeOptions* o, 
       if (!v || !ParseU32(v, &u) || u > 100000) return fail("--holdback-us needs 0..100000, got", v);
       o->holdback_us = u;
       ++i;
+    } else if (a == "--rt-priority") {
+      if (!v || !ParseU32(v, &u) || u > 99) return fail("--rt-priority needs 0..99, got", v);
+      o->rt_priority = static_cast<int>(u);
+      ++i;
     } else if (a == "--stall-us") {
       if (!v || !ParseU32(v, &u) || u < 1000 || u > 10000000) return fail("--stall-us needs 1000..10000000, got", v);
       o->stall_us = u;
@@ -122,6 +137,7 @@ LoopStats RunLoop(const NodeOptions& o, LoopClock* clock, bool (*step)(uint64_t,
   const uint64_t tick = o.tick_us;
   const uint64_t end_us =
       o.duration_s > 0.0 ? static_cast<uint64_t>(o.duration_s * 1e6) : UINT64_MAX;
+  if (!o.free_run) RequestRealTimePriority(o);
   const int64_t t0 = MonoNs();
   clock->SetOrigin(t0 / 1000);
   if (hooks.wake != nullptr) hooks.wake(ctx);  // lets the caller pick up the time base
@@ -169,8 +185,14 @@ LoopStats RunLoop(const NodeOptions& o, LoopClock* clock, bool (*step)(uint64_t,
     ++st.wakeups;
     const bool pending = hooks.pending != nullptr && hooks.pending(ctx);
     // Next wake-up: the next wall-time wake grid point (absolute: no drift), or the next tick
-    // while a frame read waits for its tick, or earlier when a frame can be read.
-    const uint64_t next_wake = pending ? node_us : ((wall_us / wake) + 1) * wake;
+    // while a frame read waits for its tick, or the app's next deadline's tick if sooner (a
+    // watchdog trips at its tick, not at the next grid point), or earlier when a frame can be
+    // read.
+    uint64_t next_wake = pending ? node_us : ((wall_us / wake) + 1) * wake;
+    if (hooks.deadline != nullptr) {
+      const uint64_t d = hooks.deadline(ctx);
+      if (d < next_wake) next_wake = d <= node_us ? node_us : node_us + (d - node_us + tick - 1) / tick * tick;
+    }
     const int64_t until_ns = t0 + static_cast<int64_t>(next_wake + o.holdback_us) * 1000;
     if (hooks.wait != nullptr) {
       hooks.wait(ctx, until_ns);

@@ -21,6 +21,9 @@ namespace node_runtime {
 //   --stall-us M      real-time mode: a wake-up more than M us behind the next due tick is a
 //                     stalled loop (default 50000: the drive board's IWDG time): the app's
 //                     OnStall() runs, the missed ticks are skipped, not replayed
+//   --rt-priority P   real-time mode: SCHED_FIFO priority P where the host permits it
+//                     (default 0 = normal scheduling; SCHED_FIFO was measured to starve the
+//                     rest of a User-Mode Linux guest into RT throttling)
 //   --accept-all      no receive filter on the socket (default: only the frames the node
 //                     consumes, as a CAN controller's acceptance filter would; with
 //                     --accept-all the node itself sees and counts every foreign frame)
@@ -34,6 +37,7 @@ struct NodeOptions {
   uint32_t wake_us = 1000;
   uint32_t holdback_us = 0;
   uint32_t stall_us = 50000;
+  int rt_priority = 0;
   bool free_run = false;
   bool accept_all = false;
   double duration_s = 0.0;
@@ -86,6 +90,8 @@ const LoopStats& CurrentLoopStats();
 //                                 node time (free-run): move the received frames in.
 //   hooks.pending(ctx)            after a burst: frames read wait for a tick not yet run (the
 //                                 loop then wakes at that tick, not at the wake grid).
+//   hooks.deadline(ctx)           after a burst: node time of the app's next time-driven event
+//                                 (UINT64_MAX: none); the loop wakes for its tick.
 //   hooks.wait(ctx, until_mono_ns) real time: sleep until that CLOCK_MONOTONIC time or until a
 //                                 frame can be read, whichever is first (null: sleep).  A frame
 //                                 is then handed to the node at the first tick at or after its
@@ -96,6 +102,7 @@ const LoopStats& CurrentLoopStats();
 struct LoopHooks {
   void (*wake)(void* ctx) = nullptr;
   bool (*pending)(void* ctx) = nullptr;
+  uint64_t (*deadline)(void* ctx) = nullptr;  // node time of the app's next time-driven event
   void (*wait)(void* ctx, int64_t until_mono_ns) = nullptr;
   void (*stall)(void* ctx, uint64_t now_us, uint64_t behind_us) = nullptr;
 };
