@@ -68,10 +68,40 @@ ErmMasterNode::ErmMasterNode(const ErmMasterConfig& config, hal::CanPort* can, c
       sync_(config_.sync_period_us, 0),
       sdo_(&canopen::kMasterOd, &od_, this) {}
 
+// SDO writes (what eds/master.eds promises, per state):
+//   0x1017       producer heartbeat time: any state, the producer restarts with it
+//   0x1016/1..4  consumer heartbeat entries: not while the drives are being started, enabled
+//                or run (the supervision of a moving robot is not changed under it:
+//                0x08000022); otherwise the consumer is re-armed with the entry
+//   0x2200/1..8  the host command by SDO: subs 2..8 are staged, writing sub 1 (the type)
+//                submits the 8 bytes as if the RPDO had brought them (the same checks)
+//   0x1006 is read-only here: the SYNC period is the controller's period (Boot).
 uint32_t ErmMasterNode::BeforeWrite(const canopen::OdEntry& e, uint32_t raw) {
-  (void)e;
   (void)raw;
-  return canopen::sdo_abort::kDeviceState;
+  const bool driving = state_ == MasterState::kStart || state_ == MasterState::kEnable || state_ == MasterState::kRun;
+  switch (e.index) {
+    case 0x1017:
+    case 0x2200:
+      return 0;
+    case 0x1016:
+      return driving ? canopen::sdo_abort::kDeviceState : 0;
+    default:
+      return canopen::sdo_abort::kDeviceState;
+  }
+}
+
+void ErmMasterNode::AfterWrite(const canopen::OdEntry& e) {
+  if (e.index == 0x1017) {
+    hb_producer_.Restart(now_us_, od_.hb_producer_ms);
+  } else if (e.index == 0x1016 && e.sub >= 1 && e.sub <= kNodes) {
+    hb_consumers_[e.sub - 1].Configure(od_.hb_consumer[e.sub - 1]);
+  } else if (e.index == 0x2200 && e.sub == 1) {
+    hal::CanFrame f = canopen::MakeFrame(static_cast<uint16_t>(kHostCommandCobBase + config_.node_id), 8);
+    f.data[0] = od_.host_type;
+    f.data[1] = od_.host_sequence;
+    for (int i = 0; i < 6; ++i) f.data[2 + i] = od_.host_payload[i];
+    OnHostFrame(f);
+  }
 }
 
 void ErmMasterNode::BeforeRead(const canopen::OdEntry& e) {

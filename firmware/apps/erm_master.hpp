@@ -290,6 +290,7 @@ class ErmMasterNode : private canopen::OdHooks {
   };
 
   uint32_t BeforeWrite(const canopen::OdEntry& e, uint32_t raw) override;
+  void AfterWrite(const canopen::OdEntry& e) override;
   void BeforeRead(const canopen::OdEntry& e) override;
   void MirrorTelemetry();
   void MirrorTelemetry(const TelemetryPose& p, const TelemetryStatus& t);

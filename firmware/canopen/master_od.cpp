@@ -16,7 +16,7 @@ constexpr OdEntry kEntries[] = {
     OdVar(0x1000, 0, T::kU32, A::kRo, OFF(device_type), "Device type", 0x00000000),
     OdVar(0x1001, 0, T::kU8, A::kRo, OFF(error_register), "Error register", 0, od_flags::kPdoMappable),
     OdVar(0x1005, 0, T::kU32, A::kConst, OFF(cob_id_sync), "COB-ID SYNC", 0x40000080),
-    OdVar(0x1006, 0, T::kU32, A::kRw, OFF(cycle_period_us), "Communication cycle period", 2000, kLim, 1000, 100000),
+    OdVar(0x1006, 0, T::kU32, A::kRo, OFF(cycle_period_us), "Communication cycle period", 2000),
     OdVar(0x1016, 0, T::kU8, A::kConst, OFF(hb_consumer_count), "Consumer heartbeat time: entries", 4),
     OdVar(0x1016, 1, T::kU32, A::kRw, OFF(hb_consumer[0]), "Consumer heartbeat time: drive 2", 0x000200FA, kLim, 0, 0x007FFFFF),
     OdVar(0x1016, 2, T::kU32, A::kRw, OFF(hb_consumer[1]), "Consumer heartbeat time: drive 3", 0x000300FA, kLim, 0, 0x007FFFFF),

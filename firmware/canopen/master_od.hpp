@@ -27,8 +27,8 @@
 //  1000   0    device type                       U32   ro      0x00000000  (no device profile)
 //  1001   0    error register                    U8    ro      0
 //  1005   0    COB-ID SYNC                       U32   const   0x40000080  (bit 30: producer)
-//  1006   0    communication cycle period (us)   U32   rw      2000        (500 Hz SYNC)
-//  1016   0-4  consumer heartbeat: drives 2,3,4, wrist 5, 250 ms each
+//  1006   0    communication cycle period (us)   U32   ro      2000        (500 Hz SYNC; the controller's period)
+//  1016   0-4  consumer heartbeat: drives 2,3,4, wrist 5, 250 ms each (rw, not while starting/enabling/running)
 //  1017   0    producer heartbeat time (ms)      U16   rw      50
 //  1018   0-4  identity
 //  1400/1600, 1800/1A00, 1801/1A01   the PDOs above (const)

@@ -8,18 +8,30 @@
 namespace canopen {
 
 namespace {
+#define OFF(field) offsetof(WristObjects, field)
+// Device type 0: no device profile.  The node has two encoders behind manufacturer objects;
+// it does not implement CiA 406 (whose 0x6004 is one position value), so it does not claim it.
 constexpr canopen::OdEntry kWristEntries[] = {
-    OdVar(0x1000, 0, OdType::kU32, OdAccess::kRo, offsetof(WristObjects, device_type), "Device type", 0x00020196),
-    OdVar(0x1017, 0, OdType::kU16, OdAccess::kRw, offsetof(WristObjects, hb_producer_ms), "Producer heartbeat time", 100),
+    OdVar(0x1000, 0, OdType::kU32, OdAccess::kRo, OFF(device_type), "Device type", 0x00000000),
+    OdVar(0x1001, 0, OdType::kU8, OdAccess::kRo, OFF(error_register), "Error register", 0),
+    OdVar(0x1017, 0, OdType::kU16, OdAccess::kRw, OFF(hb_producer_ms), "Producer heartbeat time", 100),
+    OdVar(0x1018, 0, OdType::kU8, OdAccess::kConst, OFF(identity_count), "Identity object: entries", 4),
+    OdVar(0x1018, 1, OdType::kU32, OdAccess::kRo, OFF(vendor_id), "Vendor-ID", 0),
+    OdVar(0x1018, 2, OdType::kU32, OdAccess::kRo, OFF(product_code), "Product code", kWristProductCode),
+    OdVar(0x1018, 3, OdType::kU32, OdAccess::kRo, OFF(revision), "Revision number", kWristRevision),
+    OdVar(0x1018, 4, OdType::kU32, OdAccess::kRo, OFF(serial), "Serial number", 0),
     OdVar(0x2100, 0, OdType::kU8, OdAccess::kConst, offsetof(WristObjects, angles_count), "Wrist angles: entries", 2),
     OdVar(0x2100, 1, OdType::kI32, OdAccess::kRo, offsetof(WristObjects, theta4_urad), "theta4 (urad)", 0),
     OdVar(0x2100, 2, OdType::kI32, OdAccess::kRo, offsetof(WristObjects, theta5_urad), "theta5 (urad)", 0),
     OdVar(0x2101, 0, OdType::kU32, OdAccess::kRo, offsetof(WristObjects, tpdos_sent), "TPDOs sent", 0),
 };
-constexpr canopen::OdTable kWristOd{kWristEntries, sizeof(kWristEntries) / sizeof(kWristEntries[0]),
-                                    sizeof(WristObjects)};
-static_assert(canopen::OdTableValid(kWristOd), "wrist object dictionary layout");
+#undef OFF
+constexpr canopen::OdTable kWristTable{kWristEntries, sizeof(kWristEntries) / sizeof(kWristEntries[0]),
+                                       sizeof(WristObjects)};
+static_assert(canopen::OdTableValid(kWristTable), "wrist object dictionary layout");
 }  // namespace
+
+const OdTable kWristOd = kWristTable;
 
 hal::CanFrame EncodeWristTpdo(uint8_t node_id, int32_t theta4_urad, int32_t theta5_urad) {
   hal::CanFrame f = canopen::MakeFrame(static_cast<uint16_t>(canopen::kCobTpdo1Base + node_id),
@@ -42,7 +54,7 @@ bool DecodeWristTpdo(const hal::CanFrame& f, uint8_t node_id, int32_t* theta4_ur
 WristEncoderNode::WristEncoderNode(uint8_t node_id, hal::CanPort* can)
     : node_id_(canopen::ValidNodeId(node_id) ? node_id : kDefaultNodeId),
       can_(can),
-      sdo_(&kWristOd, &od_, nullptr) {}
+      sdo_(&kWristTable, &od_, nullptr) {}
 
 void WristEncoderNode::Send(const hal::CanFrame& f) {
   if (!can_->Send(f)) ++counters_.tx_failed;
@@ -51,7 +63,8 @@ void WristEncoderNode::Send(const hal::CanFrame& f) {
 void WristEncoderNode::Boot(uint64_t now_us) {
   const int32_t t4 = od_.theta4_urad;
   const int32_t t5 = od_.theta5_urad;
-  canopen::OdApplyDefaults(kWristOd, &od_, node_id_, false);
+  canopen::OdApplyDefaults(kWristTable, &od_, node_id_, false);
+  od_.serial = node_id_;  // no serial number store on the wrist board: its node id
   // The encoders keep reading through a reset.
   od_.theta4_urad = t4;
   od_.theta5_urad = t5;

@@ -19,9 +19,11 @@
 //                           bytes 0..3  theta4, INTEGER32, micro-radians (0x6064 sub 1 style)
 //                           bytes 4..7  theta5, INTEGER32, micro-radians
 //                         (beta = -theta5 and alpha = theta2 + theta3 + theta4: ERM eq. 14)
-//   SDO server            0x600+id / 0x580+id, expedited, objects:
-//     1000/0 device type U32 ro 0x00020196 (CiA 406 encoder profile)
+//   SDO server            0x600+id / 0x580+id, objects (eds/wrist.eds describes them):
+//     1000/0 device type U32 ro 0 (no device profile: two encoders, not a CiA 406 encoder)
+//     1001/0 error register U8 ro 0 (the node has no fault of its own)
 //     1017/0 producer heartbeat time U16 rw 100 ms
+//     1018/1-4 identity U32 ro (vendor 0, product 0x405, revision 1.0, serial = node id)
 //     2100/1 theta4 INTEGER32 ro micro-radians, 2100/2 theta5 INTEGER32 ro
 //     2101/0 TPDOs sent U32 ro
 // Bad frames (wrong DLC, NMT for another node, unknown COB-IDs) are counted, never acted on.
@@ -29,7 +31,13 @@ namespace canopen {
 
 struct WristObjects {
   uint32_t device_type;
+  uint32_t vendor_id;
+  uint32_t product_code;
+  uint32_t revision;
+  uint32_t serial;
   uint16_t hb_producer_ms;
+  uint8_t error_register;
+  uint8_t identity_count;
   uint8_t angles_count;
   int32_t theta4_urad;
   int32_t theta5_urad;
@@ -46,6 +54,10 @@ struct WristCounters {
   uint32_t unknown_cob_id = 0;
   uint32_t tx_failed = 0;
 };
+
+constexpr uint32_t kWristProductCode = 0x00000405;
+constexpr uint32_t kWristRevision = 0x00010000;
+extern const OdTable kWristOd;
 
 class WristEncoderNode {
  public:

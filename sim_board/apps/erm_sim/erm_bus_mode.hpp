@@ -15,7 +15,10 @@
 namespace erm_sim {
 
 // "Batch done" frame of the robot (not CANopen: an id no ERM node uses; never given to a node).
-constexpr uint16_t kLockstepMarkerId = 0x7F0;
+// 0x6A0: outside every range CiA 301 restricts (0x000, 0x001-0x07F, 0x101-0x180, 0x581-0x5FF,
+// 0x601-0x67F, 0x6E0-0x6FF, 0x701-0x7FF) and outside the predefined connection set's PDO,
+// SDO, EMCY and heartbeat ids, so a CANopen analyser sees a free, legal identifier.
+constexpr uint16_t kLockstepMarkerId = 0x6A0;
 
 // argv0: this executable's path (erm_robot is looked for beside it).  False with *error set if
 // the interface or the robot process could not be used.  No CSV log in this mode.

@@ -10,47 +10,21 @@
 #include <string>
 
 #include "CppUTest/TestHarness.h"
+#include "tests/unit/canopen/eds_check.hpp"
 #include "firmware/canopen/drive_od.hpp"
 #include "firmware/canopen/master_od.hpp"
 
 using namespace canopen;
 
 namespace {
-using Section = std::map<std::string, std::string>;  // lower-case key -> value
-using Ini = std::map<std::string, Section>;          // lower-case section -> keys
-
-std::string Lower(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
-  return s;
-}
-std::string Trim(const std::string& s) {
-  const size_t a = s.find_first_not_of(" \t\r");
-  if (a == std::string::npos) return "";
-  const size_t b = s.find_last_not_of(" \t\r");
-  return s.substr(a, b - a + 1);
-}
-
-Ini ReadIni(const std::string& path) {
-  std::ifstream in(path);
-  CHECK_TRUE_TEXT(in.good(), path.c_str());
-  Ini ini;
-  std::string line;
-  std::string cur;
-  while (std::getline(in, line)) {
-    line = Trim(line);
-    if (line.empty() || line[0] == ';') continue;
-    if (line.front() == '[' && line.back() == ']') {
-      cur = Lower(line.substr(1, line.size() - 2));
-      CHECK_TRUE_TEXT(ini.count(cur) == 0, ("duplicate section " + cur).c_str());
-      ini[cur];
-      continue;
-    }
-    const size_t eq = line.find('=');
-    CHECK_TRUE_TEXT(eq != std::string::npos, line.c_str());
-    ini[cur][Lower(Trim(line.substr(0, eq)))] = Trim(line.substr(eq + 1));
-  }
-  return ini;
-}
+using eds::Ini;
+using eds::Section;
+using eds::ReadIni;
+using eds::Lower;
+using eds::Hex4;
+using eds::IntValue;
+using eds::ParseInt;
+using eds::Get;
 
 const char* AccessName(OdAccess a) {
   switch (a) {
@@ -60,36 +34,6 @@ const char* AccessName(OdAccess a) {
     case OdAccess::kConst: return "const";
   }
   return "?";
-}
-
-std::string Hex4(unsigned v) {
-  char b[8];
-  snprintf(b, sizeof b, "%04x", v);
-  return b;
-}
-
-struct IntValue {
-  bool node_relative = false;
-  long long value = 0;
-};
-IntValue ParseInt(const std::string& text) {
-  IntValue v;
-  std::string s = Lower(text);
-  const std::string prefix = "$nodeid+";
-  if (s.compare(0, prefix.size(), prefix) == 0) {
-    v.node_relative = true;
-    s = s.substr(prefix.size());
-  }
-  char* end = nullptr;
-  v.value = std::strtoll(s.c_str(), &end, 0);
-  CHECK_TRUE_TEXT(end != nullptr && *end == '\0', text.c_str());
-  return v;
-}
-
-const std::string& Get(const Section& s, const std::string& key, const std::string& where) {
-  const auto it = s.find(key);
-  CHECK_TRUE_TEXT(it != s.end(), (where + ": missing " + key).c_str());
-  return it->second;
 }
 
 void CheckAgainstTable(const std::string& file, const OdTable& t) {
@@ -242,4 +186,64 @@ TEST(Eds, MasterPdoMappingsFillTheirFrames) {
   OdApplyDefaults(kDriveOd, &d, 2, false);
   CheckMappings(kDriveOd, &d, 0x1600, 6);
   CheckMappings(kDriveOd, &d, 0x1A00, 6);
+}
+
+// The EDS against the running devices over SDO, in every NMT state where SDO is allowed
+// (pre-operational and operational; a stopped node answers no SDO).
+#include "firmware/canopen/drive_node.hpp"
+#include "firmware/canopen/wrist_encoder_node.hpp"
+#include "sim_board/hal_sim/sim_hal.hpp"
+#include "tests/unit/canopen/fake_can.hpp"
+
+namespace {
+template <typename Node>
+hal::CanFrame AskNode(Node* node, FakeCanPort* can, uint8_t id, uint64_t* now, const hal::CanFrame& q) {
+  can->Clear();
+  node->HandleFrame(q, *now += 100);
+  const auto r = can->SentWithId(static_cast<uint16_t>(0x580 + id));
+  return r.size() == 1 ? r[0] : hal::CanFrame{};
+}
+}  // namespace
+
+TEST(Eds, DriveDeviceAnswersAsItsEdsSaysInEveryNmtStateWithSdo) {
+  const eds::Ini ini = ReadIni(std::string(CANOPEN_EDS_DIR) + "/drive.eds");
+  for (int state = 0; state < 2; ++state) {
+    FakeCanPort can;
+    sim::DcMotorParams p;
+    sim::SimJointHardware hw(p);
+    DriveNodeConfig cfg;
+    cfg.node_id = 6;
+    cfg.hw.encoder.counts_per_motor_rev = 2000;
+    cfg.hw.encoder.gear_ratio = 111.0F;
+    cfg.hw.encoder.units_per_output_rev = 6.2831853F;
+    DriveNode node(cfg, &can, &hw.encoder, &hw.pwm, &hw.brake);
+    uint64_t now = 0;
+    node.Boot(now);
+    node.Tick(now += 100);
+    if (state == 1) node.HandleFrame(EncodeNmt(NmtCommand::kStart, 6), now += 100);
+    eds::DeviceUnderTest d;
+    d.node_id = 6;
+    d.state = state == 0 ? "pre-operational" : "operational";
+    d.ask = [&](const hal::CanFrame& q) { return AskNode(&node, &can, 6, &now, q); };
+    // The serial number is the board's (0x1018/4), not the EDS default: set it to the default.
+    eds::CheckDeviceAgainstEds(ini, d);
+    CHECK_TRUE(node.nmt_state() == (state == 0 ? NmtState::kPreOperational : NmtState::kOperational));
+  }
+}
+
+TEST(Eds, WristDeviceAnswersAsItsEdsSaysInEveryNmtStateWithSdo) {
+  const eds::Ini ini = ReadIni(std::string(CANOPEN_EDS_DIR) + "/wrist.eds");
+  CheckAgainstTable("wrist.eds", kWristOd);
+  for (int state = 0; state < 2; ++state) {
+    FakeCanPort can;
+    WristEncoderNode node(5, &can);
+    uint64_t now = 0;
+    node.Boot(now);
+    if (state == 1) node.HandleFrame(EncodeNmt(NmtCommand::kStart, 5), now += 100);
+    eds::DeviceUnderTest d;
+    d.node_id = 5;
+    d.state = state == 0 ? "pre-operational" : "operational";
+    d.ask = [&](const hal::CanFrame& q) { return AskNode(&node, &can, 5, &now, q); };
+    eds::CheckDeviceAgainstEds(ini, d);
+  }
 }

@@ -5,6 +5,7 @@
 #include "firmware/apps/erm_master.hpp"
 #include "sim_board/can/scripted_port.hpp"
 #include "sim_board/erm_system/erm_emulated_nodes.hpp"
+#include "tests/unit/canopen/eds_check.hpp"
 
 using erm_master::MasterState;
 using S = canopen::Cia402State;
@@ -57,6 +58,20 @@ void WristAboutFulcrum(void* ctx, const sim::ErmEmulatedNodes& nodes, float* the
   ++h->wrist_calls;
   h->wrist_nodes = &nodes;
   erm::WristFromFulcrum(h->robot, nodes.Joints(), h->fulcrum, theta4, theta5);
+}
+
+// The bench's arm: d1 250 mm, theta2 -0.4, theta3 1.5 rad; optic at alpha 0.2, beta -48.1
+// deg, true rho 240 mm; the wrist answers about that fulcrum.
+erm::ArmJoints<float> BenchArm(Harness* h) {
+  const erm::ArmJoints<float> q0{250.0F, -0.4F, 1.5F};
+  h->nodes.drives[erm_master::kDriveD1].position = canopen::ToWirePosition(q0.d1_mm * 1.0e-3F);
+  h->nodes.drives[erm_master::kDriveTheta2].position = canopen::ToWirePosition(q0.theta2_rad);
+  h->nodes.drives[erm_master::kDriveTheta3].position = canopen::ToWirePosition(q0.theta3_rad);
+  h->fulcrum = erm::Sub(erm::WristCentre(h->robot, q0),
+                        erm::Scale(erm::OpticDirection(0.2F, -48.1F * erm::kDegToRad), 240.0F));
+  h->nodes.wrist_fn = WristAboutFulcrum;
+  h->nodes.wrist_ctx = h;
+  return q0;
 }
 
 }  // namespace
@@ -128,18 +143,9 @@ TEST(ErmEmulatedNodes, AnswersSdoAndRpdoAtSync) {
 
 TEST(ErmEmulatedNodes, MasterReachesRunAndDrivesReachItsTargetsExactly) {
   Harness h;
-  // The bench's arm: d1 250 mm, theta2 -0.4, theta3 1.5 rad; optic at alpha 0.2, beta -48.1
-  // deg, true rho 240 mm.
-  const erm::ArmJoints<float> q0{250.0F, -0.4F, 1.5F};
-  h.nodes.drives[erm_master::kDriveD1].position = canopen::ToWirePosition(q0.d1_mm * 1.0e-3F);
-  h.nodes.drives[erm_master::kDriveTheta2].position = canopen::ToWirePosition(q0.theta2_rad);
-  h.nodes.drives[erm_master::kDriveTheta3].position = canopen::ToWirePosition(q0.theta3_rad);
+  BenchArm(&h);
   DOUBLES_EQUAL(250.0, h.nodes.Joints().d1_mm, 1e-3);
   DOUBLES_EQUAL(-0.4, h.nodes.Joints().theta2_rad, 1e-6);
-  h.fulcrum = erm::Sub(erm::WristCentre(h.robot, q0),
-                       erm::Scale(erm::OpticDirection(0.2F, -48.1F * erm::kDegToRad), 240.0F));
-  h.nodes.wrist_fn = WristAboutFulcrum;
-  h.nodes.wrist_ctx = &h;
 
   CHECK(h.master.Boot(0));
   h.nodes.PushBootups(&h.port);
@@ -166,4 +172,38 @@ TEST(ErmEmulatedNodes, MasterReachesRunAndDrivesReachItsTargetsExactly) {
     LONGS_EQUAL(h.nodes.drives[i].position, h.master.drive(i).position_wire);
   }
   UNSIGNED_LONGS_EQUAL(0, h.port.rx_dropped());
+}
+
+// eds/master.eds against the running master over SDO, while it waits for its nodes and while
+// it runs: every object as the EDS says; 0x1016 refused (0x08000022) only while running.
+TEST(ErmEmulatedNodes, MasterAnswersAsItsEdsSaysWaitingAndRunning) {
+  const eds::Ini ini = eds::ReadIni(std::string(CANOPEN_EDS_DIR) + "/master.eds");
+  for (int running = 0; running < 2; ++running) {
+    Harness h;
+    BenchArm(&h);
+    CHECK(h.master.Boot(0));
+    if (running != 0) {
+      h.nodes.PushBootups(&h.port);
+      h.Run(100000);
+      CHECK_TRUE(h.master.state() == MasterState::kRun);
+    }
+    eds::DeviceUnderTest d;
+    d.node_id = 1;
+    d.state = running != 0 ? "run" : "wait_boot";
+    d.ask = [&](const hal::CanFrame& q) {
+      // A few 100 us steps: the master reads its bus at most every other step around a SYNC.
+      h.port.Push(q);
+      for (int step = 0; step < 4; ++step) {
+        h.port.ClearSent();
+        h.now += 100;
+        h.master.Step(h.now);
+        for (int i = 0; i < h.port.sent_count(); ++i) {
+          if (h.port.sent(i).id == 0x581) return h.port.sent(i);
+        }
+      }
+      return hal::CanFrame{};
+    };
+    d.rw_abort = [&](unsigned index, unsigned) { return running != 0 && index == 0x1016 ? 0x08000022u : 0u; };
+    eds::CheckDeviceAgainstEds(ini, d);
+  }
 }

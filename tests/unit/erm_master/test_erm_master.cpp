@@ -449,7 +449,7 @@ TEST(ErmMaster, OneKilohertzSync) {
   CHECK_TRUE(TrueAlphaDeg(r) > a0 + 3.0);
 }
 
-// The master's SDO server: its objects (eds/master.eds) read back what it does; writes refused.
+// The master's SDO server: its objects (eds/master.eds) read back what it does.
 TEST(ErmMaster, MasterObjectDictionaryOverSdo) {
   Rig r;
   CHECK_TRUE(r.RunUntil(MasterState::kRun, 1.0));
@@ -478,15 +478,24 @@ TEST(ErmMaster, MasterObjectDictionaryOverSdo) {
   LONGS_EQUAL(2000, rep.value);
   rep = read(0x1800, 2);
   LONGS_EQUAL(10, rep.value);
-  r.host_rx.clear();
-  r.HostRaw(canopen::SdoDownloadRequest(1, 0x1017, 0, 10, 2));
-  r.Ticks(2);
-  bool aborted = false;
-  for (const hal::CanFrame& f : r.host_rx) {
-    const canopen::SdoReply a = canopen::ParseSdoReply(f, 1);
-    if (a.kind == canopen::SdoReply::kAbort) aborted = a.value == 0x08000022;
-  }
-  CHECK_TRUE(aborted);
+  // Writes as master.eds says: 0x1017 in any state, 0x1016 not while running (0x08000022),
+  // 0x1006 read-only (0x06010002).
+  auto write = [&](uint16_t index, uint8_t sub, uint32_t v, int size) {
+    r.host_rx.clear();
+    r.HostRaw(canopen::SdoDownloadRequest(1, index, sub, v, size));
+    r.Ticks(2);
+    for (const hal::CanFrame& f : r.host_rx) {
+      const canopen::SdoReply a = canopen::ParseSdoReply(f, 1);
+      if (a.kind == canopen::SdoReply::kAbort) return a.value;
+      if (a.kind == canopen::SdoReply::kDownloadOk) return 0u;
+    }
+    return 0xFFFFFFFFu;
+  };
+  LONGS_EQUAL(0, write(0x1017, 0, 40, 2));
+  LONGS_EQUAL(40, read(0x1017, 0).value);
+  LONGS_EQUAL(0x08000022, write(0x1016, 1, 0x000200FA, 4));
+  LONGS_EQUAL(0x06010002, write(0x1006, 0, 2000, 4));
+  CHECK_TRUE(r.master.state() == MasterState::kRun);
 }
 
 // Joystick with the dead-man held moves alpha at the commanded rate; releasing stops it; a
