@@ -230,6 +230,26 @@ def erm_campaign_figures():
     return {"erm_campaign": t}
 
 
+def drive_watchdog_figures():
+    """drive_node's command-watchdog EMCY latency (bus silent, RPDOs stop, SYNC stops; 100 trials
+    each) and the SDO round trip on a quiet bus, from kernel time stamps over vcan: the HIL test
+    hil_drive_watchdog through tools/vcan-run writes them to FW_BENCH_JSON.  None if vcan is not
+    to be had."""
+    binary = os.path.join(ROOT, "build/host/bin/hil_drive_watchdog")
+    subprocess.run(["cmake", "--build", "--preset", "host", "--target", "hil_drive_watchdog", "drive_node"],
+                   cwd=ROOT, check=True, stdout=subprocess.DEVNULL)
+    out = os.path.join(ROOT, "build/host/drive_watchdog.json")
+    if os.path.exists(out):
+        os.remove(out)
+    env = dict(os.environ, FW_BENCH_JSON=out)
+    subprocess.run([os.path.join(ROOT, "tools/vcan-run"), "-q", "--timeout", "580", "--", binary],
+                   cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    if not os.path.exists(out):
+        return {"drive_watchdog_ms": None, "sdo_round_trip_ms": None}
+    with open(out) as f:
+        return json.load(f)
+
+
 def main():
     as_json = "--json" in sys.argv[1:]
     build("cortex-m4f")
@@ -246,6 +266,7 @@ def main():
     result.update(erm_sim_figures())
     result.update(pa10_figures())
     result.update(erm_campaign_figures())
+    result.update(drive_watchdog_figures())
     if as_json:
         print(json.dumps(result, indent=2, sort_keys=True))
         return
@@ -272,6 +293,14 @@ def main():
     print(f"  {c['passed']}/{c['cases']} cases pass; worst rho error {c['worst_rho_error_mm']:.2f} mm, "
           f"worst unasked insertion {c['worst_unasked_insertion_mm']:.2f} mm (<= 2), "
           f"deepest tip margin {c['deepest_tip_margin_mm']:.1f} mm (>= 0)")
+    wd, sdo = result["drive_watchdog_ms"], result["sdo_round_trip_ms"]
+    print("\ndrive_node over vcan, kernel time stamps (hil_drive_watchdog; SYNC 2 ms, watchdog 6 ms)")
+    if wd is None:
+        print("  drive_watchdog_ms -, sdo_round_trip_ms - (no vcan)")
+    else:
+        print(f"  drive_watchdog_ms silent_max {wd['silent_max']:.2f}, rpdo_max {wd['rpdo_max']:.2f}, "
+              f"sync_max {wd['sync_max']:.2f} (target <= 10); sdo_round_trip_ms median {sdo['median']:.3f} "
+              f"(target <= 2)")
     print("\nPA10 IK step vs Orocos KDL ChainIkSolverVel_wdls (host, same run)")
     print(f"  pa10_ik_vs_kdl_speedup {result['pa10_ik_vs_kdl_speedup']:.2f}x (target >= 3; float: "
           f"{result.get('pa10_ik_float_vs_kdl_speedup', float('nan')):.2f}x)")

@@ -100,6 +100,22 @@ bool WaitFor(sim::SocketCanPort* port, uint16_t id, hal::CanFrame* out, int64_t 
       [](const hal::CanFrame& f, void* c) { return f.id == static_cast<Ctx*>(c)->id; }, &ctx);
 }
 
+bool StartAndWaitBootup(NodeProcess* proc, sim::SocketCanPort* port, const std::string& path,
+                        const std::vector<std::string>& args, uint8_t node, std::string* why) {
+  proc->Stop();
+  Drain(port);
+  if (!proc->Start(path, args)) {
+    *why = "cannot start " + path;
+    return false;
+  }
+  hal::CanFrame f;
+  if (!WaitFor(port, static_cast<uint16_t>(0x700 + node), &f, 10000000) || f.dlc != 1 || f.data[0] != 0) {
+    *why = "no boot-up: " + proc->Log();
+    return false;
+  }
+  return true;
+}
+
 void Drain(sim::SocketCanPort* port) {
   hal::CanFrame f;
   while (port->Receive(&f)) {

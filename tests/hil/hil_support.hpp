@@ -39,6 +39,11 @@ class NodeProcess {
   std::string log_path_;
 };
 
+// (Re)starts `proc` as `path args` and waits up to 10 s for the node's boot-up frame
+// (0x700+node, one byte 0x00) on `port`; false with *why (and the log) if none came.
+bool StartAndWaitBootup(NodeProcess* proc, sim::SocketCanPort* port, const std::string& path,
+                        const std::vector<std::string>& args, uint8_t node, std::string* why);
+
 // Waits up to timeout_us for a frame with this id (others are discarded).
 bool WaitFor(sim::SocketCanPort* port, uint16_t id, hal::CanFrame* out, int64_t timeout_us);
 // Discards everything waiting.

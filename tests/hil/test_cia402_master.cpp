@@ -41,11 +41,11 @@ TEST_GROUP(Cia402Master) {
     std::string err;
     CHECK_TEXT(port.Open(hil::Interface(), &err), err.c_str());
     c = new hil::CanopenClient(&port);
-    CHECK(drive.Start(hil::BinPath("drive_node"),
-                      {"--bus", hil::Interface(), "--node", std::to_string(kNode), "--verbose"}));
-    hal::CanFrame f;
-    CHECK_TEXT(hil::WaitFor(&port, 0x700 + kNode, &f, 10000000) && f.dlc == 1 && f.data[0] == 0,
-               drive.Log().c_str());
+    std::string why;
+    CHECK_TEXT(hil::StartAndWaitBootup(&drive, &port, hil::BinPath("drive_node"),
+                                       {"--bus", hil::Interface(), "--node", std::to_string(kNode), "--verbose"},
+                                       kNode, &why),
+               why.c_str());
   }
   void teardown() override {
     delete c;

@@ -48,20 +48,10 @@ TEST_GROUP(DriveNode) {
 
   // (Re)starts the drive process and waits for its boot-up: 0x700+id, one byte 0x00.
   bool StartDrive(std::string* why) {
-    drive.Stop();
-    hil::Drain(&port);
-    if (!drive.Start(hil::BinPath("drive_node"),
-                     {"--bus", hil::Interface(), "--node", std::to_string(kNode), "--verbose",
-                      "--accept-all"})) {
-      *why = "cannot start drive_node";
-      return false;
-    }
-    hal::CanFrame f;
-    if (!hil::WaitFor(&port, 0x700 + kNode, &f, 10000000) || f.dlc != 1 || f.data[0] != 0) {
-      *why = "no boot-up: " + drive.Log();
-      return false;
-    }
-    return true;
+    return hil::StartAndWaitBootup(&drive, &port, hil::BinPath("drive_node"),
+                                   {"--bus", hil::Interface(), "--node", std::to_string(kNode), "--verbose",
+                                    "--accept-all"},
+                                   kNode, why);
   }
 
   // SYNC, then the TPDO it triggers (whatever the state of the drive).
