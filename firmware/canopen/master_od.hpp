@@ -31,7 +31,7 @@
 //  1016   0-4  consumer heartbeat: drives 2,3,4, wrist 5, 250 ms each (rw, not while starting/enabling/running)
 //  1017   0    producer heartbeat time (ms)      U16   rw      50
 //  1018   0-4  identity
-//  1400/1600, 1800/1A00, 1801/1A01   the PDOs above (const)
+//  1400/1600, 1800/1A00, 1801/1A01   the PDOs above (const; TPDO COB-IDs with bit 30 set: no RTR)
 //  1F80   0    NMT startup                       U32   const   0x00000001  (NMT master)
 //  2200, 2210, 2211                  the PDO-mapped host objects above
 namespace canopen {

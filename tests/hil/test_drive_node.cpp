@@ -290,9 +290,10 @@ TEST(DriveNode, MalformedFramesAreCountedAndChangeNothing) {
   const uint32_t bad_dlc = Counter(2);
   const uint32_t unknown = Counter(3);
   hal::CanFrame f;
-  // RPDO of the wrong length: EMCY 0x8210 with our fault number 42, no state change.
+  // RPDO shorter than its 6 mapped bytes: EMCY 0x8210 with our fault number 42, no state
+  // change.  (A longer one is used: padded RPDOs are tested in hil_cia402_master.)
   hil::Drain(&port);
-  CHECK(port.Send(hil::Frame(0x200 + kNode, {0x06, 0, 0, 0, 0, 0, 0, 0})));
+  CHECK(port.Send(hil::Frame(0x200 + kNode, {0x06, 0, 0, 0, 0})));
   CHECK(hil::WaitFor(&port, kEmcy, &f, hil::kReplyUs));
   UNSIGNED_LONGS_EQUAL(0x8210, f.data[0] | (f.data[1] << 8));
   UNSIGNED_LONGS_EQUAL(42, f.data[3]);
@@ -338,7 +339,10 @@ TEST(DriveNode, MasterHeartbeatLossGivesEmcyAfterTheConsumerTime) {
   std::printf("\nheartbeat-loss EMCY %lld us after the master's only heartbeat (consumer time 200 ms)\n",
               static_cast<long long>(after_us));
   CHECK(after_us >= 200000);  // never early: the drive's clock cannot run ahead of the wall
-  Tpdo t;
-  CHECK(SyncTpdo(&t));
-  CHECK(SwIs(t.sw, "fault"));
+  // A communication error: 0x1029/1 = 0 (default) takes the drive to pre-operational (no
+  // TPDO any more); its statusword, read by SDO, shows Fault.
+  CHECK(c->HeartbeatBecomes(kNode, 0x7F));
+  const hil::SdoResult r = c->SdoRead(kNode, 0x6041, 0);
+  CHECK(r.replied && !r.aborted);
+  CHECK(SwIs(static_cast<uint16_t>(r.value), "fault"));
 }

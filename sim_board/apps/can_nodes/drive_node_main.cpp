@@ -57,9 +57,27 @@ sim::DcMotorParams MotorFor(bool linear) {
 
 class DriveApp final : public node_runtime::NodeApp {
  public:
-  DriveApp(canopen::DriveNode* node, sim::SimJointHardware* hw, double tick_s) : node_(node), hw_(hw), tick_s_(tick_s) {}
+  DriveApp(canopen::DriveNode* node, sim::SimJointHardware* hw, double tick_s, const node_runtime::PacedSocketPort* port)
+      : node_(node), hw_(hw), tick_s_(tick_s), port_(port) {}
 
   bool Step(uint64_t now_us) override {
+    // The host, not the bus, delayed a frame or this loop by more than a SYNC period: said on
+    // stderr (a HIL test tells host hiccups from the node's own timing by these lines).
+    if (port_->late_frames() != late_seen_) {
+      late_seen_ = port_->late_frames();
+      if (port_->last_late_us() > kHostLateUs) {
+        std::fprintf(stderr, "drive_node: host late: a frame read %.1f ms after its arrival\n",
+                     static_cast<double>(port_->last_late_us()) * 1e-3);
+      }
+    }
+    const node_runtime::LoopStats& ls = node_runtime::CurrentLoopStats();
+    if (ls.wakeups != wake_seen_) {
+      wake_seen_ = ls.wakeups;
+      if (ls.lateness_us > kHostLateUs) {
+        std::fprintf(stderr, "drive_node: host late: the loop woke %.1f ms late\n",
+                     static_cast<double>(ls.lateness_us) * 1e-3);
+      }
+    }
     hw_->pwm.InjectDriverFault(driver_fault_.Read());
     node_->Step(now_us);
     hw_->StepPlant(tick_s_);
@@ -99,6 +117,10 @@ class DriveApp final : public node_runtime::NodeApp {
   canopen::DriveNode* node_;
   sim::SimJointHardware* hw_;
   double tick_s_;
+  const node_runtime::PacedSocketPort* port_;
+  static constexpr uint64_t kHostLateUs = 2000;
+  uint64_t late_seen_ = 0;
+  uint64_t wake_seen_ = UINT64_MAX;
   node_runtime::SignalInput driver_fault_;
   bool reported_fault_ = false;
   unsigned stalls_ = 0;
@@ -131,7 +153,7 @@ int main(int argc, char** argv) {
   cfg.hw.encoder.units_per_output_rev = linear ? static_cast<float>(hw.motor.params().lead_m_per_rev)
                                                : 6.2831853F;
   canopen::DriveNode node(cfg, proc.port(), &hw.encoder, &hw.pwm, &hw.brake);
-  DriveApp app(&node, &hw, static_cast<double>(o.tick_us) * 1e-6);
+  DriveApp app(&node, &hw, static_cast<double>(o.tick_us) * 1e-6, proc.port());
   node.Boot(0);
   proc.Run(&app, linear ? "linear joint" : "rotary joint");
   return 0;

@@ -161,7 +161,8 @@ LoopStats RunLoop(const NodeOptions& o, LoopClock* clock, bool (*step)(uint64_t,
     const int64_t now_ns = MonoNs() - t0;
     const uint64_t wall_us = static_cast<uint64_t>(now_ns / 1000);
     const uint64_t horizon = wall_us > o.holdback_us ? wall_us - o.holdback_us : 0;
-    if (horizon > node_us && horizon - node_us > st.max_lateness_us) st.max_lateness_us = horizon - node_us;
+    st.lateness_us = horizon > node_us ? horizon - node_us : 0;
+    if (st.lateness_us > st.max_lateness_us) st.max_lateness_us = st.lateness_us;
     if (horizon > node_us + o.stall_us) {
       // Stalled (stopped, starved, in a debugger) for longer than the board's IWDG allows:
       // the app reacts as the board's reset would, and the missed ticks are skipped rather

@@ -77,6 +77,7 @@ struct LoopStats {
   uint64_t skipped_ticks = 0;  // ticks dropped because the loop stalled (> --stall-us behind)
   uint64_t stalls = 0;         // wake-ups that found the loop stalled
   uint64_t max_lateness_us = 0;  // worst wall-time lag of a wake-up behind its due tick
+  uint64_t lateness_us = 0;      // that lag at the latest wake-up
 };
 
 // The statistics of the running loop (for status lines printed from inside step).

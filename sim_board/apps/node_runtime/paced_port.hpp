@@ -38,11 +38,23 @@ class PacedSocketPort final : public hal::CanPort {
       }
       const int64_t arrival = stamp != 0 ? stamp + offset : sim::MonotonicMicros();
       it.node_us = arrival > origin_us_ ? static_cast<uint64_t>(arrival - origin_us_) : 0;
+      // Read after the tick of its arrival already ran: the host's receive path was late.
+      if (!release_all_ && it.node_us < node_us_) {
+        ++late_frames_;
+        const uint64_t lag = node_us_ - it.node_us;
+        if (lag > max_late_us_) max_late_us_ = lag;
+        last_late_us_ = lag;
+      }
       rx_.Push(it);
     }
   }
   // Frames read and not yet handed to the node.
   bool Pending() const { return !rx_.Empty(); }
+  // Frames read only after the tick of their arrival had run (handed to the next tick), the
+  // worst and the latest such lag: what the host's receive path, not the bus, added.
+  uint64_t late_frames() const { return late_frames_; }
+  uint64_t max_late_us() const { return max_late_us_; }
+  uint64_t last_late_us() const { return last_late_us_; }
 
   // Sleeps until a frame can be read from the socket or timeout_us passed.
   bool WaitReadable(int64_t timeout_us) const { return socket_->WaitReadable(timeout_us); }
@@ -68,6 +80,9 @@ class PacedSocketPort final : public hal::CanPort {
   int64_t origin_us_ = 0;
   uint64_t node_us_ = 0;
   bool release_all_ = false;
+  uint64_t late_frames_ = 0;
+  uint64_t max_late_us_ = 0;
+  uint64_t last_late_us_ = 0;
 };
 
 }  // namespace node_runtime

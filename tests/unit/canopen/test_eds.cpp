@@ -177,8 +177,8 @@ TEST(Eds, MasterPdoMappingsFillTheirFrames) {
   MasterObjects o{};
   OdApplyDefaults(kMasterOd, &o, 1, false);
   LONGS_EQUAL(0x201, o.rpdo1_cob_id);
-  LONGS_EQUAL(0x181, o.tpdo1_cob_id);
-  LONGS_EQUAL(0x281, o.tpdo2_cob_id);
+  LONGS_EQUAL(0x40000181, o.tpdo1_cob_id);  // bit 30: no RTR (the master answers none)
+  LONGS_EQUAL(0x40000281, o.tpdo2_cob_id);
   CheckMappings(kMasterOd, &o, 0x1600, 8);
   CheckMappings(kMasterOd, &o, 0x1A00, 8);
   CheckMappings(kMasterOd, &o, 0x1A01, 8);
