@@ -40,6 +40,12 @@ if(TARGET drive_node)
   hil_test(hil_drive_watchdog SOURCES test_drive_watchdog.cpp DEPENDS drive_node TIMEOUT 600)
   hil_test(hil_cia402_master SOURCES test_cia402_master.cpp DEPENDS drive_node)
 endif()
+# Wireshark's CANopen dissector (tshark, Debian package tshark) reads a capture of the nodes:
+# registered only where tshark is installed.
+find_program(TSHARK tshark)
+if(TSHARK AND TARGET drive_node AND TARGET wrist_node)
+  hil_test(hil_canopen_dissector SOURCES test_canopen_dissector.cpp DEPENDS drive_node wrist_node)
+endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_wrist_node.cpp AND TARGET wrist_node AND TARGET ermctl)
   hil_test(hil_wrist_node SOURCES test_wrist_node.cpp DEPENDS wrist_node ermctl)
 endif()
