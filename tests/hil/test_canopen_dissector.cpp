@@ -2,6 +2,8 @@
 // drive_node and wrist_node driven by a generic CiA 402 master (boot-up, NMT, heartbeats,
 // expedited and segmented SDO with aborts, padded RPDOs, SYNC, TPDOs, EMCY, fault reset).
 // Every frame must dissect as CANopen and none as malformed.
+#include <time.h>
+
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -103,6 +105,8 @@ TEST(CanopenDissector, EveryFrameIsCanopenNoneMalformed) {
     CHECK(hil::WaitTpdoState(&port, kDrive, "ready_to_switch_on", nullptr, hil::kReplyUs));
     m.Set(0x000F, 1000);
     CHECK(hil::WaitTpdoState(&port, kDrive, "operation_enabled", nullptr, hil::kReplyUs));
+    timespec ts{0, 200000000};  // 200 ms of cyclic traffic (about 50 SYNCs, RPDOs, TPDOs)
+    nanosleep(&ts, nullptr);
     m.Stop();  // silent master: EMCY 0x8250
   }
   hal::CanFrame f;
