@@ -20,17 +20,7 @@ constexpr uint16_t kEmcy = 0x080 + kNode;
 constexpr uint32_t kMasterPeriodUs = 4000;
 constexpr int64_t kWatchdogUs = 10000;
 
-// Statusword patterns, CiA 402 Table 30 (written out here, independent of the firmware).
-bool SwIs(uint16_t sw, const char* state) {
-  const std::string s = state;
-  if (s == "switch_on_disabled") return (sw & 0x4F) == 0x40;
-  if (s == "ready_to_switch_on") return (sw & 0x6F) == 0x21;
-  if (s == "switched_on") return (sw & 0x6F) == 0x23;
-  if (s == "operation_enabled") return (sw & 0x6F) == 0x27;
-  if (s == "quick_stop_active") return (sw & 0x6F) == 0x07;
-  if (s == "fault") return (sw & 0x4F) == 0x08;
-  return false;
-}
+bool SwIs(uint16_t sw, const char* state) { return hil::StatuswordIs(sw, state); }
 
 struct Tpdo {
   uint16_t sw = 0;
@@ -58,20 +48,10 @@ TEST_GROUP(DriveNode) {
 
   // (Re)starts the drive process and waits for its boot-up: 0x700+id, one byte 0x00.
   bool StartDrive(std::string* why) {
-    drive.Stop();
-    hil::Drain(&port);
-    if (!drive.Start(hil::BinPath("drive_node"),
-                     {"--bus", hil::Interface(), "--node", std::to_string(kNode), "--verbose",
-                      "--accept-all"})) {
-      *why = "cannot start drive_node";
-      return false;
-    }
-    hal::CanFrame f;
-    if (!hil::WaitFor(&port, 0x700 + kNode, &f, 10000000) || f.dlc != 1 || f.data[0] != 0) {
-      *why = "no boot-up: " + drive.Log();
-      return false;
-    }
-    return true;
+    return hil::StartAndWaitBootup(&drive, &port, hil::BinPath("drive_node"),
+                                   {"--bus", hil::Interface(), "--node", std::to_string(kNode), "--verbose",
+                                    "--accept-all"},
+                                   kNode, why);
   }
 
   // SYNC, then the TPDO it triggers (whatever the state of the drive).
@@ -87,17 +67,7 @@ TEST_GROUP(DriveNode) {
   }
   // Waits for a TPDO (from a CyclicMaster's SYNCs) whose statusword shows `state`.
   bool TpdoState(const char* state, uint16_t* sw_out = nullptr) {
-    hal::CanFrame f;
-    const int64_t deadline = sim::MonotonicMicros() + hil::kReplyUs;
-    while (sim::MonotonicMicros() < deadline) {
-      if (!hil::WaitFor(&port, kTpdo, &f, deadline - sim::MonotonicMicros())) return false;
-      const auto sw = static_cast<uint16_t>(f.data[0] | (f.data[1] << 8));
-      if (SwIs(sw, state)) {
-        if (sw_out != nullptr) *sw_out = sw;
-        return true;
-      }
-    }
-    return false;
+    return hil::WaitTpdoState(&port, kNode, state, sw_out, hil::kReplyUs);
   }
   uint32_t Counter(uint8_t sub) {
     const hil::SdoResult r = c->SdoRead(kNode, 0x2010, sub);
@@ -320,9 +290,10 @@ TEST(DriveNode, MalformedFramesAreCountedAndChangeNothing) {
   const uint32_t bad_dlc = Counter(2);
   const uint32_t unknown = Counter(3);
   hal::CanFrame f;
-  // RPDO of the wrong length: EMCY 0x8210 with our fault number 42, no state change.
+  // RPDO shorter than its 6 mapped bytes: EMCY 0x8210 with our fault number 42, no state
+  // change.  (A longer one is used: padded RPDOs are tested in hil_cia402_master.)
   hil::Drain(&port);
-  CHECK(port.Send(hil::Frame(0x200 + kNode, {0x06, 0, 0, 0, 0, 0, 0, 0})));
+  CHECK(port.Send(hil::Frame(0x200 + kNode, {0x06, 0, 0, 0, 0})));
   CHECK(hil::WaitFor(&port, kEmcy, &f, hil::kReplyUs));
   UNSIGNED_LONGS_EQUAL(0x8210, f.data[0] | (f.data[1] << 8));
   UNSIGNED_LONGS_EQUAL(42, f.data[3]);
@@ -368,7 +339,10 @@ TEST(DriveNode, MasterHeartbeatLossGivesEmcyAfterTheConsumerTime) {
   std::printf("\nheartbeat-loss EMCY %lld us after the master's only heartbeat (consumer time 200 ms)\n",
               static_cast<long long>(after_us));
   CHECK(after_us >= 200000);  // never early: the drive's clock cannot run ahead of the wall
-  Tpdo t;
-  CHECK(SyncTpdo(&t));
-  CHECK(SwIs(t.sw, "fault"));
+  // A communication error: 0x1029/1 = 0 (default) takes the drive to pre-operational (no
+  // TPDO any more); its statusword, read by SDO, shows Fault.
+  CHECK(c->HeartbeatBecomes(kNode, 0x7F));
+  const hil::SdoResult r = c->SdoRead(kNode, 0x6041, 0);
+  CHECK(r.replied && !r.aborted);
+  CHECK(SwIs(static_cast<uint16_t>(r.value), "fault"));
 }

@@ -15,9 +15,12 @@ namespace {
 
 const char* kUsage =
     "usage: drive_node --bus IFACE --node N [--joint rotary|linear] [--serial S] [--accept-all]\n"
-    "       [--tick-us T (100)] [--wake-us W (1000)] [--holdback-us H (10000)] [--free-run] [--duration S] [--verbose]\n"
+    "       [--tick-us T (100)] [--wake-us W (1000)] [--holdback-us H (0)] [--stall-us M (50000)]\n"
+    "       [--rt-priority P (0)]\n"
+    "       [--free-run] [--duration S] [--verbose]\n"
     "A CiA 402 CSP drive on a simulated motor.  ERM: node 2 = d1 (linear), 3, 4 = theta2, theta3.\n"
-    "SIGUSR1 / SIGUSR2 set / clear the simulated gate-driver fault input.\n";
+    "SIGUSR1 / SIGUSR2 set / clear the simulated gate-driver fault input.\n"
+    "A loop that wakes more than --stall-us late resets the node (PWM off), as the board's IWDG does.\n";
 
 struct Extra {
   std::string joint;  // empty: by node id
@@ -54,14 +57,44 @@ sim::DcMotorParams MotorFor(bool linear) {
 
 class DriveApp final : public node_runtime::NodeApp {
  public:
-  DriveApp(canopen::DriveNode* node, sim::SimJointHardware* hw, double tick_s) : node_(node), hw_(hw), tick_s_(tick_s) {}
+  DriveApp(canopen::DriveNode* node, sim::SimJointHardware* hw, double tick_s, const node_runtime::PacedSocketPort* port)
+      : node_(node), hw_(hw), tick_s_(tick_s), port_(port) {}
 
   bool Step(uint64_t now_us) override {
+    // The host, not the bus, delayed a frame or this loop by more than a SYNC period: said on
+    // stderr (a HIL test tells host hiccups from the node's own timing by these lines).
+    if (port_->late_frames() != late_seen_) {
+      late_seen_ = port_->late_frames();
+      if (port_->last_late_us() > kHostLateUs) {
+        std::fprintf(stderr, "drive_node: host late: a frame read %.1f ms after its arrival\n",
+                     static_cast<double>(port_->last_late_us()) * 1e-3);
+      }
+    }
+    const node_runtime::LoopStats& ls = node_runtime::CurrentLoopStats();
+    if (ls.wakeups != wake_seen_) {
+      wake_seen_ = ls.wakeups;
+      if (ls.lateness_us > kHostLateUs) {
+        std::fprintf(stderr, "drive_node: host late: the loop woke %.1f ms late\n",
+                     static_cast<double>(ls.lateness_us) * 1e-3);
+      }
+    }
     hw_->pwm.InjectDriverFault(driver_fault_.Read());
     node_->Step(now_us);
     hw_->StepPlant(tick_s_);
     return true;
   }
+  // A loop stalled beyond --stall-us (50 ms, the drive board's IWDG time): on the board the
+  // IWDG resets the MCU, its pins go to reset state (bridge off) and the node boots again.
+  // The same here: outputs safe at once, then the node's power-on (boot-up frame, NMT
+  // pre-operational, Switch on disabled).  The plant runs on with PWM off and the brake on.
+  void OnStall(uint64_t now_us, uint64_t behind_us) override {
+    ++stalls_;
+    std::fprintf(stderr, "drive_node: loop stalled %.1f ms (> --stall-us): reset as by the IWDG\n",
+                 static_cast<double>(behind_us) * 1e-3);
+    node_->Boot(now_us);
+  }
+  std::string Final() const override { return "stall resets " + std::to_string(stalls_); }
+  uint64_t NextDeadlineUs() const override { return node_->WatchdogDeadlineUs(); }
   // A status line at once when a fault appears (for HIL diagnostics), besides the one a second.
   bool StatusNow() override {
     const bool fault_now = node_->faults().Any();
@@ -84,8 +117,13 @@ class DriveApp final : public node_runtime::NodeApp {
   canopen::DriveNode* node_;
   sim::SimJointHardware* hw_;
   double tick_s_;
+  const node_runtime::PacedSocketPort* port_;
+  static constexpr uint64_t kHostLateUs = 2000;
+  uint64_t late_seen_ = 0;
+  uint64_t wake_seen_ = UINT64_MAX;
   node_runtime::SignalInput driver_fault_;
   bool reported_fault_ = false;
+  unsigned stalls_ = 0;
 };
 
 }  // namespace
@@ -115,7 +153,7 @@ int main(int argc, char** argv) {
   cfg.hw.encoder.units_per_output_rev = linear ? static_cast<float>(hw.motor.params().lead_m_per_rev)
                                                : 6.2831853F;
   canopen::DriveNode node(cfg, proc.port(), &hw.encoder, &hw.pwm, &hw.brake);
-  DriveApp app(&node, &hw, static_cast<double>(o.tick_us) * 1e-6);
+  DriveApp app(&node, &hw, static_cast<double>(o.tick_us) * 1e-6, proc.port());
   node.Boot(0);
   proc.Run(&app, linear ? "linear joint" : "rotary joint");
   return 0;
