@@ -9,6 +9,10 @@ fw_test(sim_erm_scenarios LABEL sim TIMEOUT 1200
         LIBS erm_sim_lib)
 target_compile_definitions(sim_erm_scenarios PRIVATE ERM_SCENARIO_DIR="${ERM_SCENARIO_DIR}")
 
+# A living patient: one case per failure of the still-patient controller (breathing, knocks,
+# unasked depth, "in" with a long estimate, first estimates 90 mm off).
+fw_test(sim_erm_living_patient LABEL sim TIMEOUT 1200 SOURCES test_erm_living_patient.cpp LIBS erm_sim_lib)
+
 # erm_sim itself: bad scenario files exit with status 2 and name the JSON path.
 add_test(NAME sim_erm_sim_bad_files
          COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/erm_sim_bad_files.py $<TARGET_FILE:erm_sim>)
