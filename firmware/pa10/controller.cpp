@@ -246,9 +246,17 @@ void ControllerStep(const ControllerConfig& c, ControllerState* s, const Control
   // references are dragged along instead.
   const bool drag = s->mode != Mode::kPlanner;
   Vec3F ep = s->p_ref - pose.p;
-  if (ClampNorm(&ep, c.max_lead_m) && drag) s->p_ref = pose.p + ep;
+  bool dragged = false;
+  if (ClampNorm(&ep, c.max_lead_m) && drag) {
+    s->p_ref = pose.p + ep;
+    dragged = true;
+  }
   Vec3F eo = OrientationError(s->R_ref, pose.R);
-  if (ClampNorm(&eo, c.max_lead_rad) && drag) s->R_ref = ExpSo3(eo) * pose.R;
+  if (ClampNorm(&eo, c.max_lead_rad) && drag) {
+    s->R_ref = ExpSo3(eo) * pose.R;
+    dragged = true;
+  }
+  if (dragged) ++s->dragged;
   out->p_ref = s->p_ref;
   out->R_ref = s->R_ref;
   out->position_error_m = (s->p_ref - pose.p).norm();
@@ -261,7 +269,25 @@ void ControllerStep(const ControllerConfig& c, ControllerState* s, const Control
   out->pdot_ref.head<3>() = v;
   out->pdot_ref.tail<3>() = w;
   IkStep(c.ik, &s->ik, in.q, pdot, &out->ik);
-  JointVecF qd = out->ik.qdot;
+  // 4b. Task priority: the secondary yields to the tracking error, and its speed is capped.
+  const float e_norm = std::fmax(ep.norm() / c.secondary_error_m, eo.norm() / c.secondary_error_rad);
+  float sec = std::fmin(std::fmax(2.0F - 2.0F * e_norm, 0.0F), 1.0F);
+  const float qn_max = out->ik.null.cwiseAbs().maxCoeff();
+  if (qn_max * sec > c.secondary_speed) sec = c.secondary_speed / qn_max;
+  JointVecF qd = out->ik.primary + sec * out->ik.null;
+  bool saturated = e_norm > 0.5F && qn_max > 0.0F;
+  for (int i = 0; i < kJoints; ++i) {
+    const PotentialConfig<float>& pot = c.ik.potential[i];
+    const bool guarded = c.ik.null_space && pot.gamma != 0.0F && pot.k0 > 0.0F;
+    if (guarded && std::fabs(in.q(i)) < c.secondary_band_rad && in.q(i) * qd(i) < 0.0F) saturated = true;
+  }
+  out->secondary_scale = sec;
+  out->secondary_saturated = saturated;
+  if (saturated) {
+    ++s->secondary_saturated;
+    if (!s->sat_secondary) ++s->secondary_saturations;
+  }
+  s->sat_secondary = saturated;
 
   // 5. Joint speed limits: scale the whole vector (keeps the Cartesian direction).
   float scale = 1.0F;
@@ -297,6 +323,9 @@ void ControllerStep(const ControllerConfig& c, ControllerState* s, const Control
 
 ControllerConfig DefaultConfig() {
   ControllerConfig c;
+  // Eq. 16's condition-scaled law on the weighted task: damping where kappa is large (near a
+  // singularity), below 1 % of the task where s_min/s_max > 0.1 (docs/pa10.md).
+  c.ik.scale_law = ScaleLaw::kConditionScaled;
   DefaultPotentials(&c.ik);
   return c;
 }

@@ -58,6 +58,16 @@ struct ControllerConfig {
   float planner_rate = 0.3F;     // rad/s mean angular speed of a planned move
   float reach_margin_m = 0.01F;  // goals closer than this to the reach limits are refused
   float joint_margin_rad = 0.02F;  // setpoints stop this far inside the joint limits
+  // Task priority (ours): the secondary (null-space) velocity yields to the primary.  With the
+  // tracking error e normalised as max(|e_p|/secondary_error_m, |e_o|/secondary_error_rad), the
+  // secondary runs in full below 0.5 and fades linearly to zero at 1: a null-space motion
+  // that costs tracking (servo lag turns a fast self-motion into flange motion) is given up.
+  float secondary_error_m = 0.0005F;
+  float secondary_error_rad = 0.00087F;  // 0.05 deg
+  float secondary_speed = 0.5F;          // rad/s: cap on the null-space joint speed (max norm)
+  // A sinc-protected joint (q4, q6) inside this band and still moving towards 0 means the
+  // null space cannot hold it there: the secondary task is saturated.
+  float secondary_band_rad = 0.25F;
 };
 
 struct ControllerInputs {
@@ -77,6 +87,8 @@ struct ControllerOutputs {
   float position_error_m = 0.0F;
   float orientation_error_rad = 0.0F;
   bool inhibited = false;                  // a latched fault holds the arm
+  float secondary_scale = 1.0F;            // what the task priority left of the null-space velocity
+  bool secondary_saturated = false;        // the secondary task yielded or lost (see ControllerConfig)
 };
 
 struct ControllerState {
@@ -105,6 +117,10 @@ struct ControllerState {
   uint32_t cart_clamps = 0;     // periods with a clamped Cartesian reference
   uint32_t joint_clamps = 0;    // periods with scaled joint velocities
   uint32_t constrained = 0;     // periods in which the virtual constraint acted
+  uint32_t dragged = 0;         // periods in which the reference was dragged (lead limit)
+  bool sat_secondary = false;
+  uint32_t secondary_saturated = 0;    // periods with the secondary task saturated
+  uint32_t secondary_saturations = 0;  // episodes (rising edges) of it
   IkState<float> ik;
   fw::FaultLatch faults;
 };

@@ -7,6 +7,17 @@
 //   qdot_ker = V (I - S^+ S) V^T (-grad Gamma_tot(q))              (eq. 17/18)
 // Fixed-size, allocation-free; float on the target.  The plain pseudoinverse (eq. 3) and the
 // constant-lambda DLS (eq. 4) are the same code with other w_i, for the comparison.
+//
+// Task weighting (ours, not in the paper): J mixes m/rad (linear rows) and rad/rad (angular
+// rows), so its singular values, and the damping of eq. 15 that acts on them, depend on the
+// unit of length.  Everything above is evaluated on the weighted task  Jw = W J, pw = W pdot,
+// W = diag(1/L, 1/L, 1/L, 1, 1, 1), L = task_length (a characteristic length of the arm:
+// 0.4 m maximises the median s_min/s_max over the workspace).  W is invertible, so Jw qdot =
+// pw is the same task and ker(Jw) = ker(J); only the damping sees the weighting.
+//
+// Task priority: the secondary velocity is projected on the exact kernel of J (the columns of V
+// beyond the 6 task rows), never on damped or below-threshold directions, so J qdot_ker = 0 for
+// any damping: the secondary task cannot leak into the primary (a damped I - J# J would).
 #include <Eigen/Core>
 #include <cmath>
 #include <cstdint>
@@ -32,8 +43,17 @@ template <typename T>
 struct IkConfig {
   Solver solver = Solver::kAdaptiveDls;
   ScaleLaw scale_law = ScaleLaw::kConstant;
-  T k0 = T(0.02);        // eq. 16 k_s = k0 (units of s^2: the Jacobian mixes m and rad)
-  T alpha = T(0.002);    // eq. 16 second law
+  T k0 = T(0.02);        // eq. 16 k_s = k0 (units of the weighted s^2)
+  // eq. 16 second law, made scale-free: k_s,i = alpha kappa (1 - s_i/s_max) s_max^2, so
+  // w_i / s_max^2 depends only on the ratios s_i/s_max (the same damping in any unit).
+  T alpha = T(3e-5);
+  T task_length = T(0.4);  // m, L of the task weighting W (see the header comment)
+  // Demand factor (ours, adaptive solver only): the eq. 15 weight of direction i is applied
+  // in the proportion d_i = x^2/(1 + x^2), x = |u_i^T pw| / (s_i demand_speed), i.e. by how much
+  // the undamped joint speed along v_i would exceed demand_speed.  A weak direction the task
+  // does not ask much of is not damped (exact tracking near, not at, a singularity); at a
+  // singularity that the task pushes into, x -> inf and eq. 15 acts in full.
+  T demand_speed = T(2.0);  // rad/s; 0 turns the demand factor off (eq. 15 as printed)
   T lambda = T(0.02);    // constant-lambda DLS (comparison only)
   // Rank threshold: s_i counts as non-zero when s_i > rank_tol * s_max.  1e-3 sits above the
   // float resolution of s_i from J^T J (about sqrt(eps_float) * s_max = 3.5e-4 s_max).
@@ -53,8 +73,9 @@ struct IkResult {
   JointVec<T> qdot = JointVec<T>::Zero();     // rad/s, primary + null-space
   JointVec<T> primary = JointVec<T>::Zero();  // J# pdot
   JointVec<T> null = JointVec<T>::Zero();     // qdot_ker
-  T sigma[kTask] = {};
-  T w[kTask] = {};
+  T sigma[kTask] = {};      // singular values of the weighted Jacobian W J
+  T w[kTask] = {};          // eq. 15/16 weights
+  T w_applied[kTask] = {};  // what the primary used: w_i times the demand factor
   int rank = 0;
   int sweeps = 0;
   T manipulability = T(0);      // eq. 24 as the product of the s_i
@@ -88,7 +109,7 @@ T AdaptiveDamping(const IkConfig<T>& c, T s, T s_max, T s_min, int r) {
   const T ratio = s_max > T(0) ? s / s_max : T(0);
   const T shape = IntPow(T(1) - ratio, 2 * r);
   T ks = c.k0;
-  if (c.scale_law == ScaleLaw::kConditionScaled) ks = c.alpha * (s_max / s_min) * (s_max - s);
+  if (c.scale_law == ScaleLaw::kConditionScaled) ks = c.alpha * (s_max / s_min) * (T(1) - ratio) * s_max * s_max;
   return ks * shape;
 }
 
@@ -126,6 +147,7 @@ void Damping(const IkConfig<T>& c, const SingularSystem<T>& ss, IkResult<T>* out
 }
 
 // One IK step from measured joints q and the Cartesian velocity pdot (flange twist, base frame).
+// J_out (optional) receives the unweighted geometric Jacobian.
 template <typename T>
 void IkStep(const IkConfig<T>& c, IkState<T>* st, const JointVec<T>& q, const Twist<T>& pdot,
             IkResult<T>* out, Jacobian<T>* J_out = nullptr) {
@@ -134,29 +156,44 @@ void IkStep(const IkConfig<T>& c, IkState<T>* st, const JointVec<T>& q, const Tw
   Jacobian<T> J;
   GeometricJacobian(f, &J);
   if (J_out != nullptr) *J_out = J;
+  // Weighted task Jw = W J, pw = W pdot (header comment).
+  const T inv_l = T(1) / c.task_length;
+  J.template topRows<3>() *= inv_l;
+  Twist<T> pw = pdot;
+  pw.template head<3>() *= inv_l;
   SingularSystem<T> ss;
   DecomposeJacobian(c.eigen, &st->eigen, J, &ss);
   out->sweeps = ss.sweeps;
   Damping(c, ss, out);
 
   // Primary task, eq. 14 through v_i v_i^T J^T (see decomposition.hpp): continuous in s_i.
-  const JointVec<T> g = J.transpose() * pdot;
+  const JointVec<T> g = J.transpose() * pw;
   JointVec<T> qp = JointVec<T>::Zero();
   for (int i = 0; i < kTask; ++i) {
-    const T den = ss.lambda(i) + out->w[i];
+    const T a = ss.V.col(i).dot(g);  // = s_i u_i^T pw
+    T wi = out->w[i];
+    if (c.solver == Solver::kAdaptiveDls && c.demand_speed > T(0)) {
+      // d_i = x^2/(1+x^2) with x = |a| / (s_i^2 demand_speed): written without dividing by s_i.
+      const T a2 = a * a;
+      const T s4 = ss.lambda(i) * ss.lambda(i) * c.demand_speed * c.demand_speed;
+      wi = a2 + s4 > T(0) ? wi * (a2 / (a2 + s4)) : T(0);
+    }
+    out->w_applied[i] = wi;
+    const T den = ss.lambda(i) + wi;
     if (c.solver == Solver::kPseudoinverse && i >= out->rank) continue;
     if (!(den > T(0))) continue;
-    qp += (ss.V.col(i).dot(g) / den) * ss.V.col(i);
+    qp += (a / den) * ss.V.col(i);
   }
   out->primary = qp;
 
-  // Secondary task, eq. 17/18 with H = -grad Gamma_tot (eq. 19/22).
+  // Secondary task, eq. 17/18 with H = -grad Gamma_tot (eq. 19/22), on the exact kernel only:
+  // the 7th column of V (J v_7 = 0 whatever the rank or the damping).  The paper's ranked
+  // projector would also use below-threshold directions, which move the flange by s_i |H|.
   JointVec<T> qn = JointVec<T>::Zero();
   if (c.null_space) {
     JointVec<T> H;
     for (int i = 0; i < kJoints; ++i) H(i) = -PotentialGradient(c.potential[i], q(i));
-    // V (I - S^+ S) V^T H: the columns beyond the rank span the kernel of J.
-    for (int i = out->rank; i < kJoints; ++i) qn += ss.V.col(i).dot(H) * ss.V.col(i);
+    for (int i = kTask; i < kJoints; ++i) qn += ss.V.col(i).dot(H) * ss.V.col(i);
   }
   out->null = qn;
   out->qdot = qp + qn;

@@ -1,6 +1,7 @@
 #include "sim_board/pa10/scenario.hpp"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 
 namespace sim {
@@ -86,6 +87,10 @@ Summary RunScenario(const Scenario& s, const std::function<void(const Sample&)>&
     // Velocity reference.
     Eigen::Matrix<double, 6, 1> tw = Eigen::Matrix<double, 6, 1>::Zero();
     if (s.mode == pa10::Mode::kVelocity && t >= s.twist_start_s && t < s.twist_stop_s) tw = s.twist;
+    if (s.twist_ramp_s > 0.0) {
+      const double u = std::min(std::min(t - s.twist_start_s, s.twist_stop_s - t) / s.twist_ramp_s, 1.0);
+      if (u > 0.0) tw *= u * u * (3.0 - 2.0 * u);
+    }
     if (huge_twist) tw *= 100.0;
     if (nan_twist) tw(0) = std::nan("");
 
@@ -157,6 +162,9 @@ Summary RunScenario(const Scenario& s, const std::function<void(const Sample&)>&
   sum.cart_clamps = st.cart_clamps;
   sum.joint_clamps = st.joint_clamps;
   sum.constrained = st.constrained;
+  sum.dragged = st.dragged;
+  sum.secondary_saturated = st.secondary_saturated;
+  sum.secondary_saturations = st.secondary_saturations;
   sum.plant_limit_hits = arm.limit_hits();
   for (int f = 1; f <= fw::kMaxFaultNumber; ++f) {
     const auto fault = static_cast<fw::Fault>(f);

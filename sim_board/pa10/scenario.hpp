@@ -42,6 +42,7 @@ struct Scenario {
   Eigen::Matrix<double, 6, 1> twist = Eigen::Matrix<double, 6, 1>::Zero();  // velocity mode
   double twist_start_s = 0.0;
   double twist_stop_s = 1e9;
+  double twist_ramp_s = 0.0;  // smoothstep onset and release of the twist (0: a step)
   std::vector<PlannerGoal> goals;  // planner mode
   std::vector<ScenarioEvent> events;
 };
@@ -83,6 +84,9 @@ struct Summary {
   uint32_t cart_clamps = 0;
   uint32_t joint_clamps = 0;
   uint32_t constrained = 0;
+  uint32_t dragged = 0;                // periods with the reference dragged by the lead limit
+  uint32_t secondary_saturated = 0;    // periods with the secondary task saturated
+  uint32_t secondary_saturations = 0;  // episodes
   uint32_t plant_limit_hits = 0;
   std::vector<std::pair<std::string, int>> faults;  // name -> count
   std::vector<std::string> faults_active;

@@ -112,6 +112,9 @@ int main(int argc, char** argv) {
     o["joint_speed_clamps"] = sum.joint_clamps;
     o["constrained_periods"] = sum.constrained;
     o["plant_limit_hits"] = sum.plant_limit_hits;
+    o["reference_dragged_periods"] = sum.dragged;
+    o["secondary_saturated_periods"] = sum.secondary_saturated;
+    o["secondary_saturations"] = sum.secondary_saturations;
     nlohmann::json faults = nlohmann::json::object();
     for (const auto& fc : sum.faults) faults[fc.first] = fc.second;
     o["faults"] = faults;

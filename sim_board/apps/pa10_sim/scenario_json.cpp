@@ -62,6 +62,9 @@ void ParseIk(const json& j, const std::string& path, pa10::ControllerConfig* c) 
   OptionalPos(j, "alpha", path, &c->ik.alpha);
   OptionalPos(j, "lambda", path, &c->ik.lambda);
   OptionalPos(j, "rank_tol", path, &c->ik.rank_tol);
+  OptionalPos(j, "task_length", path, &c->ik.task_length);
+  OptionalF(j, "demand_speed", path, &c->ik.demand_speed);
+  if (c->ik.demand_speed < 0.0F) Fail(path + ".demand_speed", "must be >= 0 (0: off)");
   if (j.contains("null_space")) {
     if (!j["null_space"].is_boolean()) Fail(path + ".null_space", "expected true or false");
     c->ik.null_space = j["null_space"].get<bool>();
@@ -186,6 +189,7 @@ bool ParseScenario(const json& j, Scenario* s, std::string* error) {
     if (j.contains("twist")) s->twist = Vec<6>(j["twist"], "$.twist");
     if (j.contains("twist_start_s")) s->twist_start_s = Num(j["twist_start_s"], "$.twist_start_s");
     if (j.contains("twist_stop_s")) s->twist_stop_s = Num(j["twist_stop_s"], "$.twist_stop_s");
+    if (j.contains("twist_ramp_s")) s->twist_ramp_s = Num(j["twist_ramp_s"], "$.twist_ramp_s");
     if (j.contains("goals")) {
       const json& g = j["goals"];
       if (!g.is_array()) Fail("$.goals", "expected an array");

@@ -30,6 +30,13 @@ Eigen::Matrix<double, 7, 6> SrInverseEq13(const pa10::Jacobian<double>& J, const
   return svd.matrixV() * S.transpose() * (S * S.transpose() + W).inverse() * svd.matrixU().transpose();
 }
 
+// The task weighting W = diag(1/L, 1/L, 1/L, 1, 1, 1) of ik.hpp, applied by hand.
+Mat6 Weighting(double L) {
+  Mat6 W = Mat6::Identity();
+  for (int i = 0; i < 3; ++i) W(i, i) = 1.0 / L;
+  return W;
+}
+
 }  // namespace
 
 TEST_GROUP(Pa10Ik) {
@@ -73,15 +80,19 @@ TEST(Pa10Ik, SrInverseMatchesEq13AndEq12) {
       const JV q = pa10test::RandomQ(&rng);
       const pa10::Twist<double> p = RandomTwist(&rng);
       pa10::IkResult<double> r;
-      pa10::Jacobian<double> J;
-      pa10::IkStep(cfg, &st, q, p, &r, &J);
-      const Eigen::Matrix<double, 7, 1> ref13 = SrInverseEq13(J, r.w) * p;
+      pa10::Jacobian<double> Jraw;
+      pa10::IkStep(cfg, &st, q, p, &r, &Jraw);
+      // The formulas act on the weighted task Jw = W J, pw = W p.
+      const Mat6 Wt = Weighting(cfg.task_length);
+      const pa10::Jacobian<double> J = Wt * Jraw;
+      const pa10::Twist<double> pw = Wt * p;
+      const Eigen::Matrix<double, 7, 1> ref13 = SrInverseEq13(J, r.w_applied) * pw;
       CHECK_TRUE((ref13 - r.qdot).cwiseAbs().maxCoeff() < 1e-9 * (1.0 + ref13.norm()));
       Eigen::JacobiSVD<Eigen::MatrixXd> svd(J, Eigen::ComputeFullU);
       Mat6 W = Mat6::Zero();
-      for (int i = 0; i < 6; ++i) W(i, i) = r.w[i];
+      for (int i = 0; i < 6; ++i) W(i, i) = r.w_applied[i];
       const Mat6 M1inv = svd.matrixU() * W * svd.matrixU().transpose();
-      const Eigen::Matrix<double, 7, 1> ref12 = J.transpose() * (J * J.transpose() + M1inv).inverse() * p;
+      const Eigen::Matrix<double, 7, 1> ref12 = J.transpose() * (J * J.transpose() + M1inv).inverse() * pw;
       CHECK_TRUE((ref12 - r.qdot).cwiseAbs().maxCoeff() < 1e-9 * (1.0 + ref12.norm()));
     }
   }
@@ -103,7 +114,8 @@ TEST(Pa10Ik, AdaptiveWeightsFollowEq15And16) {
   pa10::IkStep(cfg, &st, q, pa10::Twist<double>::Zero().eval(), &r);
   const double kappa = smax / r.sigma[5];
   for (int i = 0; i < 6; ++i) {
-    DOUBLES_EQUAL(0.003 * kappa * (smax - r.sigma[i]) * std::pow(1.0 - r.sigma[i] / smax, 12), r.w[i], 1e-15);
+    const double rho = r.sigma[i] / smax;
+    DOUBLES_EQUAL(0.003 * kappa * (1.0 - rho) * smax * smax * std::pow(1.0 - rho, 12), r.w[i], 1e-15);
   }
   DOUBLES_EQUAL(kappa, r.condition, 1e-9 * kappa);
 }
@@ -137,7 +149,10 @@ TEST(Pa10Ik, PseudoinverseAndConstantDlsMatchTheirFormulas) {
     cfg.solver = pa10::Solver::kConstantDls;
     cfg.lambda = 0.01;
     pa10::IkStep(cfg, &st, q, p, &r, &J);
-    const Eigen::Matrix<double, 7, 1> dls = J.transpose() * (J * J.transpose() + 0.01 * Mat6::Identity()).inverse() * p;
+    const Mat6 Wt = Weighting(cfg.task_length);
+    const pa10::Jacobian<double> Jw = Wt * J;
+    const Eigen::Matrix<double, 7, 1> dls =
+        Jw.transpose() * (Jw * Jw.transpose() + 0.01 * Mat6::Identity()).inverse() * (Wt * p);
     CHECK_TRUE((dls - r.qdot).cwiseAbs().maxCoeff() < 1e-10 * (1.0 + dls.norm()));
   }
 }
@@ -221,12 +236,9 @@ TEST(Pa10Ik, NullSpaceProjectionDoesNotMoveTheFlange) {
     pa10::IkStep(cfg, &st, q, pa10::Twist<double>::Zero().eval(), &r, &J);
     JV H;
     for (int i = 0; i < 7; ++i) H(i) = -pa10::PotentialGradient(cfg.potential[i], q(i));
-    if (r.rank < 6) {
-      // Below the rank threshold v_6 joins the kernel: it moves the flange by at most s_6 |H|.
-      CHECK_TRUE((J * r.null).norm() <= r.sigma[5] * H.norm() * (1 + 1e-9));
-      continue;
-    }
+    // Only the exact kernel is used, whatever the rank: the flange never moves.
     CHECK_TRUE((J * r.null).cwiseAbs().maxCoeff() < 1e-12);
+    if (r.rank < 6) continue;
     const Eigen::Matrix<double, 7, 6> Jp = J.transpose() * (J * J.transpose()).inverse();
     const JV ref = (Mat7::Identity() - Jp * J) * H;
     CHECK_TRUE((ref - r.null).cwiseAbs().maxCoeff() < 1e-8);
@@ -248,4 +260,39 @@ TEST(Pa10Ik, AdaptiveDampingBoundsSpeedNearSingularity) {
   pa10::IkStep(cfg, &st, q, p, &rp);
   CHECK_TRUE(ra.qdot.norm() < 1.0);
   CHECK_TRUE(rp.qdot.norm() > 10.0);
+}
+
+// One-step twist realisation (scale-free damping): wherever the weighted s_min/s_max > 0.1,
+// the adaptive solver's joint velocity realises the commanded twist within 1 %, checked with an
+// independent model (textbook DH chain, finite-difference Jacobian, Eigen's SVD for the ratio).
+// Twists at the controller's limits (0.15 m/s, 0.8 rad/s), random directions.
+TEST(Pa10Ik, OneStepTwistRealisedWithinOnePercentAwayFromSingularities) {
+  pa10::IkConfig<double> c;  // defaults, as on the target but in double
+  c.scale_law = pa10::ScaleLaw::kConditionScaled;
+  c.null_space = false;
+  const Mat6 Wt = Weighting(c.task_length);
+  int checked = 0;
+  double worst = 0.0, worst_unweighted_lin = 0.0;
+  for (int n = 0; n < 4000; ++n) {
+    const JV q = pa10test::RandomQ(&rng, 0.9);
+    const pa10::Jacobian<double> Jref = pa10test::NumericJacobian(q);
+    Eigen::JacobiSVD<Eigen::MatrixXd> svd(Wt * Jref);
+    const double ratio = svd.singularValues()(5) / svd.singularValues()(0);
+    if (ratio <= 0.1) continue;
+    pa10::Twist<double> p = RandomTwist(&rng);
+    p.head<3>() *= 0.15 / p.head<3>().norm();
+    p.tail<3>() *= 0.8 / p.tail<3>().norm();
+    pa10::IkState<double> s;
+    pa10::IkResult<double> r;
+    pa10::IkStep(c, &s, q, p, &r);
+    const pa10::Twist<double> done = Jref * r.qdot;
+    const double e = (Wt * (done - p)).norm() / (Wt * p).norm();
+    worst = std::max(worst, e);
+    worst_unweighted_lin = std::max(worst_unweighted_lin, (done - p).head<3>().norm() / p.head<3>().norm());
+    ++checked;
+  }
+  printf("\none-step realisation, %d poses with ratio > 0.1: worst %.3f %% (weighted), linear part %.3f %%\n", checked,
+         100 * worst, 100 * worst_unweighted_lin);
+  CHECK_TRUE(checked >= 300);
+  CHECK_TRUE(worst <= 0.01);
 }

@@ -1,0 +1,138 @@
+#include "sim_board/pa10/campaign.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+namespace sim {
+namespace {
+
+// Small deterministic generator (splitmix64): the pose list must not depend on the library.
+struct Rng {
+  uint64_t s;
+  double Uniform(double lo, double hi) {
+    uint64_t z = (s += 0x9E3779B97F4A7C15ULL);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+    z ^= z >> 31;
+    return lo + (hi - lo) * static_cast<double>(z >> 11) * (1.0 / 9007199254740992.0);
+  }
+  double Sign() { return Uniform(0.0, 1.0) < 0.5 ? -1.0 : 1.0; }
+};
+
+const Vec3d kShoulder(0.0, 0.0, pa10::kShoulderHeight);
+
+Vec3d WristCentre(const Joints& q) {
+  const pa10::Pose<double> p = pa10::ForwardKinematics(q);
+  return p.p - pa10::kFlange * p.R.col(2);
+}
+
+}  // namespace
+
+std::vector<Joints> CampaignPoses(int n) {
+  Rng rng{20150101};
+  std::vector<Joints> out;
+  while (static_cast<int>(out.size()) < n) {
+    Joints q;
+    q(0) = rng.Uniform(-2.5, 2.5);
+    q(1) = rng.Uniform(-0.9, 0.9);
+    q(2) = rng.Uniform(-2.0, 2.0);
+    q(3) = rng.Sign() * rng.Uniform(0.7, 1.8);   // elbow bent: experiment 1 straightens it
+    q(4) = rng.Uniform(-2.0, 2.0);
+    q(5) = rng.Sign() * rng.Uniform(0.5, 1.2);   // wrist away from q6 = 0: experiment 2 drives it there
+    q(6) = rng.Uniform(-2.0, 2.0);
+    // Keep the flange above the base plane and the wrist inside the shell with room to pull.
+    const pa10::Pose<double> p = pa10::ForwardKinematics(q);
+    const double r = (WristCentre(q) - kShoulder).norm();
+    if (p.p(2) < 0.15 || r > 0.80) continue;
+    out.push_back(q);
+  }
+  return out;
+}
+
+std::vector<CampaignCase> CampaignCases(int poses) {
+  const std::vector<Joints> q = CampaignPoses(poses);
+  std::vector<CampaignCase> cases;
+  for (int e = 1; e <= 2; ++e) {
+    for (int i = 0; i < poses; ++i) {
+      for (int d = 0; d < 2; ++d) cases.push_back({e, i, d, q[static_cast<size_t>(i)]});
+    }
+  }
+  return cases;
+}
+
+Scenario CampaignScenario(const CampaignCase& c) {
+  Scenario s;
+  s.name = "campaign";
+  s.q0 = c.q0;
+  s.dt_s = 0.002;
+  if (c.experiment == 1) {
+    s.mode = pa10::Mode::kCooperative;
+    s.duration_s = 26.0;
+    const Vec3d w0 = WristCentre(c.q0) - kShoulder;
+    const Vec3d u = w0.normalized();
+    Vec3d side = u.cross(Vec3d::UnitZ());
+    if (side.norm() < 0.3) side = u.cross(Vec3d::UnitX());
+    side = side.normalized() * (c.direction == 0 ? 0.08 : -0.08);
+    const Vec3d out = u * (0.90 - w0.norm());
+    s.hand_path = {{0.0, Vec3d::Zero()}, {1.0, Vec3d::Zero()}, {9.0, out},        {10.0, out},
+                   {14.0, out + side},   {15.0, out + side},  {23.0, Vec3d::Zero()}};
+  } else {
+    s.mode = pa10::Mode::kVelocity;
+    s.duration_s = 14.0;
+    const pa10::Jacobian<double> J = pa10::GeometricJacobian(c.q0);
+    const double towards = c.q0(5) > 0 ? -0.06 : 0.06;  // joint 6 towards 0 at 0.06 rad/s
+    s.twist = J.col(5) * towards;
+    if (c.direction == 1) s.twist += J.col(0) * 0.03;
+    s.twist_start_s = 1.0;
+    s.twist_stop_s = 13.0;
+    s.twist_ramp_s = 0.5;  // a hand-held master does not step
+  }
+  return s;
+}
+
+CampaignResult RunCampaignCase(const CampaignCase& c, bool compare_without_null) {
+  CampaignResult r;
+  r.c = c;
+  Scenario s = CampaignScenario(c);
+  const Summary sum = RunScenario(s);
+  r.max_position_error_mm = sum.max_position_error_mm;
+  r.max_orientation_error_deg = sum.max_orientation_error_deg;
+  r.min_abs_q6 = sum.min_abs_q6;
+  r.secondary_saturated = sum.secondary_saturated;
+  r.dragged = sum.dragged;
+  r.inhibited = sum.inhibited_periods;
+  for (const auto& f : sum.faults) r.faults += (r.faults.empty() ? "" : " ") + f.first;
+  r.min_abs_q6_without_null = -1.0;
+  if (compare_without_null) {
+    s.cfg.ik.null_space = false;
+    r.min_abs_q6_without_null = RunScenario(s).min_abs_q6;
+  }
+  r.feasible = r.min_abs_q6 >= kQ6Floor;
+  const bool tracked = r.max_position_error_mm <= kTrackMm && r.max_orientation_error_deg <= kTrackDeg &&
+                       r.dragged == 0 && r.inhibited == 0;
+  r.pass = tracked && (r.feasible || r.secondary_saturated > 0);
+  return r;
+}
+
+std::string CampaignTable(const std::vector<CampaignResult>& rs) {
+  std::string t = "| exp | pose | dir | max pos err (mm) | max ori err (deg) | min abs q6 (rad) | without null | "
+                  "secondary saturated (periods) | faults | result |\n|---|---|---|---|---|---|---|---|---|---|\n";
+  char line[512];
+  int pass = 0;
+  for (const CampaignResult& r : rs) {
+    if (r.pass) ++pass;
+    char nn[32] = "-";
+    if (r.min_abs_q6_without_null >= 0.0) std::snprintf(nn, sizeof nn, "%.3f", r.min_abs_q6_without_null);
+    std::snprintf(line, sizeof line, "| %d | %d | %d | %.3f | %.4f | %.3f | %s | %u | %s | %s |\n", r.c.experiment,
+                  r.c.pose, r.c.direction, r.max_position_error_mm, r.max_orientation_error_deg, r.min_abs_q6, nn,
+                  r.secondary_saturated, r.faults.empty() ? "-" : r.faults.c_str(),
+                  r.pass ? (r.feasible ? "pass" : "pass (saturated)") : "FAIL");
+    t += line;
+  }
+  std::snprintf(line, sizeof line, "%d/%d cases pass\n", pass, static_cast<int>(rs.size()));
+  t += line;
+  return t;
+}
+
+}  // namespace sim

@@ -1,0 +1,53 @@
+#pragma once
+// Sweep of the paper's two experiments over many start poses and directions (host only).
+//   experiment 1 (cooperative): the hand pulls the tool radially out until the elbow is nearly
+//     straight (wrist centre at 0.90 m of the shoulder, reach 0.93 m), sweeps it sideways and
+//     brings it back; tracking is the controller's reference (the integral of the admittance
+//     twist) against the true flange pose, and the reference must never have been dragged.
+//   experiment 2 (velocity): a constant twist, the one a single joint motion produces at q0
+//     (joint 6 towards 0 as in the paper, or joint 6 with joint 1), for 12 s; tracking is the
+//     integral of the twist against the true flange pose.
+// A case passes when tracking is within 1 mm and 0.1 deg throughout and either |q6| stays
+// >= 0.25 rad or the controller counted the secondary task as saturated.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "sim_board/pa10/scenario.hpp"
+
+namespace sim {
+
+struct CampaignCase {
+  int experiment = 2;   // 1 or 2
+  int pose = 0;         // index of the start pose
+  int direction = 0;    // exp 1: sideways +/-; exp 2: joint 6 alone / joint 6 + joint 1
+  Joints q0 = Joints::Zero();
+};
+
+struct CampaignResult {
+  CampaignCase c;
+  double max_position_error_mm = 0.0;
+  double max_orientation_error_deg = 0.0;
+  double min_abs_q6 = 0.0;
+  double min_abs_q6_without_null = 0.0;  // the same case with the secondary task off
+  uint32_t secondary_saturated = 0;      // periods
+  uint32_t dragged = 0;
+  int inhibited = 0;
+  std::string faults;  // fault names raised during the run
+  bool feasible = false;  // |q6| >= 0.25 rad held
+  bool pass = false;
+};
+
+constexpr double kTrackMm = 1.0;
+constexpr double kTrackDeg = 0.1;
+constexpr double kQ6Floor = 0.25;
+
+// Deterministic start poses (the same list on every machine).
+std::vector<Joints> CampaignPoses(int n);
+std::vector<CampaignCase> CampaignCases(int poses);
+Scenario CampaignScenario(const CampaignCase& c);
+CampaignResult RunCampaignCase(const CampaignCase& c, bool compare_without_null = true);
+// One row per case, then "N/M cases pass".
+std::string CampaignTable(const std::vector<CampaignResult>& r);
+
+}  // namespace sim

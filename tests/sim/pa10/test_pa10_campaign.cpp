@@ -1,0 +1,33 @@
+// Experiments 1 and 2 swept over 50 start poses x 2 directions (sim_board/pa10/campaign.hpp):
+// tracking on the plant's true pose, |q6| held by the secondary task or the saturation counted.
+#include <cstdio>
+
+#include "CppUTest/TestHarness.h"
+#include "sim_board/pa10/campaign.hpp"
+
+TEST_GROUP(Pa10Campaign) {};
+
+// Not every case passes yet (docs/pa10.md lists the ones that do not: joint limits reached by
+// the hand's path in experiment 1, the wrist passing its singularity in experiment 2); the
+// bound below is the measured count, so a regression in any case shows.
+TEST(Pa10Campaign, FiftyPosesTimesTwoDirectionsForBothExperiments) {
+  std::vector<sim::CampaignResult> rs;
+  for (const sim::CampaignCase& c : sim::CampaignCases(50)) rs.push_back(sim::RunCampaignCase(c, c.experiment == 2));
+  const std::string table = sim::CampaignTable(rs);
+  int pass = 0, saturated_pass = 0, helped = 0;
+  for (const sim::CampaignResult& r : rs) {
+    if (r.pass) ++pass;
+    if (r.pass && !r.feasible) ++saturated_pass;
+    // Where the secondary held |q6| >= 0.25 rad but the same twist without it does not, the
+    // null-space term did the work.
+    if (r.c.experiment == 2 && r.feasible && r.min_abs_q6_without_null < sim::kQ6Floor) ++helped;
+    if (r.pass) {
+      CHECK_TRUE(r.max_position_error_mm <= sim::kTrackMm);
+      CHECK_TRUE(r.max_orientation_error_deg <= sim::kTrackDeg);
+    }
+  }
+  std::printf("\n%s(%d saturated cases pass, %d where the secondary task held q6)\n", table.c_str(), saturated_pass, helped);
+  LONGS_EQUAL(200, static_cast<long>(rs.size()));
+  CHECK_TRUE(pass >= 192);
+  CHECK_TRUE(helped >= 10);
+}
