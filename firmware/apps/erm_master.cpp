@@ -46,6 +46,22 @@ uint16_t FaultHoldWord(Cia402State s) {
 
 }  // namespace
 
+uint32_t MasterRetainedChecksum(const MasterRetained& r) {
+  // Fletcher-style over the words before the checksum: a block of random RAM after power-up,
+  // or one half-written when the reset hit, fails it.
+  const uint32_t words[] = {r.magic, r.boots, r.active[0], r.active[1], r.active[2], r.active[3], r.first_fault,
+                            r.emcy_count, r.emcy[0], r.emcy[1], r.emcy[2], r.emcy[3], r.emcy[4], r.emcy[5],
+                            r.emcy[6], r.emcy[7]};
+  static_assert(MasterRetained::kEmcyHistory == 8, "checksum covers 8 EMCY entries");
+  uint32_t a = 0x12345678u;
+  uint32_t b = 0x9ABCDEF0u;
+  for (uint32_t w : words) {
+    a += w;
+    b += a ^ (b << 5);
+  }
+  return a ^ (b * 2654435761u);
+}
+
 const char* MasterStateName(MasterState s) {
   switch (s) {
     case MasterState::kOff: return "off";
@@ -127,11 +143,36 @@ void ErmMasterNode::MirrorTelemetry(const TelemetryPose& p, const TelemetryStatu
   od_.error_register = faults_.Any() ? canopen::error_register::kGeneric : 0;
 }
 
-bool ErmMasterNode::Boot(uint64_t now_us) {
+bool ErmMasterNode::Boot(uint64_t now_us, fw::ResetReason reason) {
   now_us_ = now_us;
   faults_ = fw::FaultLatch{};
   counters_ = MasterCounters{};
   canopen::OdApplyDefaults(canopen::kMasterOd, &od_, config_.node_id, false);
+  od_.reset_reason = static_cast<uint8_t>(reason);
+  for (int i = 0; i < kDriveCount; ++i) hold_valid_[i] = reset_allowed_[i] = false;
+  if (retained_ != nullptr) {
+    MasterRetained& r = *retained_;
+    const bool valid = reason != fw::ResetReason::kPowerOn && r.magic == MasterRetained::kMagic &&
+                       r.checksum == MasterRetainedChecksum(r);
+    if (!valid) {
+      r = MasterRetained{};
+      r.magic = MasterRetained::kMagic;
+    }
+    ++r.boots;
+    // Faults latched before the reset stay latched: only a host fault reset clears them.
+    const auto first = static_cast<fw::Fault>(r.first_fault);
+    if (first != fw::Fault::kNone) faults_.Raise(first);
+    for (int w = 0; w < 4; ++w) {
+      for (uint32_t bits = r.active[w]; bits != 0; bits &= bits - 1) {
+        const auto f = static_cast<fw::Fault>(w * 32 + __builtin_ctz(bits));
+        if (!faults_.Active(f)) faults_.Raise(f);
+      }
+    }
+    od_.boot_count = r.boots;
+    od_.emcy_history_count = static_cast<uint8_t>(r.emcy_count);
+    for (int i = 0; i < MasterRetained::kEmcyHistory; ++i) od_.emcy_history[i] = r.emcy[i];
+    SaveRetained();
+  }
   od_.cycle_period_us = config_.sync_period_us;
   od_.hb_producer_ms = config_.heartbeat_ms;
   od_.tpdo1_type = od_.tpdo2_type = config_.telemetry_divider;  // every n-th SYNC
@@ -187,6 +228,51 @@ void ErmMasterNode::Send(const hal::CanFrame& f) {
 
 void ErmMasterNode::Latch(fw::Fault f) { faults_.Raise(f); }
 
+void ErmMasterNode::SaveRetained() {
+  saved_mask_[0] = faults_.ActiveMask(0);
+  saved_mask_[1] = faults_.ActiveMask(1);
+  if (retained_ == nullptr) return;
+  MasterRetained& r = *retained_;
+  for (int w = 0; w < 2; ++w) {
+    r.active[2 * w] = static_cast<uint32_t>(saved_mask_[w]);
+    r.active[2 * w + 1] = static_cast<uint32_t>(saved_mask_[w] >> 32);
+  }
+  r.first_fault = static_cast<uint32_t>(faults_.First());
+  r.emcy_count = od_.emcy_history_count;
+  for (int i = 0; i < MasterRetained::kEmcyHistory; ++i) r.emcy[i] = od_.emcy_history[i];
+  r.checksum = MasterRetainedChecksum(r);
+}
+
+void ErmMasterNode::RecordEmcy(uint8_t node, const canopen::Emcy& e) {
+  for (int i = MasterRetained::kEmcyHistory - 1; i > 0; --i) od_.emcy_history[i] = od_.emcy_history[i - 1];
+  od_.emcy_history[0] = (uint32_t{node} << 24) | (uint32_t{e.fault_number} << 16) | e.code;
+  if (od_.emcy_history_count < MasterRetained::kEmcyHistory) ++od_.emcy_history_count;
+  SaveRetained();
+}
+
+bool ErmMasterNode::EstopOpen() const {
+  if (estop_ != nullptr && estop_->Read()) return true;
+  for (int i = 0; i < kDriveCount; ++i) {
+    if (nodes_[i].tpdo_count != 0 && (nodes_[i].statusword & canopen::statusword::kEstopOpen) != 0) return true;
+  }
+  return false;
+}
+
+void ErmMasterNode::CheckDriveStates() {
+  for (int i = 0; i < kDriveCount; ++i) {
+    const NodeView& n = nodes_[i];
+    if (n.tpdo_count == 0) continue;
+    // A drive's own chain input: the whole robot stops, not only that joint.
+    if ((n.statusword & canopen::statusword::kEstopOpen) != 0) Latch(fw::Fault::kEmergencyStop);
+    if (state_ != MasterState::kRun) continue;
+    if (n.drive_state == Cia402State::kFault) {
+      Latch(fw::Fault::kDriveFault);
+    } else if (n.drive_state != Cia402State::kOperationEnabled) {
+      Latch(fw::Fault::kDriveStateUnexpected);  // the master commanded 0x0F and nothing else
+    }
+  }
+}
+
 void ErmMasterNode::EnterState(MasterState s, uint64_t now_us) {
   state_ = s;
   state_since_us_ = now_us;
@@ -201,7 +287,11 @@ void ErmMasterNode::EnterState(MasterState s, uint64_t now_us) {
         Send(canopen::EncodeNmt(canopen::NmtCommand::kStart, n.node_id));
       }
       break;
+    case MasterState::kFault:
+      for (bool& a : reset_allowed_) a = false;
+      break;
     case MasterState::kRun:
+      for (bool& a : reset_allowed_) a = false;
       // A fresh start of the controller from the present measurement (after a disable or a
       // reset it may hold an old plan).
       if (controller_.state().mode != erm::ErmMode::kUninitialised) controller_.ResetFaults();
@@ -261,6 +351,7 @@ void ErmMasterNode::HandleFrame(const hal::CanFrame& f, uint64_t now_us) {
       return;
     }
     ++counters_.emcy_received;
+    RecordEmcy(n.node_id, e);
     n.last_emcy_code = e.code;
     n.last_emcy_fault = e.fault_number;
     if (e.code != canopen::emcy::kNoError) Latch(fw::Fault::kDriveFault);
@@ -524,10 +615,23 @@ void ErmMasterNode::Tick(uint64_t now_us) {
     Send(sync);
     ++counters_.syncs_sent;
   }
+  if (faults_.ActiveMask(0) != saved_mask_[0] || faults_.ActiveMask(1) != saved_mask_[1]) SaveRetained();
 }
 
 void ErmMasterNode::FreezeHold() {
-  for (int i = 0; i < kDriveCount; ++i) hold_wire_[i] = nodes_[i].position_wire;
+  for (int i = 0; i < kDriveCount; ++i) {
+    hold_wire_[i] = nodes_[i].position_wire;
+    hold_valid_[i] = nodes_[i].tpdo_count != 0;
+  }
+}
+
+int32_t ErmMasterNode::HoldTarget(int i) {
+  // A fault latched before this drive reported (restored at boot): hold where it is now.
+  if (!hold_valid_[i] && nodes_[i].tpdo_count != 0) {
+    hold_wire_[i] = nodes_[i].position_wire;
+    hold_valid_[i] = true;
+  }
+  return hold_valid_[i] ? hold_wire_[i] : nodes_[i].position_wire;
 }
 
 void ErmMasterNode::UpdateMeasurements() {
@@ -553,7 +657,7 @@ void ErmMasterNode::HandleMasterCommands(uint64_t now_us) {
     if (IsMotionCommand(c.type) && state_ == MasterState::kRun && !controller_.ReadyForCommand()) break;
     switch (c.type) {
       case HostCommandType::kFaultReset:
-        if (estop_ != nullptr && estop_->Read()) {
+        if (EstopOpen()) {
           ++counters_.fault_resets_refused;
           RejectHost(c.seq, fw::Fault::kEmergencyStop);
           break;
@@ -564,6 +668,7 @@ void ErmMasterNode::HandleMasterCommands(uint64_t now_us) {
         if (state_ == MasterState::kFault) {
           ++counters_.fault_resets;
           controller_.ResetFaults();  // clears the shared latch; re-initialises the controller
+          for (bool& a : reset_allowed_) a = true;  // the operator's reset: one edge per drive
           bool all_booted = true;
           for (const NodeView& v : nodes_) all_booted = all_booted && v.booted;
           EnterState(all_booted ? MasterState::kConfigure : MasterState::kWaitBoot, now_us);
@@ -666,6 +771,13 @@ void ErmMasterNode::Period(uint64_t now_us) {
   HandleMasterCommands(now_us);
 
   if (state_ == MasterState::kEnable) {
+    for (int i = 0; i < kDriveCount; ++i) {
+      if (nodes_[i].drive_state != Cia402State::kFault) {
+        reset_allowed_[i] = false;  // out of Fault (or never in it): the reset is used up
+      } else if (!reset_allowed_[i]) {
+        Latch(fw::Fault::kDriveFault);  // found in Fault with no operator reset: it stays there
+      }
+    }
     bool all = true;
     for (int i = 0; i < kDriveCount; ++i) all = all && nodes_[i].drive_state == Cia402State::kOperationEnabled;
     if (all) {
@@ -676,12 +788,8 @@ void ErmMasterNode::Period(uint64_t now_us) {
       Latch(silent ? fw::Fault::kDriveHeartbeatLost : fw::Fault::kDriveFault);
     }
   }
-  if (state_ == MasterState::kRun) {
-    for (int i = 0; i < kDriveCount; ++i) {
-      if (nodes_[i].drive_state == Cia402State::kFault) Latch(fw::Fault::kDriveFault);
-    }
-    if (!faults_.Any()) RunController();
-  }
+  CheckDriveStates();
+  if (state_ == MasterState::kRun && !faults_.Any()) RunController();
   // A command handed over in a period whose controller did not run (a fault latched in this
   // period) is refused, with the fault, rather than lost.
   for (uint8_t k = 0; k < command_count_; ++k) {
@@ -709,7 +817,11 @@ void ErmMasterNode::SendDriveRpdos() {
     canopen::Rpdo1 p;
     p.target_position = n.position_wire;  // default: where the drive is, so nothing moves
     switch (state_) {
-      case MasterState::kEnable: p.controlword = EnableStep(n.drive_state, n.last_controlword); break;
+      case MasterState::kEnable:
+        p.controlword = n.drive_state == Cia402State::kFault && !reset_allowed_[i]
+                            ? cw::kDisableVoltage
+                            : EnableStep(n.drive_state, n.last_controlword);
+        break;
       case MasterState::kRun:
         p.controlword = cw::kEnableOperation;
         p.target_position = run_target[i];
@@ -722,11 +834,12 @@ void ErmMasterNode::SendDriveRpdos() {
         // not powered (first boot, rebooted) get nothing until kEnable.
         if (!powered) continue;
         p.controlword = FaultHoldWord(n.drive_state);
-        p.target_position = hold_wire_[i];
+        p.target_position = HoldTarget(i);
         break;
       default:  // kFault
-        p.controlword = FaultHoldWord(n.drive_state);
-        p.target_position = hold_wire_[i];
+        // E-stop: every bridge off (category 0), whatever the drive's state.
+        p.controlword = faults_.Active(fw::Fault::kEmergencyStop) ? cw::kDisableVoltage : FaultHoldWord(n.drive_state);
+        p.target_position = HoldTarget(i);
         break;
     }
     n.last_controlword = p.controlword;

@@ -32,21 +32,28 @@
 //   kStart      NMT start of each node; wait until every drive's TPDO1 and the wrist TPDO
 //               arrived after a SYNC (start_timeout_us, else kBootTimeout).
 //   kEnable     at each SYNC, RPDO1 to each drive with the controlword that moves it one
-//               step towards Operation enabled (Fault -> 0x80 edge, Switch on disabled -> 0x06
-//               shutdown, Ready -> 0x07 switch on, Switched on -> 0x0F enable operation), read
-//               back in the drive's TPDO1 statusword; the target is always the drive's own
-//               actual position, so nothing moves.  Not all enabled within enable_timeout_us
-//               -> kDriveFault (kDriveHeartbeatLost if a node is silent).
+//               step towards Operation enabled (Switch on disabled -> 0x06 shutdown, Ready ->
+//               0x07 switch on, Switched on -> 0x0F enable operation), read back in the
+//               drive's TPDO1 statusword; the target is always the drive's own actual
+//               position, so nothing moves.  A drive in Fault gets the fault-reset edge (0x80)
+//               only after a host fault reset, once per drive per reset: a drive found in
+//               Fault at any other time (after the master's own boot, or one that faults again
+//               after its reset) latches kDriveFault and stays in Fault, because only an
+//               operator may clear a drive's latch.  Not all enabled within
+//               enable_timeout_us -> kDriveFault (kDriveHeartbeatLost if a node is silent).
 //   kRun        per SYNC period (see Tick): latest drive TPDO1 positions (um -> mm for d1,
 //               urad -> rad) and the wrist TPDO (theta4, theta5) -> ErmController::Step with the
 //               host commands received since the previous period -> RPDO1 to each drive
 //               (controlword 0x0F, target in wire units) -> SYNC.
-//   kFault      something latched (below): hold.  Drives that are enabled stay enabled with
+//   kFault      something latched (below): hold (e-stop: power off, below).  Drives that are
+//               enabled stay enabled with
 //               their target frozen at the position measured when the fault latched (d1
 //               keeps carrying gravity under servo; no drop onto the brake mid-motion), and the
-//               controller holds.  Faulted drives stay in Fault (the drive itself has already
+//               controller holds.  With kEmergencyStop latched every drive instead gets 0x00
+//               (disable voltage: bridge off, brake on; IEC 60204-1 stop category 0) at the
+//               next SYNC.  Faulted drives stay in Fault (the drive itself has already
 //               cut its PWM and engaged its brake).  Host fault reset: refused while the e-stop
-//               input is active; otherwise the latch (shared with the controller) is cleared,
+//               chain is open (the master's input, or a drive's statusword bit 14); otherwise the latch (shared with the controller) is cleared,
 //               nodes that rebooted are reconfigured (kConfigure, kStart: the drives still
 //               enabled keep getting the hold so their command watchdog stays fed), then kEnable
 //               resets faulted drives (bit-7 edge) and re-enables them; the controller
@@ -61,8 +68,15 @@
 //   kDriveHeartbeatLost                   a node's heartbeat consumer timed out (a drive or the
 //                                         wrist, once heard), or a node booted again unasked
 //   kDriveFault                           a drive's statusword shows Fault in kRun, or
-//                                         an EMCY other than "error reset" from any node
-//   kEmergencyStop                        the e-stop input (hal::DigitalInput, true = pressed)
+//                                         an EMCY other than "error reset" from any node, or
+//                                         a drive in Fault with no host reset asked (kEnable)
+//   kDriveStateUnexpected                 in kRun a drive's statusword is not Operation
+//                                         enabled (and not Fault): a state the master did not
+//                                         command (e.g. a rogue 0x0006); the other drives hold
+//                                         (seen in the TPDO after the next SYNC: <= 2 periods)
+//   kEmergencyStop                        the e-stop input (hal::DigitalInput, true = pressed),
+//                                         read every Tick, or a drive's statusword showing its
+//                                         chain open (bit 14); every drive is powered off
 //   kInsertionLimit                       estimated insertion depth (optic length - the fulcrum
 //                                         estimate's rho) beyond max_insertion_mm +
 //                                         insertion_margin_mm, once the estimate is confident
@@ -92,6 +106,7 @@
 #include "firmware/canopen/sdo_server.hpp"
 #include "firmware/canopen/sync.hpp"
 #include "firmware/core/fault.hpp"
+#include "firmware/core/reset_reason.hpp"
 #include "firmware/erm/erm_controller.hpp"
 #include "hal/can_port.hpp"
 #include "hal/clock.hpp"
@@ -224,6 +239,25 @@ struct NodeView {
   uint8_t last_emcy_fault = 0;
 };
 
+// What the master keeps across its own resets: a RAM block the reset does not clear (a
+// .noinit section on target; the harness's object in simulation), valid when magic and
+// checksum match.  Holds the faults latched at the reset (restored latched: a watchdog reset
+// in Fault comes back in Fault), the boot count and the last EMCYs received (0x2230).  A
+// power-on reset, or a block that fails its check, starts it afresh.
+struct MasterRetained {
+  static constexpr uint32_t kMagic = 0x45524D31u;  // "ERM1"
+  static constexpr int kEmcyHistory = 8;
+  uint32_t magic = 0;
+  uint32_t boots = 0;
+  uint32_t active[4] = {0, 0, 0, 0};  // fw::FaultLatch::ActiveMask, 32-bit halves
+  uint32_t first_fault = 0;
+  uint32_t emcy_count = 0;
+  uint32_t emcy[kEmcyHistory] = {};  // node << 24 | fault << 16 | code, newest first
+  uint32_t checksum = 0;
+};
+// The check word of a block (over every field but checksum).
+uint32_t MasterRetainedChecksum(const MasterRetained& r);
+
 // The master's own SDO server (0x600 + id) answers reads of its object dictionary
 // (canopen::kMasterOd, eds/master.eds): 0x2200 is the last host command received, 0x2210 /
 // 0x2211 the telemetry as it would be sent now, 0x1006 / 0x1016 / 0x1017 / 0x1800-1 sub 2 the
@@ -237,7 +271,10 @@ class ErmMasterNode : private canopen::OdHooks {
   // Power-on: controller Init (workspace sweep), objects to defaults, boot-up frame, SYNC and
   // heartbeat production start, kWaitBoot.  False (kConfigInvalid latched, kFault) if the
   // configuration is invalid.
-  bool Boot(uint64_t now_us);
+  // `reason` is the board's reset cause (0x2020): on kPowerOn the retained block starts afresh.
+  bool Boot(uint64_t now_us, fw::ResetReason reason = fw::ResetReason::kPowerOn);
+  // The block kept across resets (nullptr: none; call before Boot).
+  void AttachRetained(MasterRetained* r) { retained_ = r; }
   // Drains up to kMaxFramesPerPoll frames (HandleFrame each).
   void PollCan(uint64_t now_us);
   // Timeouts, heartbeat, and when a SYNC is due: the period's work, the RPDOs, the SYNC, and
@@ -312,7 +349,12 @@ class ErmMasterNode : private canopen::OdHooks {
   void SendDriveRpdos();
   void SendTelemetry();
   void FreezeHold();
+  int32_t HoldTarget(int i);
   void UpdateMeasurements();
+  bool EstopOpen() const;
+  void CheckDriveStates();
+  void SaveRetained();
+  void RecordEmcy(uint8_t node, const canopen::Emcy& e);
 
   ErmMasterConfig config_;
   hal::CanPort* can_;
@@ -349,6 +391,11 @@ class ErmMasterNode : private canopen::OdHooks {
   float theta5_rad_ = 0.0F;
   erm::ErmOutputs outputs_;
   int32_t hold_wire_[kDriveCount] = {0, 0, 0};
+  bool hold_valid_[kDriveCount] = {false, false, false};  // hold_wire_ came from a TPDO
+  // A host fault reset allows one fault-reset edge per drive (cleared once it left Fault).
+  bool reset_allowed_[kDriveCount] = {false, false, false};
+  MasterRetained* retained_ = nullptr;
+  uint64_t saved_mask_[2] = {0, 0};
 };
 
 // Scheduler glue (as canopen::DriveNodeTask): a fw::TaskSpec whose context is an ErmMasterTask

@@ -80,6 +80,7 @@ constexpr uint16_t kTargetReached = 0x0400;
 constexpr uint16_t kInternalLimit = 0x0800;
 constexpr uint16_t kCspFollowing = 0x1000;    // CSP: drive follows the command value
 constexpr uint16_t kCspFollowingError = 0x2000;
+constexpr uint16_t kEstopOpen = 0x4000;       // manufacturer-specific bit 14: e-stop chain open
 // Masks that identify the state (CiA 402 Table 30).
 constexpr uint16_t kStateMaskShort = 0x004F;
 constexpr uint16_t kStateMaskLong = 0x006F;

@@ -12,26 +12,30 @@ constexpr uint64_t kQuickStopHoldUs = 100000;
 }  // namespace
 
 DriveNode::DriveNode(const DriveNodeConfig& config, hal::CanPort* can, hal::Encoder* encoder,
-                     hal::PwmChannel* pwm, hal::DigitalOutput* brake)
+                     hal::PwmChannel* pwm, hal::DigitalOutput* brake, const hal::DigitalInput* estop)
     : config_(config),
       can_(can),
+      estop_(estop),
       joint_(&jcfg_, &faults_),
       loop_(&joint_, encoder, pwm, brake),
       sdo_(&kDriveOd, &od_, this) {
   ResetApplication();
 }
 
-void DriveNode::Boot(uint64_t now_us) {
+void DriveNode::Boot(uint64_t now_us, fw::ResetReason reason) {
   now_us_ = now_us;
   ResetApplication();
+  od_.reset_reason = static_cast<uint8_t>(reason);
   ResetCommunication(now_us);
 }
 
 void DriveNode::ResetApplication() {
   uint32_t keep[kDriveCounterCount];
   for (int i = 0; i < kDriveCounterCount; ++i) keep[i] = od_.counters[i];
+  const uint8_t reason = od_.reset_reason;
   OdApplyDefaults(kDriveOd, &od_, config_.node_id, false);
   for (int i = 0; i < kDriveCounterCount; ++i) od_.counters[i] = keep[i];
+  od_.reset_reason = reason;
   od_.serial = config_.serial;
   RebuildJointConfig();
   joint_.ResetFaults();  // NMT reset node is an explicit reset
@@ -75,6 +79,9 @@ void DriveNode::RebuildJointConfig() {
   jcfg_.min_position = FromWirePosition(od_.limit_min);
   jcfg_.max_position = FromWirePosition(od_.limit_max);
   jcfg_.max_following_error = static_cast<float>(od_.following_error_window) / kWireUnitsPerJointUnit;
+  // 0x6066 ms -> loop ticks.
+  jcfg_.following_error_ticks =
+      static_cast<uint32_t>(static_cast<float>(od_.following_error_timeout_ms) * hw.loop_hz * 1.0e-3F);
 }
 
 uint32_t DriveNode::SyncPeriodUs() const {
@@ -174,10 +181,12 @@ void DriveNode::ApplyNmt(NmtCommand c, uint64_t now_us) {
       break;
     case NmtCommand::kResetNode:
       ResetApplication();
+      od_.reset_reason = static_cast<uint8_t>(fw::ResetReason::kNmtResetNode);
       ResetCommunication(now_us);
       break;
     case NmtCommand::kResetCommunication:
       CommunicationLost();
+      od_.reset_reason = static_cast<uint8_t>(fw::ResetReason::kNmtResetCommunication);
       ResetCommunication(now_us);
       break;
   }
@@ -303,6 +312,10 @@ bool DriveNode::ApplyControlword(uint16_t cw, uint64_t now_us) {
       break;
     case Cia402State::kSwitchOnDisabled:
       if (step.transition == 15) {
+        if (EstopOpen()) {  // the chain must be closed before any latch may clear
+          Count(kCntControlwordRefused);
+          return false;
+        }
         joint_.ResetFaults();
         reported_[0] = reported_[1] = 0;
         SendEmcy(emcy::kNoError, 0);
@@ -332,6 +345,9 @@ void DriveNode::FaultReaction() {
 
 void DriveNode::Tick(uint64_t now_us) {
   now_us_ = now_us;
+  // E-stop first: an open chain cuts the bridge in this tick whatever the state (category 0).
+  if (EstopOpen() && !faults_.Active(fw::Fault::kEmergencyStop)) faults_.Raise(fw::Fault::kEmergencyStop);
+  if (faults_.Active(fw::Fault::kEmergencyStop) && state_ != Cia402State::kFault) FaultReaction();
   loop_.Tick();
   if (PowerStageOn() && !faults_.Active(fw::Fault::kCommandTimeout) &&
       now_us - last_command_us_ >= WatchdogTimeoutUs()) {
@@ -449,6 +465,7 @@ uint16_t DriveNode::Statusword() const {
     sw |= statusword::kCspFollowing;
   }
   if (faults_.Active(fw::Fault::kFollowingError)) sw |= statusword::kCspFollowingError;
+  if (EstopOpen()) sw |= statusword::kEstopOpen;
   return sw;
 }
 
@@ -464,6 +481,12 @@ void DriveNode::UpdateMirrors() {
 }
 
 uint32_t DriveNode::BeforeWrite(const OdEntry& e, uint32_t raw) {
+  if (const SafetyObject* s = FindDriveSafetyObject(e.index, e.sub)) {
+    if (PowerStageOn()) return sdo_abort::kDeviceState;
+    const uint32_t code = SafetyValueCheck(*s, e.type, raw, ToWirePosition(config_.hw.travel_min),
+                                           ToWirePosition(config_.hw.travel_max));
+    if (code != 0) return code;
+  }
   switch (e.index) {
     case 0x6040:
       return ApplyControlword(static_cast<uint16_t>(raw), now_us_) ? 0 : sdo_abort::kDeviceState;
@@ -491,7 +514,7 @@ uint32_t DriveNode::BeforeWrite(const OdEntry& e, uint32_t raw) {
 
 void DriveNode::AfterWrite(const OdEntry& e) {
   switch (e.index) {
-    case 0x2000: case 0x2001: case 0x6065: case 0x607D:
+    case 0x2000: case 0x2001: case 0x6065: case 0x6066: case 0x607D:
       RebuildJointConfig();
       break;
     case 0x1016:

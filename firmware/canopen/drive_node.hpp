@@ -10,6 +10,7 @@
 #include "firmware/canopen/sdo_server.hpp"
 #include "firmware/canopen/sync.hpp"
 #include "firmware/core/fault.hpp"
+#include "firmware/core/reset_reason.hpp"
 #include "firmware/joint/joint_controller.hpp"
 #include "firmware/joint/joint_loop.hpp"
 #include "hal/can_port.hpp"
@@ -28,6 +29,9 @@ struct DriveHardwareConfig {
   float hard_limit_margin = 0.05F;   // joint unit beyond 0x607D at which a measurement faults
   float d_cutoff_hz = 300.0F;
   float integral_limit = 0.3F;       // duty
+  // Mechanical travel (joint unit): 0x607D writes must stay inside it (a safety object).
+  float travel_min = -3.2F;
+  float travel_max = 3.2F;
 };
 
 struct DriveNodeConfig {
@@ -68,12 +72,21 @@ struct DriveNodeConfig {
 //                                                                  kJointLimitExceeded, 0x8612)
 //   NMT stop / pre-op / reset comm while the power stage is on: treated as a lost connection
 //   (0x6007 = 1: fault), kCommandTimeout.
+//   e-stop chain       the NC chain input open (hal::DigitalInput true), read at the start of
+//                      every Tick in any state: stop category 0 — PWM off, bridge disabled,
+//                      brake engaged in that same Tick (<= one loop period, 100 us at 10 kHz,
+//                      after the chain opens), EMCY (fault byte kEmergencyStop = 4),
+//                      CiA 402 Fault; statusword bit 14 shows the chain open
+//                      for as long as it is open.
 // Communication errors (master heartbeat lost, bus-off) then take the NMT state 0x1029/1
 // says: 0 pre-operational (default, CiA 301), 1 no change, 2 stopped.
 // Quick stop (0x605A): 6 holds the frozen setpoint in Quick stop active (default), 2 holds it
 // 100 ms then goes to Switch on disabled (power off, brake on), 0 goes there at once.
 // Faults clear only on a rising edge of controlword bit 7 in Fault (EMCY 0x0000 then), or NMT
-// reset node.  Non-latching reports: RPDO shorter than its 6 mapped bytes -> EMCY 0x8210
+// reset node; the fault reset is refused (counted, SDO abort 0x08000022) while the e-stop chain
+// is open.
+// Safety objects (kDriveSafetyObjects, drive_od.hpp): SDO writes refused with 0x08000022 while
+// the power stage is on, range-checked outside it.  Non-latching reports: RPDO shorter than its 6 mapped bytes -> EMCY 0x8210
 // (fault byte 42; longer ones are used, padding ignored), SYNC
 // with DLC > 1 -> EMCY 0x8240; the frame is dropped and counted, nothing else changes.
 //
@@ -86,12 +99,14 @@ class DriveNode : private OdHooks {
  public:
   static constexpr int kMaxFramesPerPoll = 16;
 
+  // estop: the e-stop chain input (true = open), or nullptr where none is wired.
   DriveNode(const DriveNodeConfig& config, hal::CanPort* can, hal::Encoder* encoder,
-            hal::PwmChannel* pwm, hal::DigitalOutput* brake);
+            hal::PwmChannel* pwm, hal::DigitalOutput* brake, const hal::DigitalInput* estop = nullptr);
 
   // Power-on: every object to its default, boot-up frame, NMT pre-operational, CiA 402
-  // Switch on disabled (transitions 0 and 1 are immediate).
-  void Boot(uint64_t now_us);
+  // Switch on disabled (transitions 0 and 1 are immediate).  `reason` is the board's reset
+  // cause, kept in 0x2020.
+  void Boot(uint64_t now_us, fw::ResetReason reason = fw::ResetReason::kPowerOn);
   void PollCan(uint64_t now_us);
   void Tick(uint64_t now_us);
   void Step(uint64_t now_us) {
@@ -133,6 +148,7 @@ class DriveNode : private OdHooks {
   void OnRpdo(const hal::CanFrame& f, uint64_t now_us);
   // Returns false if the controlword was refused (counted).
   bool ApplyControlword(uint16_t cw, uint64_t now_us);
+  bool EstopOpen() const { return estop_ != nullptr && estop_->Read(); }
   bool PowerStageOn() const {
     return state_ == Cia402State::kOperationEnabled || state_ == Cia402State::kQuickStopActive;
   }
@@ -154,6 +170,7 @@ class DriveNode : private OdHooks {
 
   DriveNodeConfig config_;
   hal::CanPort* can_;
+  const hal::DigitalInput* estop_;
   fw::FaultLatch faults_;
   fw::JointControllerConfig jcfg_;
   fw::JointController joint_;

@@ -1,5 +1,11 @@
 #include "firmware/canopen/drive_od.hpp"
 
+#include <cmath>
+#include <cstring>
+
+#include "firmware/canopen/canopen.hpp"
+#include "firmware/canopen/sdo_abort.hpp"
+
 namespace canopen {
 
 namespace {
@@ -73,6 +79,7 @@ constexpr OdEntry kEntries[] = {
     OdVar(0x2010, 16, T::kU32, A::kRo, CNT(kCntEmcySent), "EMCY sent", 0),
     OdVar(0x2010, 17, T::kU32, A::kRo, CNT(kCntEmcyDeferred), "EMCY deferred by the inhibit time", 0),
     OdVar(0x2010, 18, T::kU32, A::kRo, CNT(kCntEmcyDropped), "EMCY dropped", 0),
+    OdVar(0x2020, 0, T::kU8, A::kRo, OFF(reset_reason), "Reset reason", 0),
     OdVar(0x6007, 0, T::kI16, A::kConst, OFF(abort_connection_option), "Abort connection option code", 1),
     OdVar(0x603F, 0, T::kU16, A::kRo, OFF(error_code), "Error code", 0, kPdo),
     OdVar(0x6040, 0, T::kU16, A::kRw, OFF(controlword), "Controlword", 0, kPdo),
@@ -85,6 +92,7 @@ constexpr OdEntry kEntries[] = {
     OdVar(0x6061, 0, T::kI8, A::kRo, OFF(mode_display), "Modes of operation display", 8, kPdo),
     OdVar(0x6064, 0, T::kI32, A::kRo, OFF(position_actual), "Position actual value", 0, kPdo),
     OdVar(0x6065, 0, T::kU32, A::kRw, OFF(following_error_window), "Following error window", 200000, kLim, 1, 100000000),
+    OdVar(0x6066, 0, T::kU16, A::kRw, OFF(following_error_timeout_ms), "Following error time out", 0),
     OdVar(0x607A, 0, T::kI32, A::kRw, OFF(target_position), "Target position", 0, kPdo),
     OdVar(0x607D, 0, T::kU8, A::kConst, OFF(limits_count), "Software position limit: entries", 2),
     OdVar(0x607D, 1, T::kI32, A::kRw, OFF(limit_min), "Min position limit", -3000000),
@@ -103,5 +111,83 @@ static_assert(OdTableValid(kTable), "drive OD: unsorted, misaligned or out-of-st
 }  // namespace
 
 const OdTable kDriveOd = kTable;
+
+namespace {
+constexpr SafetyObject Int(uint16_t index, uint8_t sub, int64_t min, int64_t max, const char* why) {
+  return SafetyObject{index, sub, SafetyRange::kInteger, min, max, 0.0F, 0.0F, why};
+}
+constexpr SafetyObject Real(uint16_t index, uint8_t sub, float min, float max, const char* why) {
+  return SafetyObject{index, sub, SafetyRange::kReal, 0, 0, min, max, why};
+}
+}  // namespace
+
+// Sorted by (index, sub).  Ranges in the object's wire units; README "Safety objects" lists
+// them with the reasons.
+const SafetyObject kDriveSafetyObjects[] = {
+    SafetyObject{0x1016, 1, SafetyRange::kHeartbeatConsumer, 20, 1000, 0.0F, 0.0F,
+                 "master heartbeat consumer: never off, 20..1000 ms"},
+    Int(0x1017, 0, 0, 1000, "heartbeat producer: the master's consumer (250 ms) must see it"),
+    Int(0x1029, 1, 0, 2, "error behaviour on a communication error (CiA 301 values)"),
+    Real(0x2000, 1, 0.0F, 1.0e4F, "PID kp: no sign inversion, bounded loop gain"),
+    Real(0x2000, 2, 0.0F, 1.0e5F, "PID ki"),
+    Real(0x2000, 3, 0.0F, 100.0F, "PID kd"),
+    Real(0x2000, 4, 0.0F, 1.0e3F, "PID kff"),
+    Real(0x2001, 0, 0.0F, 1.0F, "PWM output limit"),
+    Int(0x2002, 0, 1000, 10000, "command watchdog: 1..10 ms"),
+    Int(0x6065, 0, 100, 250000, "following error window: 0.1 mm..0.25 m / 0.1 mrad..0.25 rad"),
+    Int(0x6066, 0, 0, 100, "following error time out: at most 100 ms beyond the window"),
+    SafetyObject{0x607D, 1, SafetyRange::kTravel, 0, 0, 0.0F, 0.0F, "software limit min: inside the travel"},
+    SafetyObject{0x607D, 2, SafetyRange::kTravel, 0, 0, 0.0F, 0.0F, "software limit max: inside the travel"},
+};
+const int kDriveSafetyObjectCount = static_cast<int>(sizeof(kDriveSafetyObjects) / sizeof(kDriveSafetyObjects[0]));
+
+const SafetyObject* FindDriveSafetyObject(uint16_t index, uint8_t sub) {
+  for (const SafetyObject& s : kDriveSafetyObjects) {
+    if (s.index == index && s.sub == sub) return &s;
+  }
+  return nullptr;
+}
+
+namespace {
+uint32_t Bounds(int64_t v, int64_t lo, int64_t hi) {
+  if (v < lo) return sdo_abort::kValueTooLow;
+  if (v > hi) return sdo_abort::kValueTooHigh;
+  return 0;
+}
+}  // namespace
+
+uint32_t SafetyValueCheck(const SafetyObject& s, OdType type, uint32_t raw, int32_t travel_min,
+                          int32_t travel_max) {
+  switch (s.range) {
+    case SafetyRange::kReal: {
+      float v;
+      std::memcpy(&v, &raw, 4);
+      if (!std::isfinite(v)) return sdo_abort::kValueRange;
+      if (v < s.fmin) return sdo_abort::kValueTooLow;
+      if (v > s.fmax) return sdo_abort::kValueTooHigh;
+      return 0;
+    }
+    case SafetyRange::kHeartbeatConsumer: {
+      const uint32_t node = (raw >> 16) & 0xFFu;
+      if ((raw >> 24) != 0 || node == 0 || node > kMaxNodeId) return sdo_abort::kValueRange;
+      return Bounds(raw & 0xFFFFu, s.min, s.max);
+    }
+    case SafetyRange::kTravel:
+      return Bounds(static_cast<int32_t>(raw), travel_min, travel_max);
+    case SafetyRange::kInteger:
+    default: {
+      int64_t v = raw;
+      switch (type) {
+        case OdType::kI8: v = static_cast<int8_t>(static_cast<uint8_t>(raw)); break;
+        case OdType::kI16: v = static_cast<int16_t>(static_cast<uint16_t>(raw)); break;
+        case OdType::kI32: v = static_cast<int32_t>(raw); break;
+        case OdType::kU8: v = raw & 0xFFu; break;
+        case OdType::kU16: v = raw & 0xFFFFu; break;
+        default: break;
+      }
+      return Bounds(v, s.min, s.max);
+    }
+  }
+}
 
 }  // namespace canopen

@@ -30,6 +30,7 @@
 //  2003   0    first latched fault (fw::Fault)    U8    ro
 //  2004   0    clear diagnostic counters          U32   wo                         write 1
 //  2010   1-16 diagnostic counters                U32   ro                         see DriveCounter
+//  2020   0    reason of the last reset           U8    ro                         fw::ResetReason
 //  6007   0    abort connection option code       I16   const   1                  -> fault
 //  6040   0    controlword                        U16   rw
 //  603F   0    error code                         U16   ro                         EMCY code of the first fault
@@ -42,11 +43,14 @@
 //  6061   0    modes of operation display         I8    ro
 //  6064   0    position actual value (u-units)    I32   ro
 //  6065   0    following error window (u-units)   U32   rw      200000             1..
+//  6066   0    following error time out (ms)      U16   rw      0                  0: at once
 //  607A   0    target position (u-units)          I32   rw
 //  607D   1-2  software position limit min/max    I32   rw      -3000000/3000000
 //  60C2   1-2  interpolation time period          U8/I8 rw      0 / -3             value x 10^index s; 0: unset
 //  60F4   0    following error actual value       I32   ro
 //  6502   0    supported drive modes              U32   ro      0x00000080         CSP only
+// Safety objects (kDriveSafetyObjects below): written only outside Operation enabled / Quick
+// stop active, and only within the range that keeps the joint safe.
 // "u-units": micro-radians (rotary joint) or micrometres (linear joint), see pdo.hpp.
 namespace canopen {
 
@@ -139,6 +143,8 @@ struct DriveObjects {
   uint8_t interpolation_count;
   uint8_t interpolation_value;       // 0x60C2/1
   int8_t interpolation_index;        // 0x60C2/2
+  uint16_t following_error_timeout_ms;  // 0x6066
+  uint8_t reset_reason;                 // 0x2020, fw::ResetReason
 };
 
 // 0x1029 sub 1 (CiA 301 7.5.2.32): the NMT state a communication error (master heartbeat
@@ -152,6 +158,38 @@ enum QuickStopOption : int16_t {
 };
 
 extern const OdTable kDriveOd;
+
+// The drive's safety objects, in one table: the objects that decide whether a fault is seen
+// (following error window and time, software limits, the master-heartbeat consumer, the
+// heartbeat producer, the command watchdog, the error behaviour) or how hard the bridge
+// drives (PID gains, output limit).  DriveNode refuses an SDO write to any of them with
+// 0x08000022 while the power stage is on (Operation enabled, Quick stop active), and outside
+// it refuses a value outside [min, max] with 0x06090032 (too low) / 0x06090031 (too high).
+// Entries for objects the dictionary lacks are inert (0x1029 when it is not there).
+enum class SafetyRange : uint8_t {
+  kInteger,            // min <= value <= max (signed for I-types)
+  kReal,               // fmin <= value <= fmax, finite
+  kHeartbeatConsumer,  // 0x1016 entry: node id 1..127 in bits 16..23, time min..max ms
+  kTravel,             // 0x607D: within the hardware's travel (DriveHardwareConfig)
+};
+struct SafetyObject {
+  uint16_t index;
+  uint8_t sub;
+  SafetyRange range;
+  int64_t min;
+  int64_t max;
+  float fmin;
+  float fmax;
+  const char* why;  // one line for the document (firmware/canopen/README.md)
+};
+extern const SafetyObject kDriveSafetyObjects[];
+extern const int kDriveSafetyObjectCount;
+// nullptr if (index, sub) is not a safety object.
+const SafetyObject* FindDriveSafetyObject(uint16_t index, uint8_t sub);
+// 0 or the SDO abort code for writing `raw` (the object's wire bits, of type `type`) to `s`;
+// travel_* are the hardware's travel in wire units (kTravel only).
+uint32_t SafetyValueCheck(const SafetyObject& s, OdType type, uint32_t raw, int32_t travel_min,
+                          int32_t travel_max);
 
 // Identity of the drive firmware (0x1018).  Vendor 0: not a CiA-registered vendor id.
 constexpr uint32_t kDriveVendorId = 0x00000000;

@@ -61,6 +61,8 @@ constexpr OdEntry kEntries[] = {
     OdVar(0x1A01, 6, T::kU32, A::kConst, OFF(tpdo2_map[5]), "TPDO2 mapping 6: last result", 0x22110608),
     OdVar(0x1A01, 7, T::kU32, A::kConst, OFF(tpdo2_map[6]), "TPDO2 mapping 7: bad host frames", 0x22110708),
     OdVar(0x1F80, 0, T::kU32, A::kConst, OFF(nmt_startup), "NMT startup", 0x00000001),
+    OdVar(0x2020, 0, T::kU8, A::kRo, OFF(reset_reason), "Reset reason", 0),
+    OdVar(0x2021, 0, T::kU32, A::kRo, OFF(boot_count), "Boot count", 0),
     OdVar(0x2200, 0, T::kU8, A::kConst, OFF(host_count), "Host command: entries", 8),
     OdVar(0x2200, 1, T::kU8, A::kRw, OFF(host_type), "Host command type", 0, kPdo),
     OdVar(0x2200, 2, T::kU8, A::kRw, OFF(host_sequence), "Host command sequence", 0, kPdo),
@@ -84,6 +86,15 @@ constexpr OdEntry kEntries[] = {
     OdVar(0x2211, 5, T::kU8, A::kRo, OFF(status_last_sequence), "Last command sequence", 0, kPdo),
     OdVar(0x2211, 6, T::kU8, A::kRo, OFF(status_last_result), "Last command result", 0, kPdo),
     OdVar(0x2211, 7, T::kU8, A::kRo, OFF(status_bad_frames), "Bad host frames", 0, kPdo),
+    OdVar(0x2230, 0, T::kU8, A::kRo, OFF(emcy_history_count), "EMCY history: entries", 0),
+    OdVar(0x2230, 1, T::kU32, A::kRo, OFF(emcy_history[0]), "EMCY history 1", 0),
+    OdVar(0x2230, 2, T::kU32, A::kRo, OFF(emcy_history[1]), "EMCY history 2", 0),
+    OdVar(0x2230, 3, T::kU32, A::kRo, OFF(emcy_history[2]), "EMCY history 3", 0),
+    OdVar(0x2230, 4, T::kU32, A::kRo, OFF(emcy_history[3]), "EMCY history 4", 0),
+    OdVar(0x2230, 5, T::kU32, A::kRo, OFF(emcy_history[4]), "EMCY history 5", 0),
+    OdVar(0x2230, 6, T::kU32, A::kRo, OFF(emcy_history[5]), "EMCY history 6", 0),
+    OdVar(0x2230, 7, T::kU32, A::kRo, OFF(emcy_history[6]), "EMCY history 7", 0),
+    OdVar(0x2230, 8, T::kU32, A::kRo, OFF(emcy_history[7]), "EMCY history 8", 0),
 };
 #undef OFF
 

@@ -33,7 +33,10 @@
 //  1018   0-4  identity
 //  1400/1600, 1800/1A00, 1801/1A01   the PDOs above (const; TPDO COB-IDs with bit 30 set: no RTR)
 //  1F80   0    NMT startup                       U32   const   0x00000001  (NMT master)
+//  2020   0    reason of the last reset          U8    ro      (fw::ResetReason)
+//  2021   0    boot count                        U32   ro      (boots kept by the retained block)
 //  2200, 2210, 2211                  the PDO-mapped host objects above
+//  2230   0-8  EMCY history                      U32   ro      node<<24 | fault<<16 | code, newest first
 namespace canopen {
 
 struct MasterObjects {
@@ -87,6 +90,12 @@ struct MasterObjects {
   uint8_t status_last_sequence;
   uint8_t status_last_result;
   uint8_t status_bad_frames;
+  // 0x2020 / 0x2021 reset reason (fw::ResetReason) and boots since the retained block was
+  // initialised; 0x2230 the last EMCYs received (kept across master resets)
+  uint8_t reset_reason;
+  uint8_t emcy_history_count;
+  uint32_t boot_count;
+  uint32_t emcy_history[8];  // node << 24 | fw::Fault << 16 | EMCY code, newest first
 };
 
 extern const OdTable kMasterOd;

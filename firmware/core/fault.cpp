@@ -28,6 +28,7 @@ const char* FaultName(Fault f) {
     case Fault::kBootTimeout: return "boot_timeout";
     case Fault::kSdoConfigFailed: return "sdo_config_failed";
     case Fault::kCanTxFull: return "can_tx_full";
+    case Fault::kDriveStateUnexpected: return "drive_state_unexpected";
     case Fault::kTrackingErrorAlpha: return "tracking_error_alpha";
     case Fault::kTrackingErrorBeta: return "tracking_error_beta";
     case Fault::kTrackingErrorRho: return "tracking_error_rho";

@@ -35,6 +35,7 @@ enum class Fault : uint8_t {
   kBootTimeout = 45,           // master: a node did not boot up in time
   kSdoConfigFailed = 46,       // master: SDO configuration of a drive aborted or timed out
   kCanTxFull = 47,
+  kDriveStateUnexpected = 48, // master: in Run a drive left Operation enabled without a fault
   // ERM master
   kTrackingErrorAlpha = 56,
   kTrackingErrorBeta = 57,

@@ -34,6 +34,7 @@ bool JointController::Enable() {
   if (!state_.enabled) {
     PidReset(&state_.pid);
     InterpolatorHold(&state_.interp, state_.position);
+    state_.following_over_ticks = 0;
     state_.enabled = true;
   }
   return true;
@@ -77,9 +78,13 @@ JointOutputs JointController::Step(const JointInputs& in) {
   state_.setpoint_velocity = sp.velocity;
   if (c.max_following_error > 0.0F &&
       std::fabs(sp.position - state_.position) > c.max_following_error) {
-    Trip(Fault::kFollowingError);
-    state_.duty = 0.0F;
-    return SafeOutputs();
+    if (++state_.following_over_ticks > c.following_error_ticks) {
+      Trip(Fault::kFollowingError);
+      state_.duty = 0.0F;
+      return SafeOutputs();
+    }
+  } else {
+    state_.following_over_ticks = 0;
   }
 
   state_.duty = PidStep(c.pid, &state_.pid, sp.position, sp.velocity, state_.position, dt);

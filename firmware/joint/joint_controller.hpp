@@ -18,6 +18,9 @@ struct JointControllerConfig {
   float max_position = 3.0F;       // unit
   float hard_limit_margin = 0.05F; // unit beyond the soft limits at which a *measured* position faults
   float max_following_error = 0.2F;  // unit; 0 disables the check
+  // Consecutive ticks the error may stay beyond max_following_error before it faults
+  // (CiA 402 0x6066 following error time out); 0 = the first tick beyond it.
+  uint32_t following_error_ticks = 0;
   float loop_hz = 10000.0F;
 };
 
@@ -32,6 +35,7 @@ struct JointControllerState {
   float duty = 0.0F;
   uint32_t rejected_setpoints = 0;  // count of refused targets (NaN, inf, out of range)
   uint32_t encoder_jumps = 0;
+  uint32_t following_over_ticks = 0;  // consecutive ticks beyond the following-error window
 };
 
 struct JointInputs {

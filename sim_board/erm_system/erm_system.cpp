@@ -82,16 +82,17 @@ ErmSystem::ErmSystem(const ErmSystemConfig& config, const hal::CycleCounter* cyc
       plant_(config.plant),
       drive_d1_(DriveConfigFor(config, plant_, ErmJoint::kD1), &tx_drive_[0],
                 &plant_.Joint(ErmJoint::kD1).encoder, &plant_.Joint(ErmJoint::kD1).pwm,
-                &plant_.Joint(ErmJoint::kD1).brake),
+                &plant_.Joint(ErmJoint::kD1).brake, estop_.tap(kErmEstopStationDrive[0])),
       drive_t2_(DriveConfigFor(config, plant_, ErmJoint::kTheta2), &tx_drive_[1],
                 &plant_.Joint(ErmJoint::kTheta2).encoder, &plant_.Joint(ErmJoint::kTheta2).pwm,
-                &plant_.Joint(ErmJoint::kTheta2).brake),
+                &plant_.Joint(ErmJoint::kTheta2).brake, estop_.tap(kErmEstopStationDrive[1])),
       drive_t3_(DriveConfigFor(config, plant_, ErmJoint::kTheta3), &tx_drive_[2],
                 &plant_.Joint(ErmJoint::kTheta3).encoder, &plant_.Joint(ErmJoint::kTheta3).pwm,
-                &plant_.Joint(ErmJoint::kTheta3).brake),
+                &plant_.Joint(ErmJoint::kTheta3).brake, estop_.tap(kErmEstopStationDrive[2])),
       drives_{&drive_d1_, &drive_t2_, &drive_t3_},
       wrist_(kErmWristId, &tx_wrist_),
-      master_(MasterConfigFor(config), &tx_master_, &estop_) {
+      master_(MasterConfigFor(config), &tx_master_, estop_.tap(kErmEstopStationMaster)) {
+  master_.AttachRetained(&retained_);
   bus_.Attach(&port_master_);
   for (auto& p : port_drive_) bus_.Attach(&p);
   bus_.Attach(&port_wrist_);
@@ -106,6 +107,11 @@ ErmSystem::ErmSystem(const ErmSystemConfig& config, const hal::CycleCounter* cyc
   for (canopen::DriveNode* d : drives_) d->Boot(now);
   wrist_.Boot(now);
   FlushTransmitQueues();  // the boot-up frames are on the wire before the first step
+}
+
+void ErmSystem::RebootMaster(fw::ResetReason reason) {
+  master_.Boot(clock_.NowMicros(), reason);
+  tx_master_.Flush();
 }
 
 void ErmSystem::FlushTransmitQueues() {

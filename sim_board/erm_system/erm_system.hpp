@@ -26,6 +26,9 @@ constexpr uint32_t kErmSystemTickUs = 100;  // 10 kHz: drives, wrist node, plant
 constexpr uint8_t kErmMasterId = 1;
 constexpr uint8_t kErmDriveIds[3] = {2, 3, 4};  // d1, theta2, theta3
 constexpr uint8_t kErmWristId = 5;
+// Stations of the e-stop chain (SimEstopChain): the master's, then each drive's.
+constexpr int kErmEstopStationMaster = 0;
+constexpr int kErmEstopStationDrive[3] = {1, 2, 3};  // d1, theta2, theta3
 
 // Joint servo gains verified on the plant (tests/sim/erm_plant/test_erm_joint_servo.cpp),
 // in the drive's SI units (d1 in m: 3 duty/mm = 3000 duty/m).
@@ -114,7 +117,14 @@ class ErmSystem {
   const canopen::WristEncoderNode& wrist() const { return wrist_; }
   const InProcessCanBus& bus() const { return bus_; }
   InProcessCanBus& bus() { return bus_; }
-  SimDigitalInput& estop() { return estop_; }
+  // The e-stop chain: station 0 is the master's (its Drive() is the operator's button), 1..3
+  // the drives d1, theta2, theta3 (kErmEstopStation*).  Every one of those nodes reads it.
+  SimEstopChain& estop() { return estop_; }
+  // The master restarts (a watchdog reset, say): a fresh Boot at now with `reason`; what the
+  // master retained (MasterRetained) survives unless reason is kPowerOn.  The drives, the
+  // wrist and the plant run on.
+  void RebootMaster(fw::ResetReason reason);
+  const erm_master::MasterRetained& master_retained() const { return retained_; }
   const ErmHostView& host() const { return host_; }
   const ErmTaskStats& task(ErmTask t) const { return tasks_[t]; }
   // PWM duty the drive last commanded (0 when its bridge is off).
@@ -149,7 +159,8 @@ class ErmSystem {
   TransmitQueuePort<> tx_master_;
   TransmitQueuePort<> tx_drive_[3];
   TransmitQueuePort<> tx_wrist_;
-  SimDigitalInput estop_;
+  SimEstopChain estop_;
+  erm_master::MasterRetained retained_;
   ErmPlant plant_;
   canopen::DriveNode drive_d1_;
   canopen::DriveNode drive_t2_;

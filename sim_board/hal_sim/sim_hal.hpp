@@ -78,6 +78,60 @@ class SimDigitalInput final : public hal::DigitalInput {
   bool value_ = false;
 };
 
+// The e-stop chain of a robot: one normally-closed loop through an e-stop button at every
+// station (IEC 60204-1: the chain is opened, never closed, by a stop request; a cut wire reads
+// as pressed), read by every node at its own input (pull-up, open = true = stop).  Pressing
+// any button opens the loop for every node at once; a broken tap (the wire into one node's
+// input cut) opens it for that node only, the case that leaves the others to the bus.
+class SimEstopChain {
+ public:
+  static constexpr int kMaxStations = 8;
+
+  class Tap final : public hal::DigitalInput {
+   public:
+    bool Read() const override { return chain_->LoopOpen() || cut_; }
+
+   private:
+    friend class SimEstopChain;
+    const SimEstopChain* chain_ = nullptr;
+    bool cut_ = false;
+  };
+
+  SimEstopChain() {
+    for (Tap& t : taps_) t.chain_ = this;
+  }
+  SimEstopChain(const SimEstopChain&) = delete;
+  SimEstopChain& operator=(const SimEstopChain&) = delete;
+
+  // Station i's button (i outside 0..kMaxStations-1 is ignored).
+  void Press(int station, bool pressed) {
+    if (station >= 0 && station < kMaxStations) pressed_[station] = pressed;
+  }
+  // Station i's input wire cut (only that node reads open).
+  void CutTap(int station, bool cut) {
+    if (station >= 0 && station < kMaxStations) taps_[station].cut_ = cut;
+  }
+  // Station 0's button: the one the operator has (drives the whole loop).
+  void Drive(bool pressed) { Press(0, pressed); }
+  void CloseAll() {
+    for (int i = 0; i < kMaxStations; ++i) {
+      pressed_[i] = false;
+      taps_[i].cut_ = false;
+    }
+  }
+  bool LoopOpen() const {
+    for (bool p : pressed_) {
+      if (p) return true;
+    }
+    return false;
+  }
+  const Tap* tap(int station) const { return &taps_[station < 0 || station >= kMaxStations ? 0 : station]; }
+
+ private:
+  bool pressed_[kMaxStations] = {};
+  Tap taps_[kMaxStations];
+};
+
 // A cycle counter driven by the simulation itself, for deterministic task statistics on the
 // host: each Advance() is what the test or runner chooses to charge.
 class SimCycleCounter final : public hal::CycleCounter {

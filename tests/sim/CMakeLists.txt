@@ -1,5 +1,5 @@
 add_subdirectory(joint)
-foreach(module erm erm_plant pa10 giru)
+foreach(module erm erm_plant pa10 giru faults)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

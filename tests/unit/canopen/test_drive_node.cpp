@@ -619,11 +619,11 @@ TEST(DriveNode, HeartbeatObjectsAreLive) {
   r.can.Clear();
   r.Ticks(5000);
   LONGS_EQUAL(0, r.can.SentWithId(0x702).size());
-  // Consumer off: the master's heartbeat stopping is then not a fault.
-  CHECK_TRUE(r.Sdo(SdoDownloadRequest(kId, 0x1016, 1, 0, 4)).kind == SdoReply::kDownloadOk);
-  r.Send(Frame(0x701, {0x05}));
-  r.Ticks(5000);
-  CHECK_FALSE(r.node.faults().Any());
+  // The consumer cannot be turned off (a safety object): refused, still armed at 200 ms.
+  const SdoReply off = r.Sdo(SdoDownloadRequest(kId, 0x1016, 1, 0, 4));
+  CHECK_TRUE(off.kind == SdoReply::kAbort);
+  UNSIGNED_LONGS_EQUAL(0x06090030u, off.value);
+  UNSIGNED_LONGS_EQUAL(0x000100C8u, r.Sdo(SdoUploadRequest(kId, 0x1016, 1)).value);
   // Consumer on another master id with 50 ms.
   CHECK_TRUE(r.Sdo(SdoDownloadRequest(kId, 0x1016, 1, 0x00070032, 4)).kind == SdoReply::kDownloadOk);
   r.Send(Frame(0x707, {0x05}));

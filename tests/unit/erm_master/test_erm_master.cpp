@@ -134,9 +134,10 @@ TEST(ErmMaster, SilentDriveLatchesHeartbeatLossAndHolds) {
   CHECK_TRUE(st.active_faults >= 2);
 }
 
-// E-stop: latched, drives hold under servo, reset refused while pressed, accepted after
-// release; motion works again.
-TEST(ErmMaster, EmergencyStopHoldsAndResetsOnlyWhenReleased) {
+// E-stop on the master's input: latched, every drive powered off at the next SYNC (stop
+// category 0: bridge off, brake on), reset refused while pressed, accepted after release;
+// motion works again.
+TEST(ErmMaster, EmergencyStopCutsEveryBridgeAndResetsOnlyWhenReleased) {
   Rig r;
   CHECK_TRUE(r.RunUntil(MasterState::kRun, 1.0));
   r.Host(HostCommand::Voice(1, erm::VoiceWord::kLeft));
@@ -145,13 +146,19 @@ TEST(ErmMaster, EmergencyStopHoldsAndResetsOnlyWhenReleased) {
   r.Ticks(1);
   CHECK_TRUE(r.master.state() == MasterState::kFault);
   CHECK_TRUE(r.master.faults().Active(fw::Fault::kEmergencyStop));
-  r.Seconds(0.2);  // the joints settle on the frozen targets
+  r.Ticks(21);  // one SYNC period (2 ms) and a tick: the disable-voltage word has been applied
+  for (sim::ErmJoint j : {J::kD1, J::kTheta2, J::kTheta3}) {
+    CHECK_FALSE(r.plant.Joint(j).pwm.Enabled());
+    CHECK_TRUE(r.plant.Joint(j).brake.Get());
+  }
+  CHECK_TRUE(r.d1.drive_state() == S::kSwitchOnDisabled);
+  CHECK_TRUE(r.t2.drive_state() == S::kSwitchOnDisabled);
+  CHECK_TRUE(r.t3.drive_state() == S::kSwitchOnDisabled);
   const double t2_0 = r.Joint(J::kTheta2), t3_0 = r.Joint(J::kTheta3), d1_0 = r.Joint(J::kD1);
-  r.Seconds(1.0);
+  r.Seconds(1.0);  // on the brakes
   DOUBLES_EQUAL(t2_0, r.Joint(J::kTheta2), 2e-4);
   DOUBLES_EQUAL(t3_0, r.Joint(J::kTheta3), 2e-4);
   DOUBLES_EQUAL(d1_0, r.Joint(J::kD1), 0.05);
-  CHECK_TRUE(AllEnabled(r));
 
   r.Host(HostCommand::Simple(2, HostCommandType::kFaultReset));
   r.Seconds(0.1);
@@ -556,7 +563,7 @@ TEST(ErmMaster, MeasuredInsertionBeyondTheLimitLatches) {
 // first fault in telemetry and holds.
 TEST(ErmMaster, TrackingErrorIsSurfacedAndHolds) {
   erm_master::ErmMasterConfig c = erm_test::MasterConfig();
-  c.following_window_theta_urad = 2000000;  // 2 rad: the drive will not trip first
+  c.following_window_theta_urad = 250000;  // 0.25 rad, the widest the drive accepts: it does not trip first
   erm_master::SdoWrite& w = c.drives[1].extra[c.drives[1].extra_count++];
   w.index = 0x2001;  // PWM output limit
   w.sub = 0;
