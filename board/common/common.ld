@@ -45,6 +45,15 @@ SECTIONS
     _ebss = .;
   } > RAM
 
+  /* Not cleared by the start-up code: what a node keeps across a watchdog or software reset
+     (erm_master::MasterRetained, checked by magic and checksum; a power-on starts it afresh). */
+  .noinit (NOLOAD) :
+  {
+    . = ALIGN(4);
+    *(.noinit*)
+    . = ALIGN(4);
+  } > RAM
+
   /* The stack: a fixed reservation at the top of RAM, checked against the -fstack-usage
      worst case by tools/image-report. */
   .stack (NOLOAD) :

@@ -49,6 +49,9 @@ namespace {
 board::GpioInput g_estop(board::GpioPort(board::kEstopPin.port), board::kEstopPin.pin, false, board::GpioPull::kUp);
 board::NodeImage g_image(&g_master.image, board::kErmNodeTickHz);
 erm_master::ErmMasterConfig g_config;
+// Kept across watchdog and software resets (not cleared at start-up): the master's latched
+// faults, boot count and EMCY history.  Boot() starts it afresh after a power-on.
+__attribute__((section(".noinit"))) erm_master::MasterRetained g_retained;
 
 void RecordNode(void* node) {
   const auto* n = static_cast<const erm_master::ErmMasterNode*>(node);
@@ -59,6 +62,7 @@ void RecordNode(void* node) {
 }  // namespace
 
 int main() {
+  const fw::ResetReason reset_reason = board::ReadAndClearResetReason();
   const bool clock_ok = g_image.StartClocks();
   g_estop.Init();
   ConfigureCanPins();
@@ -75,7 +79,8 @@ int main() {
                    &task});
   // Boot runs the controller's workspace sweep (unbounded by the 50 ms watchdog's measure):
   // the watchdog starts after it, just before the tick.
-  g_master.boot_ok = node.Boot(0) ? 1u : 0u;
+  node.AttachRetained(&g_retained);
+  g_master.boot_ok = node.Boot(0, reset_reason) ? 1u : 0u;
   g_image.StartWatchdog();
   g_image.Run(RecordNode, &node);
 }

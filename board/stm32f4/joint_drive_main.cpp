@@ -1,6 +1,7 @@
 // joint_drive_stm32f4: the ERM joint-drive node (canopen::DriveNode, CiA 402 CSP) on the
 // STM32F405 joint-drive board: bxCAN1 at 1 Mbit/s (PB8/PB9), TIM1 H-bridge PWM (PA8/PB13,
-// PA9/PB14, BKIN PB12), TIM3 encoder (PA6/PA7), brake PC0, gate-driver enable PC1.
+// PA9/PB14, BKIN PB12), TIM3 encoder (PA6/PA7), brake PC0, gate-driver enable PC1, the
+// e-stop chain on PC2 (pull-up, high = open: the drive cuts its own bridge in the same tick).
 //
 // Time: SysTick at 10 kHz runs fw::Scheduler::Tick from its interrupt; the one task is
 // canopen::DriveNodeTask (PollCan + Tick, one context as DriveNode requires); CAN frames are
@@ -77,6 +78,7 @@ namespace {
 
 board::GpioOutput g_brake(board::GpioPort(board::kBrakePin.port), board::kBrakePin.pin, false);  // high = released
 board::GpioOutput g_enable(board::GpioPort(board::kEnablePin.port), board::kEnablePin.pin, true);
+board::GpioInput g_estop(board::GpioPort(board::kEstopPin.port), board::kEstopPin.pin, false, board::GpioPull::kUp);
 board::HBridgePwm g_pwm;
 GatedBridge g_bridge(&g_pwm, &g_enable);
 board::TimerEncoder g_encoder;
@@ -90,10 +92,12 @@ void SafeState(void*) {
 }  // namespace
 
 int main() {
+  const fw::ResetReason reset_reason = board::ReadAndClearResetReason();
   // Safe levels before anything else: brake engaged, gate driver disabled.
   const bool clock_ok = g_image.StartClocks();
   g_brake.Init(true);
   g_enable.Init(false);
+  g_estop.Init();
   board::ConfigureJointDriveAfPins();
   g_image.StartWatchdog();
 
@@ -117,9 +121,10 @@ int main() {
     g_image.Hold();
   }
 
-  static canopen::DriveNode node(board::ErmDriveNodeConfig(id), g_image.can(), &g_encoder, &g_bridge, &g_brake);
+  static canopen::DriveNode node(board::ErmDriveNodeConfig(id), g_image.can(), &g_encoder, &g_bridge, &g_brake,
+                                 &g_estop);
   static canopen::DriveNodeTask task{&node, g_image.clock()};
   g_image.AddTask({"drive_step", 1, 0, kStepBudgetCycles, canopen::DriveNodeTask::Run, &task}, SafeState, nullptr);
-  node.Boot(0);
+  node.Boot(0, reset_reason);
   g_image.Run();
 }

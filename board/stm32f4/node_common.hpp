@@ -14,6 +14,7 @@
 #include "board/stm32f4/rm0090.hpp"
 #include "board/stm32f4/systick_tick.hpp"
 #include "firmware/core/fault.hpp"
+#include "firmware/core/reset_reason.hpp"
 #include "firmware/core/scheduler.hpp"
 
 namespace board {
@@ -24,6 +25,19 @@ namespace board {
 constexpr GpioPin kBoardIdPins[2] = {{'B', 0}, {'B', 1}};
 
 // The 2-bit strap value (0..3).  GPIOB's clock must be on (ClockTree::EnablePeripheralClocks).
+// Why the chip reset, from RCC_CSR (RM0090 7.3.21), then the flags cleared (RMVF) so that the
+// next reset reports its own.  A watchdog or software reset also pulses NRST (PINRSTF is set
+// with them) and a power-on sets PORRSTF and PINRSTF: the specific flags are tested first.
+inline fw::ResetReason ReadAndClearResetReason(volatile uint32_t* rcc = Periph(RCC_BASE)) {
+  const uint32_t csr = Reg(rcc, RCC_CSR);
+  Reg(rcc, RCC_CSR) = csr | RCC_CSR_RMVF;
+  if ((csr & (RCC_CSR_IWDGRSTF | RCC_CSR_WWDGRSTF)) != 0) return fw::ResetReason::kWatchdog;
+  if ((csr & (RCC_CSR_PORRSTF | RCC_CSR_BORRSTF)) != 0) return fw::ResetReason::kPowerOn;
+  if ((csr & RCC_CSR_SFTRSTF) != 0) return fw::ResetReason::kSoftware;
+  if ((csr & RCC_CSR_PINRSTF) != 0) return fw::ResetReason::kResetPin;
+  return fw::ResetReason::kUnknown;
+}
+
 inline uint8_t ReadBoardIdStraps() {
   uint8_t v = 0;
   for (uint8_t b = 0; b < 2; ++b) {

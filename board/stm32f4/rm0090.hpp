@@ -102,6 +102,14 @@ constexpr uint32_t RCC_APB2ENR_TIM8EN = 1u << 1;
 constexpr uint32_t RCC_CSR = 0x74u;
 constexpr uint32_t RCC_CSR_LSION = 1u << 0;
 constexpr uint32_t RCC_CSR_LSIRDY = 1u << 1;
+constexpr uint32_t RCC_CSR_RMVF = 1u << 24;      // write 1: clear the reset flags
+constexpr uint32_t RCC_CSR_BORRSTF = 1u << 25;
+constexpr uint32_t RCC_CSR_PINRSTF = 1u << 26;
+constexpr uint32_t RCC_CSR_PORRSTF = 1u << 27;
+constexpr uint32_t RCC_CSR_SFTRSTF = 1u << 28;
+constexpr uint32_t RCC_CSR_IWDGRSTF = 1u << 29;
+constexpr uint32_t RCC_CSR_WWDGRSTF = 1u << 30;
+constexpr uint32_t RCC_CSR_LPWRRSTF = 1u << 31;
 
 // ---- FLASH interface (RM0090 3.9) ----
 constexpr uint32_t FLASH_ACR = 0x00u;

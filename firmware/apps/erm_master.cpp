@@ -263,7 +263,9 @@ void ErmMasterNode::CheckDriveStates() {
     const NodeView& n = nodes_[i];
     if (n.tpdo_count == 0) continue;
     // A drive's own chain input: the whole robot stops, not only that joint.
-    if ((n.statusword & canopen::statusword::kEstopOpen) != 0) Latch(fw::Fault::kEmergencyStop);
+    if ((n.statusword & canopen::statusword::kEstopOpen) != 0 && !faults_.Active(fw::Fault::kEmergencyStop)) {
+      Latch(fw::Fault::kEmergencyStop);
+    }
     if (state_ != MasterState::kRun) continue;
     if (n.drive_state == Cia402State::kFault) {
       Latch(fw::Fault::kDriveFault);

@@ -244,16 +244,16 @@ struct NodeView {
 // checksum match.  Holds the faults latched at the reset (restored latched: a watchdog reset
 // in Fault comes back in Fault), the boot count and the last EMCYs received (0x2230).  A
 // power-on reset, or a block that fails its check, starts it afresh.
-struct MasterRetained {
+struct MasterRetained {  // trivial: no constructor runs at start-up (a .noinit section)
   static constexpr uint32_t kMagic = 0x45524D31u;  // "ERM1"
   static constexpr int kEmcyHistory = 8;
-  uint32_t magic = 0;
-  uint32_t boots = 0;
-  uint32_t active[4] = {0, 0, 0, 0};  // fw::FaultLatch::ActiveMask, 32-bit halves
-  uint32_t first_fault = 0;
-  uint32_t emcy_count = 0;
-  uint32_t emcy[kEmcyHistory] = {};  // node << 24 | fault << 16 | code, newest first
-  uint32_t checksum = 0;
+  uint32_t magic;
+  uint32_t boots;
+  uint32_t active[4];  // fw::FaultLatch::ActiveMask, 32-bit halves
+  uint32_t first_fault;
+  uint32_t emcy_count;
+  uint32_t emcy[kEmcyHistory];  // node << 24 | fault << 16 | code, newest first
+  uint32_t checksum;
 };
 // The check word of a block (over every field but checksum).
 uint32_t MasterRetainedChecksum(const MasterRetained& r);

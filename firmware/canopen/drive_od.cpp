@@ -126,7 +126,7 @@ constexpr SafetyObject Real(uint16_t index, uint8_t sub, float min, float max, c
 const SafetyObject kDriveSafetyObjects[] = {
     SafetyObject{0x1016, 1, SafetyRange::kHeartbeatConsumer, 20, 1000, 0.0F, 0.0F,
                  "master heartbeat consumer: never off, 20..1000 ms"},
-    Int(0x1017, 0, 0, 1000, "heartbeat producer: the master's consumer (250 ms) must see it"),
+    Int(0x1017, 0, 0, 1000, "heartbeat producer: 0..1 s; a silent drive faults the master"),
     Int(0x1029, 1, 0, 2, "error behaviour on a communication error (CiA 301 values)"),
     Real(0x2000, 1, 0.0F, 1.0e4F, "PID kp: no sign inversion, bounded loop gain"),
     Real(0x2000, 2, 0.0F, 1.0e5F, "PID ki"),

@@ -20,6 +20,7 @@ constexpr canopen::OdEntry kWristEntries[] = {
     OdVar(0x1018, 2, OdType::kU32, OdAccess::kRo, OFF(product_code), "Product code", kWristProductCode),
     OdVar(0x1018, 3, OdType::kU32, OdAccess::kRo, OFF(revision), "Revision number", kWristRevision),
     OdVar(0x1018, 4, OdType::kU32, OdAccess::kRo, OFF(serial), "Serial number", 0),
+    OdVar(0x2020, 0, OdType::kU8, OdAccess::kRo, OFF(reset_reason), "Reset reason", 0),
     OdVar(0x2100, 0, OdType::kU8, OdAccess::kConst, offsetof(WristObjects, angles_count), "Wrist angles: entries", 2),
     OdVar(0x2100, 1, OdType::kI32, OdAccess::kRo, offsetof(WristObjects, theta4_urad), "theta4 (urad)", 0),
     OdVar(0x2100, 2, OdType::kI32, OdAccess::kRo, offsetof(WristObjects, theta5_urad), "theta5 (urad)", 0),
@@ -60,7 +61,7 @@ void WristEncoderNode::Send(const hal::CanFrame& f) {
   if (!can_->Send(f)) ++counters_.tx_failed;
 }
 
-void WristEncoderNode::Boot(uint64_t now_us) {
+void WristEncoderNode::Boot(uint64_t now_us, fw::ResetReason reason) {
   const int32_t t4 = od_.theta4_urad;
   const int32_t t5 = od_.theta5_urad;
   canopen::OdApplyDefaults(kWristTable, &od_, node_id_, false);
@@ -68,6 +69,7 @@ void WristEncoderNode::Boot(uint64_t now_us) {
   // The encoders keep reading through a reset.
   od_.theta4_urad = t4;
   od_.theta5_urad = t5;
+  od_.reset_reason = static_cast<uint8_t>(reason);
   Send(canopen::EncodeBootup(node_id_));
   nmt_ = canopen::NmtState::kPreOperational;
   hb_.Restart(now_us, od_.hb_producer_ms);
@@ -105,7 +107,8 @@ void WristEncoderNode::HandleFrame(const hal::CanFrame& f, uint64_t now_us) {
     }
     if (req.command == canopen::NmtCommand::kResetNode ||
         req.command == canopen::NmtCommand::kResetCommunication) {
-      Boot(now_us);
+      Boot(now_us, req.command == canopen::NmtCommand::kResetNode ? fw::ResetReason::kNmtResetNode
+                                                                  : fw::ResetReason::kNmtResetCommunication);
     } else {
       nmt_ = canopen::NmtNext(nmt_, req.command);
     }

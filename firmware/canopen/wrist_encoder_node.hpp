@@ -5,6 +5,7 @@
 #include "firmware/canopen/nmt.hpp"
 #include "firmware/canopen/od.hpp"
 #include "firmware/canopen/sdo_server.hpp"
+#include "firmware/core/reset_reason.hpp"
 #include "hal/can_port.hpp"
 
 // The ERM's passive-wrist encoder node (default node id 5): reads theta4 and theta5 and
@@ -26,6 +27,7 @@
 //     1018/1-4 identity U32 ro (vendor 0, product 0x405, revision 1.0, serial = node id)
 //     2100/1 theta4 INTEGER32 ro micro-radians, 2100/2 theta5 INTEGER32 ro
 //     2101/0 TPDOs sent U32 ro
+//     2020/0 reason of the last reset U8 ro (fw::ResetReason, as on every ERM node)
 // Bad frames (wrong DLC, NMT for another node, unknown COB-IDs) are counted, never acted on.
 namespace canopen {
 
@@ -42,6 +44,7 @@ struct WristObjects {
   int32_t theta4_urad;
   int32_t theta5_urad;
   uint32_t tpdos_sent;
+  uint8_t reset_reason;
 };
 
 struct WristCounters {
@@ -67,8 +70,8 @@ class WristEncoderNode {
 
   WristEncoderNode(uint8_t node_id, hal::CanPort* can);
 
-  // Power-on / reset: objects to defaults, boot-up frame, NMT pre-operational.
-  void Boot(uint64_t now_us);
+  // Power-on / reset: objects to defaults, boot-up frame, NMT pre-operational; `reason` in 0x2020.
+  void Boot(uint64_t now_us, fw::ResetReason reason = fw::ResetReason::kPowerOn);
   // Latest encoder angles (rad), sampled into the next TPDO.
   void SetAngles(float theta4_rad, float theta5_rad);
   // Receives up to kMaxFramesPerPoll frames, answers, sends heartbeat when due.

@@ -160,7 +160,7 @@ class ErmSystem {
   TransmitQueuePort<> tx_drive_[3];
   TransmitQueuePort<> tx_wrist_;
   SimEstopChain estop_;
-  erm_master::MasterRetained retained_;
+  erm_master::MasterRetained retained_{};  // cleared: as after a power-on
   ErmPlant plant_;
   canopen::DriveNode drive_d1_;
   canopen::DriveNode drive_t2_;

@@ -33,7 +33,7 @@ DriveNodeConfig Config() {
 
 // A drive node on simulated hardware, with the test playing the master on a fake port.
 struct Rig {
-  Rig() : hw(Motor()), node(Config(), &can, &hw.encoder, &hw.pwm, &hw.brake) {
+  Rig() : hw(Motor()), node(Config(), &can, &hw.encoder, &hw.pwm, &hw.brake, &estop) {
     node.Boot(now);
     Ticks(1);
   }
@@ -101,6 +101,7 @@ struct Rig {
   uint64_t last_sync_us = 0;
   FakeCanPort can;
   sim::SimJointHardware hw;
+  sim::SimDigitalInput estop;  // the e-stop chain at this drive (true = open)
   DriveNode node;
 };
 }  // namespace
@@ -772,4 +773,102 @@ TEST(DriveNode, InterpolationTimePeriodSetsThePeriod) {
   LONGS_EQUAL(0x06090030, r.Sdo(SdoDownloadRequest(kId, 0x60C2, 2, static_cast<uint8_t>(-2), 1)).value);
   CHECK_TRUE(r.Sdo(SdoDownloadRequest(kId, 0x60C2, 1, 0, 1)).kind == SdoReply::kDownloadOk);
   LONGS_EQUAL(0, r.node.SyncPeriodUs());  // unset again: measured (no SYNC yet)
+
+// The e-stop chain opens mid-move: in that very Tick the bridge is off and the brake on, the
+// drive in Fault with kEmergencyStop, its EMCY out, statusword bit 14 set; the fault reset is
+// refused while the chain is open (RPDO and SDO alike) and accepted after it closes.
+TEST(DriveNode, EstopCutsTheBridgeInTheSameTickAndBlocksTheReset) {
+  Rig r;
+  r.Enable();
+  for (int k = 1; k <= 20; ++k) r.Cycle(0x0F, r.Actual() + 2000 * k);  // moving
+  CHECK_TRUE(r.hw.pwm.Enabled());
+  r.can.Clear();
+  r.estop.Drive(true);
+  r.Ticks(1);
+  CHECK_TRUE(r.Safe());
+  CHECK_TRUE(r.node.drive_state() == S::kFault);
+  CHECK_TRUE(r.node.faults().Active(fw::Fault::kEmergencyStop));
+  bool emcy = false;
+  for (const Emcy& e : r.Emcys()) emcy = emcy || e.fault_number == static_cast<uint8_t>(fw::Fault::kEmergencyStop);
+  CHECK_TRUE(emcy);
+  CHECK_TRUE((r.node.Statusword() & statusword::kEstopOpen) != 0);
+  // Reset refused while open.
+  r.Cycle(0x00, r.Actual());
+  r.Cycle(0x80, r.Actual());
+  CHECK_TRUE(r.node.drive_state() == S::kFault);
+  const SdoReply a = r.Sdo(SdoDownloadRequest(kId, 0x6040, 0, 0x00, 2));
+  CHECK_TRUE(a.kind == SdoReply::kDownloadOk);
+  const SdoReply b = r.Sdo(SdoDownloadRequest(kId, 0x6040, 0, 0x80, 2));
+  CHECK_TRUE(b.kind == SdoReply::kAbort);
+  UNSIGNED_LONGS_EQUAL(0x08000022u, b.value);
+  CHECK_TRUE(r.node.drive_state() == S::kFault);
+  CHECK_TRUE(r.Safe());
+  // Closed: still latched until the edge; then Switch on disabled.
+  r.estop.Drive(false);
+  r.Ticks(10);
+  CHECK_TRUE(r.node.drive_state() == S::kFault);
+  CHECK_TRUE((r.node.Statusword() & statusword::kEstopOpen) == 0);
+  r.Cycle(0x00, r.Actual());
+  r.Cycle(0x80, r.Actual());
+  CHECK_TRUE(r.node.drive_state() == S::kSwitchOnDisabled);
+  CHECK_FALSE(r.node.faults().Any());
+}
+
+// Open while the power stage is off: the drive still goes to Fault (and stays safe).
+TEST(DriveNode, EstopFaultsTheDriveInAnyState) {
+  Rig r;
+  CHECK_TRUE(r.node.drive_state() == S::kSwitchOnDisabled);
+  r.estop.Drive(true);
+  r.Ticks(1);
+  CHECK_TRUE(r.node.drive_state() == S::kFault);
+  CHECK_TRUE(r.Safe());
+  LONGS_EQUAL(1, r.node.faults().Count(fw::Fault::kEmergencyStop));
+  r.Ticks(100);  // raised once per opening, not once per tick
+  LONGS_EQUAL(1, r.node.faults().Count(fw::Fault::kEmergencyStop));
+}
+
+// 0x2020: the reason of the last reset, read-only.
+TEST(DriveNode, ResetReasonObject) {
+  Rig r;
+  LONGS_EQUAL(static_cast<int>(fw::ResetReason::kPowerOn), static_cast<int>(r.Sdo(SdoUploadRequest(kId, 0x2020, 0)).value));
+  r.Nmt(NmtCommand::kResetNode);
+  LONGS_EQUAL(static_cast<int>(fw::ResetReason::kNmtResetNode), static_cast<int>(r.Sdo(SdoUploadRequest(kId, 0x2020, 0)).value));
+  r.Nmt(NmtCommand::kResetCommunication);
+  LONGS_EQUAL(static_cast<int>(fw::ResetReason::kNmtResetCommunication),
+              static_cast<int>(r.Sdo(SdoUploadRequest(kId, 0x2020, 0)).value));
+  r.node.Boot(r.now, fw::ResetReason::kWatchdog);
+  LONGS_EQUAL(static_cast<int>(fw::ResetReason::kWatchdog), static_cast<int>(r.Sdo(SdoUploadRequest(kId, 0x2020, 0)).value));
+  const SdoReply w = r.Sdo(SdoDownloadRequest(kId, 0x2020, 0, 1, 1));
+  CHECK_TRUE(w.kind == SdoReply::kAbort);
+  UNSIGNED_LONGS_EQUAL(0x06010002u, w.value);
+}
+
+// Safety objects: locked in Quick stop active too; the lock lifts once the power stage is off.
+TEST(DriveNode, SafetyObjectsLockedInQuickStopAndFreeWhenDisabled) {
+  Rig r;
+  r.Enable();
+  r.Cycle(0x02, r.Actual());  // quick stop
+  CHECK_TRUE(r.node.drive_state() == S::kQuickStopActive);
+  const SdoReply q = r.Sdo(SdoDownloadRequest(kId, 0x6065, 0, 1000, 4));
+  CHECK_TRUE(q.kind == SdoReply::kAbort);
+  UNSIGNED_LONGS_EQUAL(0x08000022u, q.value);
+  r.Cycle(0x00, r.Actual());  // disable voltage
+  CHECK_TRUE(r.node.drive_state() == S::kSwitchOnDisabled);
+  CHECK_TRUE(r.Sdo(SdoDownloadRequest(kId, 0x6065, 0, 1000, 4)).kind == SdoReply::kDownloadOk);
+  const SdoReply hi = r.Sdo(SdoDownloadRequest(kId, 0x6065, 0, 100000000, 4));  // the 100 rad of the campaign
+  CHECK_TRUE(hi.kind == SdoReply::kAbort);
+  UNSIGNED_LONGS_EQUAL(0x06090031u, hi.value);
+  const SdoReply lo = r.Sdo(SdoDownloadRequest(kId, 0x6065, 0, 99, 4));
+  UNSIGNED_LONGS_EQUAL(0x06090032u, lo.value);
+  LONGS_EQUAL(1000, r.Sdo(SdoUploadRequest(kId, 0x6065, 0)).value);
+  // Every safety object that exists in the dictionary is writable (rw or wo).
+  for (int k = 0; k < kDriveSafetyObjectCount; ++k) {
+    const OdLookup f = OdFind(kDriveOd, kDriveSafetyObjects[k].index, kDriveSafetyObjects[k].sub);
+    if (f.entry != nullptr) CHECK_TRUE(OdWritable(f.entry->access));
+    if (k > 0) {
+      const SafetyObject& p = kDriveSafetyObjects[k - 1];
+      const SafetyObject& c = kDriveSafetyObjects[k];
+      CHECK_TRUE(p.index < c.index || (p.index == c.index && p.sub < c.sub));  // one entry each
+    }
+  }
 }

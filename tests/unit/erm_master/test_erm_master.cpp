@@ -622,3 +622,62 @@ TEST(ErmMaster, StaleWristDataLatches) {
   CHECK_FALSE(r.master.faults().Active(fw::Fault::kDriveHeartbeatLost));
   CHECK_TRUE(r.master.state() == MasterState::kFault);
 }
+
+// The retained block: a watchdog reset restores the latch (and counts the boot), a power-on
+// or a block that fails its checksum starts afresh.
+TEST(ErmMaster, RetainedLatchSurvivesAWatchdogResetOnly) {
+  Rig r;
+  erm_master::MasterRetained kept{};
+  r.master.AttachRetained(&kept);
+  r.master.Boot(r.now, fw::ResetReason::kPowerOn);
+  LONGS_EQUAL(1, kept.boots);
+  CHECK_TRUE(r.RunUntil(MasterState::kRun, 1.0));
+  r.estop.Drive(true);
+  r.Ticks(1);
+  r.estop.Drive(false);
+  CHECK_TRUE(r.master.faults().Active(fw::Fault::kEmergencyStop));
+  UNSIGNED_LONGS_EQUAL(1u << static_cast<int>(fw::Fault::kEmergencyStop), kept.active[0]);
+  UNSIGNED_LONGS_EQUAL(erm_master::MasterRetainedChecksum(kept), kept.checksum);
+
+  r.master.Boot(r.now, fw::ResetReason::kWatchdog);
+  LONGS_EQUAL(2, kept.boots);
+  CHECK_TRUE(r.master.faults().Active(fw::Fault::kEmergencyStop));
+  LONGS_EQUAL(static_cast<int>(fw::Fault::kEmergencyStop), static_cast<int>(r.master.faults().First()));
+  r.Ticks(1);
+  CHECK_TRUE(r.master.state() == MasterState::kFault);
+
+  kept.emcy[3] ^= 1u;  // a bit flipped by the reset
+  r.master.Boot(r.now, fw::ResetReason::kWatchdog);
+  LONGS_EQUAL(1, kept.boots);
+  CHECK_FALSE(r.master.faults().Any());
+
+  r.master.Boot(r.now, fw::ResetReason::kPowerOn);
+  LONGS_EQUAL(1, kept.boots);
+}
+
+// The master's 0x2020 / 0x2021 over SDO, and 0x2230 filled by the EMCYs it receives.
+TEST(ErmMaster, ResetReasonAndEmcyHistoryReadBySdo) {
+  Rig r;
+  r.master.Boot(r.now, fw::ResetReason::kSoftware);
+  CHECK_TRUE(r.RunUntil(MasterState::kRun, 1.0));
+  r.plant.Joint(J::kTheta2).encoder.InjectSignalFault(true);
+  r.Ticks(20);
+  r.plant.Joint(J::kTheta2).encoder.InjectSignalFault(false);
+  auto read = [&](uint16_t index, uint8_t sub) {
+    r.host_rx.clear();
+    r.HostRaw(canopen::SdoUploadRequest(1, index, sub));
+    r.Ticks(3);
+    for (const hal::CanFrame& f : r.host_rx) {
+      const canopen::SdoReply rep = canopen::ParseSdoReply(f, 1);
+      if (rep.kind == canopen::SdoReply::kUploadOk) return rep.value;
+    }
+    FAIL("no SDO reply");
+    return 0u;
+  };
+  LONGS_EQUAL(static_cast<int>(fw::ResetReason::kSoftware), static_cast<int>(read(0x2020, 0)));
+  CHECK_TRUE(read(0x2230, 0) >= 1);
+  const uint32_t e = read(0x2230, 1);
+  LONGS_EQUAL(3, static_cast<int>(e >> 24));  // node 3: theta2
+  LONGS_EQUAL(static_cast<int>(fw::Fault::kEncoderSignal), static_cast<int>((e >> 16) & 0xFFu));
+  LONGS_EQUAL(0x7305, static_cast<int>(e & 0xFFFFu));
+}

@@ -99,6 +99,26 @@ TEST(JointControllerSafety, FollowingErrorTrips) {
   CHECK_FALSE(hw.pwm.Enabled());
 }
 
+// CiA 402 0x6066: beyond the window for following_error_ticks ticks is tolerated, one more
+// trips; coming back inside the window restarts the count.
+TEST(JointControllerSafety, FollowingErrorTimeOutCountsConsecutiveTicks) {
+  cfg.max_following_error = 0.01F;
+  cfg.following_error_ticks = 50;
+  ctl.SetTarget(1.0F, 1e-3F);
+  int beyond = 0;
+  int ticks = 0;
+  while (!faults.Any() && ticks < 2000) {
+    loop.Tick();
+    hw.motor.Step(hw.pwm.duty(), hw.pwm.Enabled(), true, 1e-4);  // seized: cannot follow
+    hw.encoder.Latch();
+    ++ticks;
+    if (std::fabs(ctl.state().setpoint - ctl.state().position) > cfg.max_following_error || faults.Any()) ++beyond;
+  }
+  CHECK_TRUE(faults.Active(fw::Fault::kFollowingError));
+  LONGS_EQUAL(51, beyond);  // 50 tolerated, the 51st trips
+  CHECK_FALSE(hw.pwm.Enabled());
+}
+
 TEST(JointControllerSafety, EnableStartsFromMeasuredPositionWithoutJump) {
   ctl.Disable();
   for (int i = 0; i < 10; ++i) Step();
