@@ -33,6 +33,10 @@ inline canopen::DriveNodeConfig ErmDriveNodeConfig(uint8_t id) {
     c.hw.hard_limit_margin = 0.05F;
     c.hw.d_cutoff_hz = 100.0F;
   }
+  // 0x607D writes stay inside the joint range the master configures (plus the margin).
+  erm_master::DriveJointRange(erm::ErmRobot{}, id - 2, &c.hw.travel_min, &c.hw.travel_max);
+  c.hw.travel_min -= c.hw.hard_limit_margin;
+  c.hw.travel_max += c.hw.hard_limit_margin;
   return c;
 }
 

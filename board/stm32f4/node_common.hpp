@@ -28,7 +28,8 @@ constexpr GpioPin kBoardIdPins[2] = {{'B', 0}, {'B', 1}};
 // Why the chip reset, from RCC_CSR (RM0090 7.3.21), then the flags cleared (RMVF) so that the
 // next reset reports its own.  A watchdog or software reset also pulses NRST (PINRSTF is set
 // with them) and a power-on sets PORRSTF and PINRSTF: the specific flags are tested first.
-inline fw::ResetReason ReadAndClearResetReason(volatile uint32_t* rcc = Periph(RCC_BASE)) {
+inline fw::ResetReason ReadAndClearResetReason(volatile uint32_t* rcc = rm0090::Periph(rm0090::RCC_BASE)) {
+  using namespace rm0090;
   const uint32_t csr = Reg(rcc, RCC_CSR);
   Reg(rcc, RCC_CSR) = csr | RCC_CSR_RMVF;
   if ((csr & (RCC_CSR_IWDGRSTF | RCC_CSR_WWDGRSTF)) != 0) return fw::ResetReason::kWatchdog;

@@ -229,6 +229,7 @@ void ErmMasterNode::Send(const hal::CanFrame& f) {
 void ErmMasterNode::Latch(fw::Fault f) { faults_.Raise(f); }
 
 void ErmMasterNode::SaveRetained() {
+  retained_dirty_ = false;
   saved_mask_[0] = faults_.ActiveMask(0);
   saved_mask_[1] = faults_.ActiveMask(1);
   if (retained_ == nullptr) return;
@@ -247,7 +248,7 @@ void ErmMasterNode::RecordEmcy(uint8_t node, const canopen::Emcy& e) {
   for (int i = MasterRetained::kEmcyHistory - 1; i > 0; --i) od_.emcy_history[i] = od_.emcy_history[i - 1];
   od_.emcy_history[0] = (uint32_t{node} << 24) | (uint32_t{e.fault_number} << 16) | e.code;
   if (od_.emcy_history_count < MasterRetained::kEmcyHistory) ++od_.emcy_history_count;
-  SaveRetained();
+  retained_dirty_ = true;  // saved once at the end of this step's Tick, however many arrived
 }
 
 bool ErmMasterNode::EstopOpen() const {
@@ -483,24 +484,11 @@ int ErmMasterNode::ConfigWrites(int node, SdoWrite* out) const {
   };
   add(0x1017, 0, 2, config_.node_heartbeat_ms);
   if (node >= kDriveCount) return n;  // the wrist: heartbeat only
-  const erm::ErmRobot& r = config_.controller.robot;
-  int32_t lo = 0, hi = 0;
-  uint32_t window = config_.following_window_theta_urad;
-  switch (node) {
-    case kDriveD1:  // wire um; the robot description is in mm
-      lo = canopen::ToWirePosition(r.d1_min_mm * 1.0e-3F);
-      hi = canopen::ToWirePosition(r.d1_max_mm * 1.0e-3F);
-      window = config_.following_window_d1_um;
-      break;
-    case kDriveTheta2:
-      lo = canopen::ToWirePosition(r.theta2_min_rad);
-      hi = canopen::ToWirePosition(r.theta2_max_rad);
-      break;
-    default:  // theta3: either elbow; the controller keeps |theta3| >= its minimum
-      lo = canopen::ToWirePosition(-r.theta3_abs_max_rad);
-      hi = canopen::ToWirePosition(r.theta3_abs_max_rad);
-      break;
-  }
+  float lo_unit = 0.0F, hi_unit = 0.0F;
+  DriveJointRange(config_.controller.robot, node, &lo_unit, &hi_unit);
+  const int32_t lo = canopen::ToWirePosition(lo_unit);  // wire um for d1, urad
+  const int32_t hi = canopen::ToWirePosition(hi_unit);
+  const uint32_t window = node == kDriveD1 ? config_.following_window_d1_um : config_.following_window_theta_urad;
   add(0x1016, 1, 4, (uint32_t{config_.node_id} << 16) | config_.drive_master_timeout_ms);
   add(0x1006, 0, 4, config_.sync_period_us);
   add(0x6060, 0, 1, static_cast<uint32_t>(canopen::kModeCyclicSyncPosition));
@@ -617,7 +605,9 @@ void ErmMasterNode::Tick(uint64_t now_us) {
     Send(sync);
     ++counters_.syncs_sent;
   }
-  if (faults_.ActiveMask(0) != saved_mask_[0] || faults_.ActiveMask(1) != saved_mask_[1]) SaveRetained();
+  if (retained_dirty_ || faults_.ActiveMask(0) != saved_mask_[0] || faults_.ActiveMask(1) != saved_mask_[1]) {
+    SaveRetained();
+  }
 }
 
 void ErmMasterNode::FreezeHold() {

@@ -170,6 +170,26 @@ inline bool AddDriveGains(DriveSetup* d, float kp, float ki, float kd, float kff
   return true;
 }
 
+// Drive i's joint range in the drive's own unit (m for d1, rad for theta2/theta3), from the
+// robot description: what the master writes to the drive's 0x607D, and, widened by the
+// drive's hard-limit margin, the travel the drive accepts for 0x607D (DriveHardwareConfig).
+inline void DriveJointRange(const erm::ErmRobot& r, int i, float* lo, float* hi) {
+  switch (i) {
+    case kDriveD1:  // the robot description is in mm
+      *lo = r.d1_min_mm * 1.0e-3F;
+      *hi = r.d1_max_mm * 1.0e-3F;
+      break;
+    case kDriveTheta2:
+      *lo = r.theta2_min_rad;
+      *hi = r.theta2_max_rad;
+      break;
+    default:  // theta3: either elbow; the controller keeps |theta3| >= its minimum
+      *lo = -r.theta3_abs_max_rad;
+      *hi = r.theta3_abs_max_rad;
+      break;
+  }
+}
+
 struct ErmMasterConfig {
   uint8_t node_id = kDefaultMasterId;
   DriveSetup drives[kDriveCount] = {{2, {}, 0}, {3, {}, 0}, {4, {}, 0}};  // d1, theta2, theta3
@@ -395,7 +415,8 @@ class ErmMasterNode : private canopen::OdHooks {
   // A host fault reset allows one fault-reset edge per drive (cleared once it left Fault).
   bool reset_allowed_[kDriveCount] = {false, false, false};
   MasterRetained* retained_ = nullptr;
-  uint64_t saved_mask_[2] = {0, 0};
+  uint64_t saved_mask_[2] = {0, 0};  // the latch as last saved to retained_
+  bool retained_dirty_ = false;      // EMCY history changed since the last save
 };
 
 // Scheduler glue (as canopen::DriveNodeTask): a fw::TaskSpec whose context is an ErmMasterTask

@@ -60,6 +60,9 @@ canopen::DriveNodeConfig ErmSystem::DriveConfigFor(const ErmSystemConfig& c, con
     d.hw.hard_limit_margin = 0.05F;
     d.hw.d_cutoff_hz = c.theta_d_cutoff_hz;
   }
+  erm_master::DriveJointRange(c.master.controller.robot, i, &d.hw.travel_min, &d.hw.travel_max);
+  d.hw.travel_min -= d.hw.hard_limit_margin;
+  d.hw.travel_max += d.hw.hard_limit_margin;
   return d;
 }
 

@@ -24,6 +24,8 @@ TEST(ErmNodeConfig, DriveHardwareMatchesTheSimulatedDrives) {
     CHECK_TRUE(s.hw.hard_limit_margin == b.hw.hard_limit_margin);
     CHECK_TRUE(s.hw.d_cutoff_hz == b.hw.d_cutoff_hz);
     CHECK_TRUE(s.hw.integral_limit == b.hw.integral_limit);
+    CHECK_TRUE(s.hw.travel_min == b.hw.travel_min);
+    CHECK_TRUE(s.hw.travel_max == b.hw.travel_max);
     // The simulation's offset places the plant's start pose; the image has no homing (0).
     LONGS_EQUAL(0, b.hw.encoder.offset_counts);
   }
