@@ -346,7 +346,8 @@ void DriveNode::FaultReaction() {
 void DriveNode::Tick(uint64_t now_us) {
   now_us_ = now_us;
   // E-stop first: an open chain cuts the bridge in this tick whatever the state (category 0).
-  if (EstopOpen() && !faults_.Active(fw::Fault::kEmergencyStop)) faults_.Raise(fw::Fault::kEmergencyStop);
+  estop_open_ = estop_ != nullptr && estop_->Read();
+  if (estop_open_ && !faults_.Active(fw::Fault::kEmergencyStop)) faults_.Raise(fw::Fault::kEmergencyStop);
   if (faults_.Active(fw::Fault::kEmergencyStop) && state_ != Cia402State::kFault) FaultReaction();
   loop_.Tick();
   if (PowerStageOn() && !faults_.Active(fw::Fault::kCommandTimeout) &&

@@ -148,7 +148,9 @@ class DriveNode : private OdHooks {
   void OnRpdo(const hal::CanFrame& f, uint64_t now_us);
   // Returns false if the controlword was refused (counted).
   bool ApplyControlword(uint16_t cw, uint64_t now_us);
-  bool EstopOpen() const { return estop_ != nullptr && estop_->Read(); }
+  // The chain as read at the start of the latest Tick (once per tick: the statusword and the
+  // fault-reset check use this reading, at most one tick old).
+  bool EstopOpen() const { return estop_open_; }
   bool PowerStageOn() const {
     return state_ == Cia402State::kOperationEnabled || state_ == Cia402State::kQuickStopActive;
   }
@@ -171,6 +173,7 @@ class DriveNode : private OdHooks {
   DriveNodeConfig config_;
   hal::CanPort* can_;
   const hal::DigitalInput* estop_;
+  bool estop_open_ = false;
   fw::FaultLatch faults_;
   fw::JointControllerConfig jcfg_;
   fw::JointController joint_;
