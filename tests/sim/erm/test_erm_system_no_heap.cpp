@@ -42,6 +42,8 @@ TEST(ErmSystemNoHeap, ScenarioWithEveryCommandKind) {
   sys->estop().Drive(true);
   sys->RunUntil(11500000);
   sys->estop().Drive(false);
+  // The drives report the closed chain in their next TPDO: until then a reset is refused.
+  sys->RunUntil(11520000);
   sys->SendHost(HostCommand::Simple(sys->NextSeq(), HostCommandType::kFaultReset));
   sys->RunUntil(13000000);
   alloc_counter::Disarm();
