@@ -143,6 +143,30 @@ void ErmMasterNode::MirrorTelemetry(const TelemetryPose& p, const TelemetryStatu
   od_.error_register = faults_.Any() ? canopen::error_register::kGeneric : 0;
 }
 
+void ErmMasterNode::RestoreRetained(fw::ResetReason reason) {
+  MasterRetained& r = *retained_;
+  const bool valid = reason != fw::ResetReason::kPowerOn && r.magic == MasterRetained::kMagic &&
+                     r.checksum == MasterRetainedChecksum(r);
+  if (!valid) {
+    r = MasterRetained{};
+    r.magic = MasterRetained::kMagic;
+  }
+  ++r.boots;
+  // Faults latched before the reset stay latched: only a host fault reset clears them.
+  const auto first = static_cast<fw::Fault>(r.first_fault);
+  if (first != fw::Fault::kNone) faults_.Raise(first);
+  for (int w = 0; w < 4; ++w) {
+    for (uint32_t bits = r.active[w]; bits != 0; bits &= bits - 1) {
+      const auto f = static_cast<fw::Fault>(w * 32 + __builtin_ctz(bits));
+      if (!faults_.Active(f)) faults_.Raise(f);
+    }
+  }
+  od_.boot_count = r.boots;
+  od_.emcy_history_count = static_cast<uint8_t>(r.emcy_count);
+  for (int i = 0; i < MasterRetained::kEmcyHistory; ++i) od_.emcy_history[i] = r.emcy[i];
+  SaveRetained();
+}
+
 bool ErmMasterNode::Boot(uint64_t now_us, fw::ResetReason reason) {
   now_us_ = now_us;
   faults_ = fw::FaultLatch{};
@@ -150,29 +174,7 @@ bool ErmMasterNode::Boot(uint64_t now_us, fw::ResetReason reason) {
   canopen::OdApplyDefaults(canopen::kMasterOd, &od_, config_.node_id, false);
   od_.reset_reason = static_cast<uint8_t>(reason);
   for (int i = 0; i < kDriveCount; ++i) hold_valid_[i] = reset_allowed_[i] = false;
-  if (retained_ != nullptr) {
-    MasterRetained& r = *retained_;
-    const bool valid = reason != fw::ResetReason::kPowerOn && r.magic == MasterRetained::kMagic &&
-                       r.checksum == MasterRetainedChecksum(r);
-    if (!valid) {
-      r = MasterRetained{};
-      r.magic = MasterRetained::kMagic;
-    }
-    ++r.boots;
-    // Faults latched before the reset stay latched: only a host fault reset clears them.
-    const auto first = static_cast<fw::Fault>(r.first_fault);
-    if (first != fw::Fault::kNone) faults_.Raise(first);
-    for (int w = 0; w < 4; ++w) {
-      for (uint32_t bits = r.active[w]; bits != 0; bits &= bits - 1) {
-        const auto f = static_cast<fw::Fault>(w * 32 + __builtin_ctz(bits));
-        if (!faults_.Active(f)) faults_.Raise(f);
-      }
-    }
-    od_.boot_count = r.boots;
-    od_.emcy_history_count = static_cast<uint8_t>(r.emcy_count);
-    for (int i = 0; i < MasterRetained::kEmcyHistory; ++i) od_.emcy_history[i] = r.emcy[i];
-    SaveRetained();
-  }
+  if (retained_ != nullptr) RestoreRetained(reason);
   od_.cycle_period_us = config_.sync_period_us;
   od_.hb_producer_ms = config_.heartbeat_ms;
   od_.tpdo1_type = od_.tpdo2_type = config_.telemetry_divider;  // every n-th SYNC

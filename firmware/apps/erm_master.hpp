@@ -374,6 +374,8 @@ class ErmMasterNode : private canopen::OdHooks {
   bool EstopOpen() const;
   void CheckDriveStates();
   void SaveRetained();
+  // Boot's use of the retained block: validate (or start afresh), count the boot, restore.
+  void RestoreRetained(fw::ResetReason reason);
   void RecordEmcy(uint8_t node, const canopen::Emcy& e);
 
   ErmMasterConfig config_;
