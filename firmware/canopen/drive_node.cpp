@@ -490,6 +490,10 @@ uint32_t DriveNode::BeforeWrite(const OdEntry& e, uint32_t raw) {
   }
   switch (e.index) {
     case 0x6040:
+      // Operational with the power stage on, the controlword belongs to RPDO1 (the master): a
+      // second writer by SDO could take the drive out of Operation enabled between two TPDOs
+      // and the master's next 0x0F would re-enable it unseen (transitions 3 + 4).
+      if (nmt_ == NmtState::kOperational && PowerStageOn()) return sdo_abort::kDeviceState;
       return ApplyControlword(static_cast<uint16_t>(raw), now_us_) ? 0 : sdo_abort::kDeviceState;
     case 0x6060: {
       const auto mode = static_cast<int8_t>(static_cast<uint8_t>(raw));

@@ -86,7 +86,8 @@ struct DriveNodeConfig {
 // reset node; the fault reset is refused (counted, SDO abort 0x08000022) while the e-stop chain
 // is open.
 // Safety objects (kDriveSafetyObjects, drive_od.hpp): SDO writes refused with 0x08000022 while
-// the power stage is on, range-checked outside it.  Non-latching reports: RPDO shorter than its 6 mapped bytes -> EMCY 0x8210
+// the power stage is on, range-checked outside it; so is an SDO write of the controlword while
+// NMT operational with the power stage on (RPDO1 owns it then).  Non-latching reports: RPDO shorter than its 6 mapped bytes -> EMCY 0x8210
 // (fault byte 42; longer ones are used, padding ignored), SYNC
 // with DLC > 1 -> EMCY 0x8240; the frame is dropped and counted, nothing else changes.
 //

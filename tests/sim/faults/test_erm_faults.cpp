@@ -262,20 +262,39 @@ TEST(ErmFaults, EstopAtEveryNodeCutsEveryBridge) {
   }
 }
 
-// One rogue controlword 0x0006 (Shutdown) to drive 3 by SDO, at every tick of a SYNC period:
-// the master latches kDriveStateUnexpected within 2 SYNC periods, and the other drives hold
-// (still enabled, joints still).
-TEST(ErmFaults, RogueShutdownIsAMasterFaultWithinTwoSyncPeriods) {
+// A rogue controlword 0x0006 (Shutdown) to drive 3 by SDO while it runs is refused
+// (0x08000022: RPDO1 owns the controlword); and a drive whose TPDO shows a state the master
+// did not command (Ready to switch on, as a rogue RPDO winning a SYNC would leave it; the
+// frame forged here, at five points of a move) latches kDriveStateUnexpected within 2
+// SYNC periods while the other drives hold (still enabled, joints still).
+TEST(ErmFaults, RogueShutdownIsRefusedOrAMasterFaultWithinTwoSyncPeriods) {
+  {
+    auto sys = Running();
+    SdoProbe probe(sys.get());
+    const canopen::SdoReply r = probe.Write(3, 0x6040, 0, 0x0006, 2);
+    CHECK_TRUE(r.kind == canopen::SdoReply::kAbort);
+    UNSIGNED_LONGS_EQUAL(canopen::sdo_abort::kDeviceState, r.value);
+    sys->RunUntil(sys->now_us() + 20000);
+    CHECK_TRUE(sys->drive(1).drive_state() == Cia402State::kOperationEnabled);
+    CHECK_TRUE(sys->master().state() == MasterState::kRun);
+  }
   uint64_t worst = 0;
-  for (int phase = 0; phase < static_cast<int>(kSync / kTick); ++phase) {
+  for (int k = 0; k < 5; ++k) {
     auto sys = Running();
     sys->RunUntil(sys->now_us() + 200000);
     StartMove(sys.get());
-    sys->RunUntil(sys->now_us() + 300000 + static_cast<uint64_t>(phase) * kTick);
+    sys->RunUntil(sys->now_us() + 300000 + static_cast<uint64_t>(k) * 200000);
+    // The tick of a SYNC: drive 3 has just sent its TPDO; the rogue's frame follows it, as the
+    // drive's own would after a rogue RPDO had won that SYNC.
+    const uint32_t syncs = sys->master().counters().syncs_sent;
+    while (sys->master().counters().syncs_sent == syncs) sys->Step();
     sim::InProcessCanPort<16> rogue;
     sys->bus().Attach(&rogue);
-    CHECK_TRUE(rogue.Send(canopen::SdoDownloadRequest(3, 0x6040, 0, 0x0006, 2)));
-    const uint64_t t0 = sys->now_us();
+    canopen::Tpdo1 t;
+    t.statusword = canopen::Cia402StateBits(Cia402State::kReadyToSwitchOn) | canopen::statusword::kRemote;
+    t.position_actual = sys->drive(1).objects().position_actual;
+    CHECK_TRUE(rogue.Send(canopen::EncodeTpdo1(3, t)));
+    const uint64_t t0 = sys->now_us() - kTick;  // the SYNC at which the state changed
     while (sys->master().state() == MasterState::kRun && sys->now_us() < t0 + 20000) sys->Step();
     const uint64_t dt = sys->now_us() - t0;
     worst = dt > worst ? dt : worst;
@@ -288,11 +307,11 @@ TEST(ErmFaults, RogueShutdownIsAMasterFaultWithinTwoSyncPeriods) {
     sys->RunUntil(sys->now_us() + 500000);
     CHECK_TRUE(sys->drive(0).drive_state() == Cia402State::kOperationEnabled);
     CHECK_TRUE(sys->drive(2).drive_state() == Cia402State::kOperationEnabled);
-    CHECK_TRUE(sys->drive(1).drive_state() != Cia402State::kOperationEnabled);
     DOUBLES_EQUAL(q[0], sys->plant().JointPosition(ErmJoint::kD1), 0.05);
     DOUBLES_EQUAL(q[2], sys->plant().JointPosition(ErmJoint::kTheta3), 2e-4);
   }
-  std::printf("\nrogue 0x0006: master fault after at most %llu us\n", static_cast<unsigned long long>(worst));
+  std::printf("\nuncommanded drive state: master fault after at most %llu us\n",
+              static_cast<unsigned long long>(worst));
 }
 
 // Every safety object of every drive: refused with 0x08000022 while enabled (value unchanged);

@@ -773,6 +773,7 @@ TEST(DriveNode, InterpolationTimePeriodSetsThePeriod) {
   LONGS_EQUAL(0x06090030, r.Sdo(SdoDownloadRequest(kId, 0x60C2, 2, static_cast<uint8_t>(-2), 1)).value);
   CHECK_TRUE(r.Sdo(SdoDownloadRequest(kId, 0x60C2, 1, 0, 1)).kind == SdoReply::kDownloadOk);
   LONGS_EQUAL(0, r.node.SyncPeriodUs());  // unset again: measured (no SYNC yet)
+}
 
 // The e-stop chain opens mid-move: in that very Tick the bridge is off and the brake on, the
 // drive in Fault with kEmergencyStop, its EMCY out, statusword bit 14 set; the fault reset is
