@@ -134,9 +134,10 @@ TEST(ErmMaster, SilentDriveLatchesHeartbeatLossAndHolds) {
   CHECK_TRUE(st.active_faults >= 2);
 }
 
-// E-stop: latched, drives hold under servo, reset refused while pressed, accepted after
-// release; motion works again.
-TEST(ErmMaster, EmergencyStopHoldsAndResetsOnlyWhenReleased) {
+// E-stop on the master's input: latched, every drive powered off at the next SYNC (stop
+// category 0: bridge off, brake on), reset refused while pressed, accepted after release;
+// motion works again.
+TEST(ErmMaster, EmergencyStopCutsEveryBridgeAndResetsOnlyWhenReleased) {
   Rig r;
   CHECK_TRUE(r.RunUntil(MasterState::kRun, 1.0));
   r.Host(HostCommand::Voice(1, erm::VoiceWord::kLeft));
@@ -145,13 +146,19 @@ TEST(ErmMaster, EmergencyStopHoldsAndResetsOnlyWhenReleased) {
   r.Ticks(1);
   CHECK_TRUE(r.master.state() == MasterState::kFault);
   CHECK_TRUE(r.master.faults().Active(fw::Fault::kEmergencyStop));
-  r.Seconds(0.2);  // the joints settle on the frozen targets
+  r.Ticks(21);  // one SYNC period (2 ms) and a tick: the disable-voltage word has been applied
+  for (sim::ErmJoint j : {J::kD1, J::kTheta2, J::kTheta3}) {
+    CHECK_FALSE(r.plant.Joint(j).pwm.Enabled());
+    CHECK_TRUE(r.plant.Joint(j).brake.Get());
+  }
+  CHECK_TRUE(r.d1.drive_state() == S::kSwitchOnDisabled);
+  CHECK_TRUE(r.t2.drive_state() == S::kSwitchOnDisabled);
+  CHECK_TRUE(r.t3.drive_state() == S::kSwitchOnDisabled);
   const double t2_0 = r.Joint(J::kTheta2), t3_0 = r.Joint(J::kTheta3), d1_0 = r.Joint(J::kD1);
-  r.Seconds(1.0);
+  r.Seconds(1.0);  // on the brakes
   DOUBLES_EQUAL(t2_0, r.Joint(J::kTheta2), 2e-4);
   DOUBLES_EQUAL(t3_0, r.Joint(J::kTheta3), 2e-4);
   DOUBLES_EQUAL(d1_0, r.Joint(J::kD1), 0.05);
-  CHECK_TRUE(AllEnabled(r));
 
   r.Host(HostCommand::Simple(2, HostCommandType::kFaultReset));
   r.Seconds(0.1);
@@ -556,7 +563,7 @@ TEST(ErmMaster, MeasuredInsertionBeyondTheLimitLatches) {
 // first fault in telemetry and holds.
 TEST(ErmMaster, TrackingErrorIsSurfacedAndHolds) {
   erm_master::ErmMasterConfig c = erm_test::MasterConfig();
-  c.following_window_theta_urad = 2000000;  // 2 rad: the drive will not trip first
+  c.following_window_theta_urad = 250000;  // 0.25 rad, the widest the drive accepts: it does not trip first
   erm_master::SdoWrite& w = c.drives[1].extra[c.drives[1].extra_count++];
   w.index = 0x2001;  // PWM output limit
   w.sub = 0;
@@ -614,4 +621,63 @@ TEST(ErmMaster, StaleWristDataLatches) {
   CHECK_TRUE(r.master.faults().Active(fw::Fault::kCommandTimeout));
   CHECK_FALSE(r.master.faults().Active(fw::Fault::kDriveHeartbeatLost));
   CHECK_TRUE(r.master.state() == MasterState::kFault);
+}
+
+// The retained block: a watchdog reset restores the latch (and counts the boot), a power-on
+// or a block that fails its checksum starts afresh.
+TEST(ErmMaster, RetainedLatchSurvivesAWatchdogResetOnly) {
+  Rig r;
+  erm_master::MasterRetained kept{};
+  r.master.AttachRetained(&kept);
+  r.master.Boot(r.now, fw::ResetReason::kPowerOn);
+  LONGS_EQUAL(1, kept.boots);
+  CHECK_TRUE(r.RunUntil(MasterState::kRun, 1.0));
+  r.estop.Drive(true);
+  r.Ticks(1);
+  r.estop.Drive(false);
+  CHECK_TRUE(r.master.faults().Active(fw::Fault::kEmergencyStop));
+  UNSIGNED_LONGS_EQUAL(1u << static_cast<int>(fw::Fault::kEmergencyStop), kept.active[0]);
+  UNSIGNED_LONGS_EQUAL(erm_master::MasterRetainedChecksum(kept), kept.checksum);
+
+  r.master.Boot(r.now, fw::ResetReason::kWatchdog);
+  LONGS_EQUAL(2, kept.boots);
+  CHECK_TRUE(r.master.faults().Active(fw::Fault::kEmergencyStop));
+  LONGS_EQUAL(static_cast<int>(fw::Fault::kEmergencyStop), static_cast<int>(r.master.faults().First()));
+  r.Ticks(1);
+  CHECK_TRUE(r.master.state() == MasterState::kFault);
+
+  kept.emcy[3] ^= 1u;  // a bit flipped by the reset
+  r.master.Boot(r.now, fw::ResetReason::kWatchdog);
+  LONGS_EQUAL(1, kept.boots);
+  CHECK_FALSE(r.master.faults().Any());
+
+  r.master.Boot(r.now, fw::ResetReason::kPowerOn);
+  LONGS_EQUAL(1, kept.boots);
+}
+
+// The master's 0x2020 / 0x2021 over SDO, and 0x2230 filled by the EMCYs it receives.
+TEST(ErmMaster, ResetReasonAndEmcyHistoryReadBySdo) {
+  Rig r;
+  r.master.Boot(r.now, fw::ResetReason::kSoftware);
+  CHECK_TRUE(r.RunUntil(MasterState::kRun, 1.0));
+  r.plant.Joint(J::kTheta2).encoder.InjectSignalFault(true);
+  r.Ticks(20);
+  r.plant.Joint(J::kTheta2).encoder.InjectSignalFault(false);
+  auto read = [&](uint16_t index, uint8_t sub) {
+    r.host_rx.clear();
+    r.HostRaw(canopen::SdoUploadRequest(1, index, sub));
+    r.Ticks(3);
+    for (const hal::CanFrame& f : r.host_rx) {
+      const canopen::SdoReply rep = canopen::ParseSdoReply(f, 1);
+      if (rep.kind == canopen::SdoReply::kUploadOk) return rep.value;
+    }
+    FAIL("no SDO reply");
+    return 0u;
+  };
+  LONGS_EQUAL(static_cast<int>(fw::ResetReason::kSoftware), static_cast<int>(read(0x2020, 0)));
+  CHECK_TRUE(read(0x2230, 0) >= 1);
+  const uint32_t e = read(0x2230, 1);
+  LONGS_EQUAL(3, static_cast<int>(e >> 24));  // node 3: theta2
+  LONGS_EQUAL(static_cast<int>(fw::Fault::kEncoderSignal), static_cast<int>((e >> 16) & 0xFFu));
+  LONGS_EQUAL(0x7305, static_cast<int>(e & 0xFFFFu));
 }
