@@ -36,3 +36,7 @@ if(NOT FW_SANITIZE)
     add_subdirectory(hil)
   endif()
 endif()
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/voice/CMakeLists.txt)
+  add_subdirectory(voice)
+endif()

@@ -1,0 +1,273 @@
+#include "sim_board/apps/ermvoice/voice_recognizer.hpp"
+
+#include <pocketsphinx.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+namespace voice {
+
+// ---- endpointer --------------------------------------------------------------------------
+
+float FrameEnergyDb(const int16_t* pcm, int n) {
+  double acc = 0.0;
+  for (int i = 0; i < n; ++i) acc += static_cast<double>(pcm[i]) * pcm[i];
+  // +1 keeps digital silence finite: 0 dB, where full-scale sine is about 87 dB.
+  return static_cast<float>(10.0 * std::log10(acc / n + 1.0));
+}
+
+Endpointer::Endpointer(const EndpointerConfig& c)
+    : c_(c), preroll_(static_cast<size_t>(c.preroll_frames) * kFrameSamples) {
+  seg_audio_.reserve(static_cast<size_t>(c.max_frames + c.preroll_frames) * kFrameSamples);
+}
+
+bool Endpointer::Frame(const int16_t* pcm, Segment* out) {
+  const float e = FrameEnergyDb(pcm, kFrameSamples);
+  const int64_t frame_start = samples_;
+  samples_ += kFrameSamples;
+  if (floor_db_ < 0.0f) floor_db_ = std::max(e, c_.min_floor_db);
+  const bool speech = e > floor_db_ + c_.on_db;
+  // The floor follows quiet frames down at once and up slowly (about 2 s time constant), and
+  // never inside a segment, so a long phrase does not raise its own threshold.
+  if (!in_segment_ && !speech) {
+    const float k = e < floor_db_ ? 0.3f : 0.005f;
+    floor_db_ = std::max(c_.min_floor_db, floor_db_ + k * (e - floor_db_));
+  }
+
+  if (!in_segment_) {
+    run_speech_ = speech ? run_speech_ + 1 : 0;
+    if (run_speech_ >= c_.onset_frames) {
+      // Open: the pre-roll (which holds the onset frames already) plus this frame.
+      in_segment_ = true;
+      seg_audio_.clear();
+      const size_t frames_kept = preroll_fill_ / kFrameSamples;
+      for (size_t i = 0; i < frames_kept; ++i) {
+        const size_t idx = (preroll_pos_ + preroll_.size() - preroll_fill_ + i * kFrameSamples) % preroll_.size();
+        seg_audio_.insert(seg_audio_.end(), preroll_.begin() + static_cast<long>(idx),
+                          preroll_.begin() + static_cast<long>(idx + kFrameSamples));
+      }
+      seg_start_ = frame_start - static_cast<int64_t>(preroll_fill_);
+      seg_speech_start_ = frame_start - static_cast<int64_t>(c_.onset_frames - 1) * kFrameSamples;
+      seg_audio_.insert(seg_audio_.end(), pcm, pcm + kFrameSamples);
+      seg_frames_ = static_cast<int>(frames_kept) + 1;
+      seg_speech_ = run_speech_;
+      run_silence_ = 0;
+      last_speech_end_ = samples_;
+      preroll_fill_ = 0;
+      return false;
+    }
+    std::copy(pcm, pcm + kFrameSamples, preroll_.begin() + static_cast<long>(preroll_pos_));
+    preroll_pos_ = (preroll_pos_ + kFrameSamples) % preroll_.size();
+    preroll_fill_ = std::min(preroll_fill_ + kFrameSamples, preroll_.size());
+    return false;
+  }
+
+  seg_audio_.insert(seg_audio_.end(), pcm, pcm + kFrameSamples);
+  ++seg_frames_;
+  if (speech) {
+    ++seg_speech_;
+    run_silence_ = 0;
+    last_speech_end_ = samples_;
+  } else {
+    ++run_silence_;
+  }
+  if (run_silence_ >= c_.hangover_frames) return Close(out, false);
+  if (seg_frames_ >= c_.max_frames) return Close(out, true);
+  return false;
+}
+
+bool Endpointer::Close(Segment* out, bool cut) {
+  in_segment_ = false;
+  run_speech_ = 0;
+  run_silence_ = 0;
+  if (seg_speech_ < c_.min_speech_frames) {
+    ++dropped_short_;
+    return false;
+  }
+  out->start_sample = seg_start_;
+  out->end_sample = samples_;
+  out->speech_end_sample = last_speech_end_;
+  out->speech_start_sample = seg_speech_start_;
+  out->speech_frames = seg_speech_;
+  out->cut = cut;
+  return true;
+}
+
+bool Endpointer::Flush(Segment* out) { return in_segment_ && Close(out, false); }
+
+// ---- phrases -----------------------------------------------------------------------------
+
+const char* LanguageCode(Language l) { return l == Language::kSpanish ? "es" : "en"; }
+
+bool ParsePhrase(const std::string& phrase, Decision* d) {
+  std::istringstream in(phrase);
+  std::vector<std::string> w;
+  for (std::string s; in >> s;) w.push_back(s);
+  if (w.size() == 1 && (w[0] == "stop" || w[0] == "para")) {
+    d->word = w[0];
+    d->language = w[0] == "para" ? Language::kSpanish : Language::kEnglish;
+    d->is_stop = true;
+    return true;
+  }
+  if (w.size() != 2 || (w[0] != "camera" && w[0] != "cámara")) return false;
+  const erm::VoiceWord v = erm::ParseVoiceWord(w[1].c_str());
+  if (v == erm::VoiceWord::kUnknown) return false;
+  // The grammar pairs each wake word with its own language's words only.
+  const bool spanish = w[0] == "cámara";
+  const bool word_spanish = std::string("arriba abajo izquierda derecha dentro fuera").find(w[1]) != std::string::npos;
+  if (spanish != word_spanish) return false;
+  d->word = w[1];
+  d->language = spanish ? Language::kSpanish : Language::kEnglish;
+  d->voice = v;
+  d->is_stop = false;
+  return true;
+}
+
+erm_master::HostCommand Decision::Command(uint8_t seq) const {
+  return is_stop ? erm_master::HostCommand::Simple(seq, erm_master::HostCommandType::kStop)
+                 : erm_master::HostCommand::Voice(seq, voice);
+}
+
+// ---- recognizer --------------------------------------------------------------------------
+
+namespace {
+constexpr const char* kGrammarSearch = "command";
+
+struct Hyp {
+  std::string text;
+  int last_word_end = -1; // frame of the last non-filler word's end
+  int first_word_start = -1;
+  int word_frames = 0;    // frames aligned to grammar words (not silence or fillers)
+  int64_t word_ascr = 0;  // their acoustic score
+  int frames = 0;
+};
+}  // namespace
+
+struct Recognizer::Impl {
+  RecognizerConfig c;
+  cmd_ln_t* config = nullptr;
+  ps_decoder_t* ps = nullptr;
+  Endpointer ep;
+  std::vector<int16_t> pending;  // samples not yet a whole frame
+  explicit Impl(const RecognizerConfig& rc) : c(rc), ep(rc.endpointer) {}
+  ~Impl() {
+    if (ps != nullptr) ps_free(ps);
+    if (config != nullptr) cmd_ln_free_r(config);
+  }
+
+  Hyp Decode(const char* search, const std::vector<int16_t>& audio) {
+    Hyp h;
+    ps_set_search(ps, search);
+    ps_start_utt(ps);
+    ps_process_raw(ps, audio.data(), audio.size(), FALSE, TRUE);
+    ps_end_utt(ps);
+    h.frames = ps_get_n_frames(ps);
+    int32 score = 0;
+    const char* text = ps_get_hyp(ps, &score);
+    if (text != nullptr) h.text = text;
+    for (ps_seg_t* s = ps_seg_iter(ps); s != nullptr; s = ps_seg_next(s)) {
+      int32 ascr = 0, lscr = 0, lback = 0;
+      ps_seg_prob(s, &ascr, &lscr, &lback);
+      const char* w = ps_seg_word(s);
+      int sf = 0, ef = 0;
+      ps_seg_frames(s, &sf, &ef);
+      if (w != nullptr && w[0] != '<' && w[0] != '[' && std::string(w) != "SIL") {
+        if (h.first_word_start < 0) h.first_word_start = sf;
+        h.last_word_end = ef;
+        h.word_frames += ef - sf + 1;
+        h.word_ascr += ascr;
+      }
+    }
+    return h;
+  }
+};
+
+Recognizer::Recognizer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Recognizer::~Recognizer() = default;
+
+std::unique_ptr<Recognizer> Recognizer::Create(const RecognizerConfig& c, std::string* error) {
+  auto impl = std::make_unique<Impl>(c);
+  // The segment is decoded whole, silence included (-remove_silence no), so frame numbers are
+  // audio frames from the segment's start.  The fsg search is set up below, not from -jsgf.
+  impl->config = cmd_ln_init(nullptr, ps_args(), TRUE, "-hmm", c.hmm.c_str(), "-dict", c.dict.c_str(),
+                             "-remove_silence", "no", "-logfn", "/dev/null", nullptr);
+  if (impl->config == nullptr) {
+    *error = "pocketsphinx: bad configuration";
+    return nullptr;
+  }
+  impl->ps = ps_init(impl->config);
+  if (impl->ps == nullptr) {
+    *error = "pocketsphinx: cannot load the acoustic model " + c.hmm + " or the dictionary " + c.dict;
+    return nullptr;
+  }
+  if (ps_set_jsgf_file(impl->ps, kGrammarSearch, c.grammar.c_str()) != 0) {
+    *error = "pocketsphinx: cannot load the grammar " + c.grammar + " (every word must be in the dictionary)";
+    return nullptr;
+  }
+  return std::unique_ptr<Recognizer>(new Recognizer(std::move(impl)));
+}
+
+Decision Recognizer::Decide(const std::vector<int16_t>& audio, const Segment& seg) {
+  Decision d;
+  const double seg_start_s = static_cast<double>(seg.start_sample) / kSampleRate;
+  d.decided_s = static_cast<double>(seg.end_sample) / kSampleRate;
+  d.word_end_s = static_cast<double>(seg.speech_end_sample) / kSampleRate;
+  const double speech_s = seg.speech_frames * 0.01;
+  if (seg.cut || speech_s > impl_->c.max_phrase_s) {
+    d.reason = "too long for a command";
+    return d;
+  }
+  const Hyp g = impl_->Decode(kGrammarSearch, audio);
+  d.phrase = g.text;
+  if (g.text.empty() || !ParsePhrase(g.text, &d)) {
+    d.reason = "no command phrase";
+    return d;
+  }
+  if (g.last_word_end >= 0) d.word_end_s = seg_start_s + (g.last_word_end + 1) * 0.01;
+  // How much of the speech the command's words explain: the grammar may leave speech it cannot
+  // fit to silence or to the model's speech/noise fillers, which is what theatre talk does.
+  const int speech_first = static_cast<int>((seg.speech_start_sample - seg.start_sample) / kFrameSamples);
+  const int speech_last = static_cast<int>((seg.speech_end_sample - seg.start_sample) / kFrameSamples) - 1;
+  const int span = std::max(1, speech_last - speech_first + 1);
+  const int covered = std::max(0, std::min(speech_last, g.last_word_end) - std::max(speech_first, g.first_word_start) + 1);
+  d.coverage = std::min(1.0f, static_cast<float>(covered) / static_cast<float>(span));
+  // pocketsphinx's acoustic scores are relative to the best senone of each frame (0 = the best
+  // any sound could do), so the words' mean score per frame says how well they fit.
+  d.score_per_frame = g.word_frames > 0 ? static_cast<float>(g.word_ascr) / static_cast<float>(g.word_frames) : -1e9f;
+  d.confidence = d.coverage * std::exp(d.score_per_frame / impl_->c.score_scale);
+  if (d.confidence < impl_->c.threshold) {
+    char b[96];
+    std::snprintf(b, sizeof b, "confidence %.2f below %.2f", static_cast<double>(d.confidence),
+                  static_cast<double>(impl_->c.threshold));
+    d.reason = b;
+    return d;
+  }
+  d.accepted = true;
+  return d;
+}
+
+void Recognizer::Feed(const int16_t* pcm, size_t n, const Sink& sink) {
+  auto& pend = impl_->pending;
+  pend.insert(pend.end(), pcm, pcm + n);
+  size_t off = 0;
+  for (; off + kFrameSamples <= pend.size(); off += kFrameSamples) {
+    Segment seg;
+    if (impl_->ep.Frame(pend.data() + off, &seg)) sink(Decide(impl_->ep.audio(), seg));
+  }
+  pend.erase(pend.begin(), pend.begin() + static_cast<long>(off));
+}
+
+void Recognizer::Finish(const Sink& sink) {
+  Segment seg;
+  if (impl_->ep.Flush(&seg)) sink(Decide(impl_->ep.audio(), seg));
+  impl_->pending.clear();
+}
+
+void Recognizer::Reset() {
+  impl_->ep = Endpointer(impl_->c.endpointer);
+  impl_->pending.clear();
+}
+
+}  // namespace voice

@@ -1,0 +1,149 @@
+#pragma once
+// Host only: spoken ERM commands from 16 kHz mono 16-bit audio.
+//
+// Pipeline, per 10 ms frame of audio:
+//   Endpointer  energy above an adaptive noise floor -> one segment per spoken phrase, with
+//               250 ms of audio before the onset and the trailing silence that ended it;
+//   Recognizer  each segment decoded whole by pocketsphinx (Debian 12: the 5prealpha API,
+//               cmd_ln_init / ps_init / ps_set_jsgf_file) with the command grammar
+//               (ermvoice.gram) and the model's silence and noise fillers.  Two measures:
+//               coverage, the share of the speech the command's words are aligned to (theatre
+//               talk forced into the grammar leaves most of itself to silence/fillers), and the
+//               words' mean acoustic score per frame (pocketsphinx scores each frame relative
+//               to its best senone, so 0 is a perfect fit).  confidence = coverage *
+//               exp(score / score_scale).
+//   Decision    a phrase is sent only if the grammar matched, the segment is short enough to be
+//               one command, and the confidence reaches the threshold; otherwise it is refused
+//               with the reason.  "stop"/"para" alone need no wake word.
+// Times are audio time: seconds of samples consumed since the start of the stream.
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "firmware/apps/erm_host_protocol.hpp"
+
+namespace voice {
+
+constexpr int kSampleRate = 16000;
+constexpr int kFrameSamples = 160;  // 10 ms
+
+struct EndpointerConfig {
+  float on_db = 9.0f;           // frame energy this far above the floor is speech
+  float min_floor_db = 25.0f;   // floor never below this (digital silence is not a floor)
+  int onset_frames = 3;         // speech frames in a row to open a segment
+  int hangover_frames = 15;     // non-speech frames in a row to close it (150 ms)
+  int preroll_frames = 25;      // audio kept before the onset
+  int max_frames = 400;         // a segment is cut here (4 s)
+  int min_speech_frames = 12;   // shorter bursts (clicks, coughs) are dropped
+};
+
+// One phrase: samples [start, end) of the stream; `speech_end` = the last speech frame's end.
+struct Segment {
+  int64_t start_sample = 0;
+  int64_t end_sample = 0;
+  int64_t speech_start_sample = 0;  // first speech frame (onset)
+  int64_t speech_end_sample = 0;
+  int speech_frames = 0;
+  bool cut = false;  // reached max_frames
+};
+
+class Endpointer {
+ public:
+  explicit Endpointer(const EndpointerConfig& c = {});
+  // Feeds one 10 ms frame; true when a segment closed with this frame (*out filled; its audio
+  // is in audio()).
+  bool Frame(const int16_t* pcm, Segment* out);
+  // Closes an open segment at the end of the stream; true if one was open and long enough.
+  bool Flush(Segment* out);
+  const std::vector<int16_t>& audio() const { return seg_audio_; }
+  float floor_db() const { return floor_db_; }
+  int64_t samples() const { return samples_; }
+  uint32_t dropped_short() const { return dropped_short_; }
+
+ private:
+  bool Close(Segment* out, bool cut);
+  EndpointerConfig c_;
+  float floor_db_ = -1.0f;  // < 0: not yet initialised
+  int64_t samples_ = 0;
+  bool in_segment_ = false;
+  int run_speech_ = 0;
+  int run_silence_ = 0;
+  int seg_frames_ = 0;
+  int seg_speech_ = 0;
+  int64_t seg_start_ = 0;
+  int64_t seg_speech_start_ = 0;
+  int64_t last_speech_end_ = 0;
+  std::vector<int16_t> preroll_;    // ring of preroll_frames frames
+  size_t preroll_pos_ = 0;
+  size_t preroll_fill_ = 0;
+  std::vector<int16_t> seg_audio_;
+  uint32_t dropped_short_ = 0;
+};
+
+float FrameEnergyDb(const int16_t* pcm, int n);
+
+struct RecognizerConfig {
+  std::string hmm = "/usr/share/pocketsphinx/model/en-us/en-us";
+  std::string dict;     // ermvoice.dict
+  std::string grammar;  // ermvoice.gram
+  float threshold = 0.35f;    // confidence needed to send (clean corpus: 0.4 % false accepts)
+  float score_scale = 40.0f;  // acoustic score per frame -> confidence: exp(score / scale)
+  float max_phrase_s = 2.5f;  // speech longer than this is talk, not a command
+  EndpointerConfig endpointer;
+};
+
+enum class Language : uint8_t { kEnglish, kSpanish };
+
+struct Decision {
+  std::string phrase;        // grammar hypothesis ("camera left"), empty if none
+  std::string word;          // the command word ("left", "arriba", "stop")
+  Language language = Language::kEnglish;
+  bool is_stop = false;
+  erm::VoiceWord voice = erm::VoiceWord::kUnknown;
+  float confidence = 0.0f;   // coverage * exp(score_per_frame / score_scale), in [0, 1]
+  float coverage = 0.0f;     // share of the speech the command's words are aligned to
+  float score_per_frame = 0.0f;  // the words' mean acoustic score (0 = best senone each frame)
+  double word_end_s = 0.0;   // audio time of the command word's end (decoder's alignment)
+  double decided_s = 0.0;    // audio time at which the decision was taken
+  bool accepted = false;
+  std::string reason;        // why refused (empty when accepted)
+
+  // The host frame this decision stands for (only meaningful when accepted).
+  erm_master::HostCommand Command(uint8_t seq) const;
+};
+
+class Recognizer {
+ public:
+  // False with *error if the model, dictionary or grammar cannot be loaded.
+  static std::unique_ptr<Recognizer> Create(const RecognizerConfig& c, std::string* error);
+  ~Recognizer();
+  Recognizer(const Recognizer&) = delete;
+  Recognizer& operator=(const Recognizer&) = delete;
+
+  using Sink = std::function<void(const Decision&)>;
+  // Feeds samples (any count); each closed segment gives one decision to `sink`.
+  void Feed(const int16_t* pcm, size_t n, const Sink& sink);
+  // End of stream: decides an open segment.
+  void Finish(const Sink& sink);
+  // Back to the start of a stream (audio time 0), models kept.
+  void Reset();
+
+  // Decodes one segment's audio (exposed for tests): fills phrase, word, language, confidence,
+  // word end relative to the segment start, and the decision.
+  Decision Decide(const std::vector<int16_t>& audio, const Segment& seg);
+
+ private:
+  struct Impl;
+  explicit Recognizer(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+// Maps a grammar hypothesis to the command (word, language, stop, voice word); false if it is
+// not one of the grammar's phrases.
+bool ParsePhrase(const std::string& phrase, Decision* d);
+const char* LanguageCode(Language l);
+
+}  // namespace voice

@@ -1,0 +1,10 @@
+# ermvoice: the recognizer's parts (label unit) and its figures on the synthesized corpus
+# (label voice; the corpus is made once into the build directory by tools/voice_corpus).
+if(NOT TARGET ermvoice_lib OR NOT TARGET ermvoice_corpus)
+  return()
+endif()
+fw_test(test_voice LABEL unit SOURCES test_voice.cpp LIBS ermvoice_lib)
+add_test(NAME voice_corpus
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_corpus.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}
+                 $<TARGET_FILE:ermvoice_corpus>)
+set_tests_properties(voice_corpus PROPERTIES LABELS voice TIMEOUT 900 RESOURCE_LOCK voice_corpus)
