@@ -60,3 +60,10 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_erm_sim_bus.cpp AND TARGET erm_sim AN
            DEPENDS erm_sim erm_robot TIMEOUT 600)
   target_compile_definitions(hil_erm_sim_bus PRIVATE ERM_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim_board/scenarios")
 endif()
+# A spoken command end to end: WAV -> ermvoice -> vcan -> erm_master (erm_sim --bus) -> plant.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_voice_e2e.cpp AND TARGET ermvoice AND TARGET erm_sim AND TARGET erm_robot)
+  find_package(nlohmann_json 3 REQUIRED)
+  hil_test(hil_voice_e2e SOURCES test_voice_e2e.cpp LIBS nlohmann_json::nlohmann_json fw_erm_master
+           DEPENDS ermvoice erm_sim erm_robot TIMEOUT 600)
+  target_compile_definitions(hil_voice_e2e PRIVATE VOICE_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}/scenarios")
+endif()
