@@ -250,6 +250,26 @@ def drive_watchdog_figures():
         return json.load(f)
 
 
+VOICE_TARGETS = {"accuracy_clean": (">=", 0.97), "accuracy_20db": (">=", 0.97), "accuracy_10db": (">=", 0.90),
+                 "false_accept_rate": ("<=", 0.005), "latency_ms_p95": ("<=", 300)}
+
+
+def voice_figures():
+    """voice.{accuracy_clean, accuracy_20db, accuracy_10db, false_accept_rate, latency_ms_p95}:
+    ermvoice's recognizer on the synthesized corpus (tools/voice_corpus: espeak-ng + sox; every
+    command in both languages, 4 voices, 3 speeds, 2 pitches; 274 distractors; white and babble
+    noise at 20 and 10 dB), counted by ermvoice_corpus; latency in audio time from the word's end
+    on the clean signal to the decision.  The corpus is cached in build/host/voice_corpus."""
+    subprocess.run(["cmake", "--build", "--preset", "host", "-j", os.environ.get("JOBS", "2"),
+                    "--target", "ermvoice_corpus"], cwd=ROOT, check=True, stdout=subprocess.DEVNULL)
+    corpus = os.path.join(ROOT, "build/host/voice_corpus")
+    subprocess.run([os.path.join(ROOT, "tools/voice_corpus"), corpus], check=True, stdout=subprocess.DEVNULL)
+    out = subprocess.run([os.path.join(ROOT, "build/host/bin/ermvoice_corpus"), "--corpus", corpus,
+                          "--jobs", "2", "--json"], capture_output=True, text=True, timeout=1800, check=True)
+    f = json.loads(out.stdout)["figures"]
+    return {"voice": {k: round(v, 4) for k, v in f.items()}}
+
+
 def main():
     as_json = "--json" in sys.argv[1:]
     build("cortex-m4f")
@@ -267,6 +287,7 @@ def main():
     result.update(pa10_figures())
     result.update(erm_campaign_figures())
     result.update(drive_watchdog_figures())
+    result.update(voice_figures())
     if as_json:
         print(json.dumps(result, indent=2, sort_keys=True))
         return
@@ -304,6 +325,13 @@ def main():
     print("\nPA10 IK step vs Orocos KDL ChainIkSolverVel_wdls (host, same run)")
     print(f"  pa10_ik_vs_kdl_speedup {result['pa10_ik_vs_kdl_speedup']:.2f}x (target >= 3; float: "
           f"{result.get('pa10_ik_float_vs_kdl_speedup', float('nan')):.2f}x)")
+
+
+    print("\nermvoice on the synthesized corpus (tools/voice_corpus, ermvoice_corpus)")
+    for k, v in sorted(result["voice"].items()):
+        op, t = VOICE_TARGETS.get(k, (None, None))
+        mark = "" if t is None else ("  ok" if (v >= t if op == ">=" else v <= t) else "  MISSED")
+        print(f"  voice.{k:20s} {v:9.4f}  (target {op} {t}){mark}")
 
 
 if __name__ == "__main__":
