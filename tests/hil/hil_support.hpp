@@ -51,4 +51,7 @@ void Drain(sim::SocketCanPort* port);
 
 hal::CanFrame Frame(uint16_t id, std::initializer_list<uint8_t> bytes);
 
+// Runs a shell command, returns its stdout; *status = its exit status (-1 if it did not exit).
+std::string RunCommand(const std::string& cmd, int* status);
+
 }  // namespace hil

@@ -12,26 +12,11 @@
 
 namespace {
 
-// Runs a command, returns its stdout; *status = exit status.
-std::string Run(const std::string& cmd, int* status) {
-  std::string out;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (p == nullptr) {
-    *status = -1;
-    return out;
-  }
-  char buf[4096];
-  size_t n = 0;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
-  const int st = pclose(p);
-  *status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return out;
-}
 
 nlohmann::json Summary(const std::string& extra) {
   const std::string cmd = hil::BinPath("erm_sim") + " --scenario " + ERM_SCENARIO_DIR + "/fig14.json --summary" + extra;
   int status = 0;
-  const std::string out = Run(cmd, &status);
+  const std::string out = hil::RunCommand(cmd, &status);
   if (status != 0) FAIL(("erm_sim failed (" + std::to_string(status) + "): " + cmd).c_str());
   return nlohmann::json::parse(out);
 }

@@ -21,27 +21,13 @@ namespace {
 
 using nlohmann::json;
 
-std::string Run(const std::string& cmd, int* status) {
-  std::string out;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (p == nullptr) {
-    *status = -1;
-    return out;
-  }
-  char buf[4096];
-  size_t n = 0;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
-  const int st = pclose(p);
-  *status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return out;
-}
 
 std::string Say(const char* voice, int speed, const char* text, const char* name) {
   const std::string wav = std::string("voice_e2e_") + name + ".wav";
   const std::string cmd = std::string("espeak-ng -v ") + voice + " -s " + std::to_string(speed) + " -w voice_e2e_raw.wav \"" + text +
                           "\" && sox voice_e2e_raw.wav -r 16000 -c 1 -b 16 " + wav + " pad 0.5 0.7";
   int st = 0;
-  Run(cmd, &st);
+  hil::RunCommand(cmd, &st);
   CHECK_EQUAL_TEXT(0, st, ("cannot synthesize: " + cmd).c_str());
   return wav;
 }
@@ -71,7 +57,7 @@ json Reference(const char* word) {
   s["commands"] = json::array({{{"time_s", 0.5}, {"type", "voice"}, {"word", word}}});
   std::ofstream("voice_e2e_ref.json") << s.dump();
   int st = 0;
-  const json r = LastJson(Run(hil::BinPath("erm_sim") + " --scenario voice_e2e_ref.json --summary", &st));
+  const json r = LastJson(hil::RunCommand(hil::BinPath("erm_sim") + " --scenario voice_e2e_ref.json --summary", &st));
   CHECK_EQUAL(0, st);
   return r["final"];
 }
@@ -92,7 +78,7 @@ json OverTheBus(const std::string& wav, std::string* decisions, const char* thre
   }
   CHECK_TEXT(run, sim.Log().c_str());
   int st = 0;
-  *decisions = Run(hil::BinPath("ermvoice") + " --wav " + wav + " --bus " + hil::Interface() +
+  *decisions = hil::RunCommand(hil::BinPath("ermvoice") + " --wav " + wav + " --bus " + hil::Interface() +
                        (threshold ? std::string(" --threshold ") + threshold : std::string()), &st);
   CHECK_EQUAL_TEXT(0, st, decisions->c_str());
   for (int i = 0; i < 1200 && sim.Running(); ++i) usleep(100000);
