@@ -325,8 +325,6 @@ def main():
     print("\nPA10 IK step vs Orocos KDL ChainIkSolverVel_wdls (host, same run)")
     print(f"  pa10_ik_vs_kdl_speedup {result['pa10_ik_vs_kdl_speedup']:.2f}x (target >= 3; float: "
           f"{result.get('pa10_ik_float_vs_kdl_speedup', float('nan')):.2f}x)")
-
-
     print("\nermvoice on the synthesized corpus (tools/voice_corpus, ermvoice_corpus)")
     for k, v in sorted(result["voice"].items()):
         op, t = VOICE_TARGETS.get(k, (None, None))

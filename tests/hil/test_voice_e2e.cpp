@@ -50,11 +50,11 @@ json LastJson(const std::string& text) {
 
 const std::string kScenario = std::string(VOICE_SCENARIO_DIR) + "/voice_hold.json";
 
-// The pose change the in-process simulation makes for `word` said at 0.5 s.
+// The pose the in-process simulation ends in with `word` said at 0.5 s (nullptr: no command).
 json Reference(const char* word) {
   std::ifstream in(kScenario);
   json s = json::parse(in);
-  s["commands"] = json::array({{{"time_s", 0.5}, {"type", "voice"}, {"word", word}}});
+  s["commands"] = word == nullptr ? json::array() : json::array({{{"time_s", 0.5}, {"type", "voice"}, {"word", word}}});
   std::ofstream("voice_e2e_ref.json") << s.dump();
   int st = 0;
   const json r = LastJson(hil::RunCommand(hil::BinPath("erm_sim") + " --scenario voice_e2e_ref.json --summary", &st));
@@ -135,6 +135,13 @@ TEST(VoiceEndToEnd, TheatreTalkMovesNothing) {
   std::string d;
   const json got = OverTheBus(wav, &d);
   CHECK_TEXT(d.find("\"sent\":true") == std::string::npos, d.c_str());
-  CHECK(std::fabs(got["alpha_deg"].get<double>()) < 0.05);
-  CHECK(std::fabs(got["beta_deg"].get<double>() + 45.0) < 0.05);
+  // Where the robot ends with no command at all: it drifts a few tenths of a degree from
+  // power-on before any command (in-process and over the bus alike), where one voice step is
+  // 3-4 degrees; a distractor must stay within 0.5 deg of that.
+  const json still = Reference(nullptr);
+  std::printf("distractor: alpha %.3f beta %.3f deg; holding with no command %.3f %.3f\n",
+              got["alpha_deg"].get<double>(), got["beta_deg"].get<double>(), still["alpha_deg"].get<double>(),
+              still["beta_deg"].get<double>());
+  CHECK(std::fabs(got["alpha_deg"].get<double>() - still["alpha_deg"].get<double>()) < 0.5);
+  CHECK(std::fabs(got["beta_deg"].get<double>() - still["beta_deg"].get<double>()) < 0.5);
 }
