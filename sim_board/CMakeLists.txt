@@ -10,6 +10,7 @@ foreach(module can erm erm_system giru)
   endif()
 endforeach()
 if(FW_BOARD STREQUAL "host")
+  add_subdirectory(scenario)
   # The virtual PA10's scenario runner is host code (std::function callbacks); its firmware
   # (firmware/pa10) is what the target images carry.
   add_subdirectory(pa10)

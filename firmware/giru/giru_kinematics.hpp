@@ -206,14 +206,22 @@ inline IkStatus InverseGeometric(const T p[3], IkSolutions<T>* out) {
   return IkStatus::kOk;
 }
 
-// Wraps an angle difference into (-pi, pi].
+// Wraps an angle difference into (-pi, pi], in constant time for every input: fmod is exact
+// (no rounding), so one call stands for any number of 2 pi steps, where a loop of them would
+// run ~1e307 times on 1e308 and forever on infinity.  NaN and +-inf give NaN, which the
+// callers' range checks then refuse.  The final +-2 pi step is exact too (Sterbenz: the
+// operands are within a factor 2), so |a| < 3 pi gives what a single subtraction gave.
 template <typename T>
 inline T WrapAngle(T a) {
   const T pi = static_cast<T>(kPi);
   const T two_pi = static_cast<T>(2.0 * kPi);
-  while (a > pi) a -= two_pi;
-  while (a <= -pi) a += two_pi;
-  return a;
+  T r = std::fmod(a, two_pi);  // in (-2 pi, 2 pi), the sign of a
+  if (r > pi) {
+    r -= two_pi;
+  } else if (r <= -pi) {
+    r += two_pi;
+  }
+  return r;
 }
 
 // Picks the solution nearest (sum of squared wrapped joint differences) to q_ref, each

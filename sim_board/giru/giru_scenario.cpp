@@ -3,11 +3,11 @@
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <set>
 #include <sstream>
 
 #include "firmware/core/fault.hpp"
 #include "firmware/giru/giru_kinematics.hpp"
+#include "sim_board/scenario/scenario_reader.hpp"
 
 namespace sim {
 
@@ -15,238 +15,114 @@ using nlohmann::json;
 
 namespace {
 
-// Reads typed values out of the scenario JSON; the first error wins and names its path.
-class Reader {
- public:
-  explicit Reader(std::string* error) : error_(error) {}
-  bool ok() const { return ok_; }
+using scenario::Value;
 
-  bool Fail(const std::string& path, const std::string& what) {
-    if (ok_) *error_ = (path.empty() ? std::string("/") : path) + ": " + what;
-    ok_ = false;
-    return false;
-  }
-
-  bool Keys(const json& j, const std::string& path, const std::set<std::string>& allowed) {
-    if (!j.is_object()) return Fail(path, "expected an object");
-    for (auto it = j.begin(); it != j.end(); ++it) {
-      if (allowed.count(it.key()) == 0) return Fail(path + "/" + it.key(), "unknown key");
-    }
-    return true;
-  }
-
-  bool Number(const json& j, const std::string& path, double* out) {
-    if (!j.is_number()) return Fail(path, "expected a number");
-    const double v = j.get<double>();
-    if (!std::isfinite(v)) return Fail(path, "expected a finite number");
-    *out = v;
-    return true;
-  }
-
-  bool OptNumber(const json& parent, const std::string& path, const char* key, double* out,
-                 double lo, double hi) {
-    if (!parent.contains(key)) return true;
-    const std::string p = path + "/" + key;
-    double v = 0;
-    if (!Number(parent[key], p, &v)) return false;
-    if (v < lo || v > hi) {
-      std::ostringstream m;
-      m << "out of range [" << lo << ", " << hi << "]";
-      return Fail(p, m.str());
-    }
-    *out = v;
-    return true;
-  }
-
-  bool Array(const json& j, const std::string& path, size_t n, double* out) {
-    if (!j.is_array() || j.size() != n) {
-      return Fail(path, "expected an array of " + std::to_string(n) + " numbers");
-    }
-    for (size_t i = 0; i < n; ++i) {
-      if (!Number(j[i], path + "/" + std::to_string(i), &out[i])) return false;
-    }
-    return true;
-  }
-
-  bool OptBool(const json& parent, const std::string& path, const char* key, bool* out) {
-    if (!parent.contains(key)) return true;
-    if (!parent[key].is_boolean()) return Fail(path + "/" + key, "expected true or false");
-    *out = parent[key].get<bool>();
-    return true;
-  }
-
- private:
-  std::string* error_;
-  bool ok_ = true;
-};
-
-void ParseControl(Reader& r, const json& j, GiruScenario* s) {
-  const std::string p = "/control";
-  if (!r.Keys(j, p, {"rate_hz", "kp", "kv", "acceleration_feedforward", "torque_limit_nm"})) return;
-  double kp = s->ctc.kp, kv = s->ctc.kv;
-  r.OptNumber(j, p, "rate_hz", &s->rate_hz, 100.0, 100000.0);
-  r.OptNumber(j, p, "kp", &kp, 1e-6, 1e9);
-  r.OptNumber(j, p, "kv", &kv, 1e-6, 1e6);
-  s->ctc.kp = static_cast<float>(kp);
-  s->ctc.kv = static_cast<float>(kv);
-  r.OptBool(j, p, "acceleration_feedforward", &s->ctc.acceleration_feedforward);
-  if (j.contains("torque_limit_nm")) {
+void ParseControl(const Value& j, GiruScenario* s) {
+  j.Keys({"rate_hz", "kp", "kv", "acceleration_feedforward", "torque_limit_nm"});
+  s->rate_hz = j.Number("rate_hz", 100.0, 100000.0, s->rate_hz);
+  s->ctc.kp = static_cast<float>(j.Number("kp", 1e-6, 1e9, s->ctc.kp));
+  s->ctc.kv = static_cast<float>(j.Number("kv", 1e-6, 1e6, s->ctc.kv));
+  s->ctc.acceleration_feedforward = j.Bool("acceleration_feedforward", s->ctc.acceleration_feedforward);
+  if (j.Has("torque_limit_nm")) {
     double t[giru::kDof];
-    if (r.Array(j["torque_limit_nm"], p + "/torque_limit_nm", giru::kDof, t)) {
-      for (int k = 0; k < giru::kDof; ++k) {
-        if (!(t[k] > 0)) {
-          r.Fail(p + "/torque_limit_nm/" + std::to_string(k), "must be > 0");
-          return;
-        }
-        s->ctc.torque_limit_nm[k] = static_cast<float>(t[k]);
-      }
-    }
+    j["torque_limit_nm"].Numbers(giru::kDof, 1e-6, 1e3, t);
+    for (int k = 0; k < giru::kDof; ++k) s->ctc.torque_limit_nm[k] = static_cast<float>(t[k]);
   }
 }
 
-void ParsePlant(Reader& r, const json& j, GiruScenario* s) {
-  const std::string p = "/plant";
-  if (!r.Keys(j, p, {"substeps", "viscous_nm_s_per_rad"})) return;
-  double sub = s->plant.substeps;
-  r.OptNumber(j, p, "substeps", &sub, 1, 1000);
-  s->plant.substeps = static_cast<int>(sub);
-  if (j.contains("viscous_nm_s_per_rad")) {
-    r.Array(j["viscous_nm_s_per_rad"], p + "/viscous_nm_s_per_rad", giru::kDof,
-            s->plant.viscous_nm_s_per_rad);
-  }
+void ParsePlant(const Value& j, GiruScenario* s) {
+  j.Keys({"substeps", "viscous_nm_s_per_rad"});
+  s->plant.substeps = static_cast<int>(j.Integer("substeps", 1, 1000, s->plant.substeps));
+  if (j.Has("viscous_nm_s_per_rad")) j["viscous_nm_s_per_rad"].Numbers(giru::kDof, 0.0, 1e3, s->plant.viscous_nm_s_per_rad);
 }
 
-void ParseCube(Reader& r, const json& j, GiruScenario* s) {
-  const std::string p = "/cube";
-  if (!r.Keys(j, p, {"min_m", "max_m", "exit_band_m", "exit_periods", "wall_stiffness_n_per_m",
-                     "max_force_n"})) {
-    return;
-  }
+void ParseCube(const Value& j, GiruScenario* s) {
+  j.Keys({"min_m", "max_m", "exit_band_m", "exit_periods", "wall_stiffness_n_per_m", "max_force_n"});
   giru::CubeConfig& c = s->ctc.cube;
   double mn[3], mx[3];
-  if (!j.contains("min_m")) {
-    r.Fail(p + "/min_m", "missing");
-    return;
-  }
-  if (!j.contains("max_m")) {
-    r.Fail(p + "/max_m", "missing");
-    return;
-  }
-  if (!r.Array(j["min_m"], p + "/min_m", 3, mn) || !r.Array(j["max_m"], p + "/max_m", 3, mx)) return;
+  j["min_m"].Numbers(3, -10.0, 10.0, mn);
+  j["max_m"].Numbers(3, -10.0, 10.0, mx);
   for (int k = 0; k < 3; ++k) {
     c.min_m[k] = static_cast<float>(mn[k]);
     c.max_m[k] = static_cast<float>(mx[k]);
   }
-  double band = c.exit_band_m, periods = c.exit_periods, k_wall = c.wall_stiffness_n_per_m,
-         f_max = c.max_force_n;
-  r.OptNumber(j, p, "exit_band_m", &band, 0.0, 0.05);
-  r.OptNumber(j, p, "exit_periods", &periods, 0, 60000);
-  r.OptNumber(j, p, "wall_stiffness_n_per_m", &k_wall, 0.0, 1e6);
-  r.OptNumber(j, p, "max_force_n", &f_max, 0.0, 1e3);
-  c.exit_band_m = static_cast<float>(band);
-  c.exit_periods = static_cast<uint16_t>(periods);
-  c.wall_stiffness_n_per_m = static_cast<float>(k_wall);
-  c.max_force_n = static_cast<float>(f_max);
-  if (r.ok() && !giru::CubeConfigValid(c)) r.Fail(p, "min_m must be below max_m by more than 2 exit_band_m");
+  c.exit_band_m = static_cast<float>(j.Number("exit_band_m", 0.0, 0.05, c.exit_band_m));
+  c.exit_periods = static_cast<uint16_t>(j.Integer("exit_periods", 0, 60000, c.exit_periods));
+  c.wall_stiffness_n_per_m = static_cast<float>(j.Number("wall_stiffness_n_per_m", 0.0, 1e6, c.wall_stiffness_n_per_m));
+  c.max_force_n = static_cast<float>(j.Number("max_force_n", 0.0, 1e3, c.max_force_n));
+  if (!giru::CubeConfigValid(c)) j.Fail("min_m must be below max_m by more than 2 exit_band_m");
 }
 
-void ParseOperator(Reader& r, const json& j, GiruScenario* s) {
-  const std::string p = "/operator";
-  if (!r.Keys(j, p, {"waypoints", "q4_rad", "smoothing_s", "dither", "nan_windows_s"})) return;
-  if (!j.contains("waypoints") || !j["waypoints"].is_array() || j["waypoints"].empty()) {
-    r.Fail(p + "/waypoints", "expected a non-empty array of [t_s, x_m, y_m, z_m]");
-    return;
-  }
+void ParseOperator(const Value& j, GiruScenario* s) {
+  j.Keys({"waypoints", "q4_rad", "smoothing_s", "dither", "nan_windows_s"});
+  const Value w = j["waypoints"];
+  const size_t n = w.Size(1, 100000);
   double last_t = -1.0;
-  for (size_t i = 0; i < j["waypoints"].size(); ++i) {
-    const std::string wp = p + "/waypoints/" + std::to_string(i);
+  for (size_t i = 0; i < n; ++i) {
     double v[4];
-    if (!r.Array(j["waypoints"][i], wp, 4, v)) return;
-    if (!(v[0] > last_t)) {
-      r.Fail(wp + "/0", "times must increase and be >= 0");
-      return;
-    }
+    w[i].Numbers(4, -1e6, 1e6, v);
+    if (!(v[0] > last_t)) w[i][0].Fail("times must increase and be >= 0");
     last_t = v[0];
     s->waypoints.push_back(GiruWaypoint{v[0], {v[1], v[2], v[3]}});
   }
-  r.OptNumber(j, p, "q4_rad", &s->q4_cmd_rad, -M_PI, M_PI);
-  r.OptNumber(j, p, "smoothing_s", &s->smoothing_s, 0.0, 10.0);
-  if (j.contains("dither")) {
-    const json& d = j["dither"];
-    if (!d.is_array()) {
-      r.Fail(p + "/dither", "expected an array of objects");
-      return;
-    }
-    for (size_t i = 0; i < d.size(); ++i) {
-      const std::string dp = p + "/dither/" + std::to_string(i);
-      if (!r.Keys(d[i], dp, {"start_s", "end_s", "frequency_hz", "amplitude_m"})) return;
+  s->q4_cmd_rad = j.Number("q4_rad", -M_PI, M_PI, s->q4_cmd_rad);
+  s->smoothing_s = j.Number("smoothing_s", 0.0, 10.0, s->smoothing_s);
+  if (j.Has("dither")) {
+    const Value d = j["dither"];
+    const size_t nd = d.Size(0, 1000);
+    for (size_t i = 0; i < nd; ++i) {
+      d[i].Keys({"start_s", "end_s", "frequency_hz", "amplitude_m"});
       GiruDither g;
-      r.OptNumber(d[i], dp, "start_s", &g.start_s, 0, 1e6);
-      r.OptNumber(d[i], dp, "end_s", &g.end_s, 0, 1e6);
-      r.OptNumber(d[i], dp, "frequency_hz", &g.frequency_hz, 0, 1e3);
-      if (d[i].contains("amplitude_m")) r.Array(d[i]["amplitude_m"], dp + "/amplitude_m", 3, g.amplitude_m);
+      g.start_s = d[i].Number("start_s", 0, 1e6, g.start_s);
+      g.end_s = d[i].Number("end_s", 0, 1e6, g.end_s);
+      g.frequency_hz = d[i].Number("frequency_hz", 0, 1e3, g.frequency_hz);
+      if (d[i].Has("amplitude_m")) d[i]["amplitude_m"].Numbers(3, -1.0, 1.0, g.amplitude_m);
       s->dithers.push_back(g);
     }
   }
-  if (j.contains("nan_windows_s")) {
-    const json& n = j["nan_windows_s"];
-    if (!n.is_array()) {
-      r.Fail(p + "/nan_windows_s", "expected an array of [t0_s, t1_s]");
-      return;
-    }
-    for (size_t i = 0; i < n.size(); ++i) {
+  if (j.Has("nan_windows_s")) {
+    const Value nw = j["nan_windows_s"];
+    const size_t nn = nw.Size(0, 1000);
+    for (size_t i = 0; i < nn; ++i) {
       double v[2];
-      if (!r.Array(n[i], p + "/nan_windows_s/" + std::to_string(i), 2, v)) return;
+      nw[i].Numbers(2, 0.0, 1e6, v);
       s->nan_windows_s.push_back({v[0], v[1]});
     }
+  }
+}
+
+void Parse(const Value& j, GiruScenario* s) {
+  j.Keys({"name", "description", "duration_s", "control", "plant", "cube", "home_q_rad", "operator"});
+  if (j.Has("name")) s->name = j["name"].String();
+  if (j.Has("description")) j["description"].String();
+  s->duration_s = j.Number("duration_s", 1e-3, 3600.0, s->duration_s);
+  if (j.Has("control")) ParseControl(j["control"], s);
+  if (j.Has("plant")) ParsePlant(j["plant"], s);
+  ParseCube(j["cube"], s);
+  // The start branch hint: joint angles, so a few turns either way at most.
+  if (j.Has("home_q_rad")) j["home_q_rad"].Numbers(giru::kDof, -4.0 * M_PI, 4.0 * M_PI, s->home_q_rad);
+  ParseOperator(j["operator"], s);
+  // The arm starts at rest at the first waypoint: it must be reachable within the limits.
+  giru::IkSolutions<double> sol;
+  double q[3];
+  if (giru::InverseGeometric(s->waypoints[0].x_m, &sol) != giru::IkStatus::kOk ||
+      giru::NearestSolution(sol, s->home_q_rad, true, q) < 0) {
+    j["operator"]["waypoints"][0].Fail("start point not reachable within the joint limits");
   }
 }
 
 }  // namespace
 
 bool LoadGiruScenario(const std::string& path, GiruScenario* out, std::string* error) {
-  std::ifstream f(path);
-  if (!f) {
-    *error = path + ": cannot open";
-    return false;
-  }
-  json j;
   try {
-    j = json::parse(f);
-  } catch (const json::parse_error& e) {
-    *error = std::string("/: not valid JSON: ") + e.what();
+    const nlohmann::json doc = scenario::ReadFile(path);
+    GiruScenario s;
+    Parse(Value(doc), &s);
+    *out = s;
+  } catch (const scenario::Error& e) {
+    *error = e.message;
     return false;
   }
-  GiruScenario s;
-  Reader r(error);
-  if (!r.Keys(j, "", {"name", "duration_s", "control", "plant", "cube", "home_q_rad", "operator"})) {
-    return false;
-  }
-  if (j.contains("name")) {
-    if (!j["name"].is_string()) return r.Fail("/name", "expected a string");
-    s.name = j["name"].get<std::string>();
-  }
-  r.OptNumber(j, "", "duration_s", &s.duration_s, 1e-3, 3600.0);
-  if (j.contains("control")) ParseControl(r, j["control"], &s);
-  if (r.ok() && j.contains("plant")) ParsePlant(r, j["plant"], &s);
-  if (r.ok()) {
-    if (!j.contains("cube")) return r.Fail("/cube", "missing");
-    ParseCube(r, j["cube"], &s);
-  }
-  if (r.ok() && j.contains("home_q_rad")) r.Array(j["home_q_rad"], "/home_q_rad", giru::kDof, s.home_q_rad);
-  if (r.ok()) {
-    if (!j.contains("operator")) return r.Fail("/operator", "missing");
-    ParseOperator(r, j["operator"], &s);
-  }
-  if (!r.ok()) return false;
-  // The arm starts at rest at the first waypoint: it must be reachable within the limits.
-  giru::IkSolutions<double> sol;
-  double q[3];
-  if (giru::InverseGeometric(s.waypoints[0].x_m, &sol) != giru::IkStatus::kOk ||
-      giru::NearestSolution(sol, s.home_q_rad, true, q) < 0) {
-    return r.Fail("/operator/waypoints/0", "start point not reachable within the joint limits");
-  }
-  *out = s;
   return true;
 }
 

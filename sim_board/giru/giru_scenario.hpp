@@ -67,8 +67,8 @@ struct GiruSummary {
   std::vector<std::string> faults_active;
 };
 
-// Parses a scenario; on error returns false with a message naming the JSON path
-// (e.g. "/cube/min_m: expected an array of 3 numbers").
+// Reads and parses a scenario file (sim_board/scenario's reader); on error returns false with a
+// message naming the path (e.g. "cube.min_m: must be an array of 3 numbers").
 bool LoadGiruScenario(const std::string& path, GiruScenario* out, std::string* error);
 
 // The operator's command at time t (NaN inside a NaN window).

@@ -27,20 +27,6 @@ struct Extra {
   uint32_t serial = 0;
 };
 
-bool ParseExtra(const std::string& name, const char* v, void* ctx) {
-  auto* e = static_cast<Extra*>(ctx);
-  if (v == nullptr) return false;
-  if (name == "--joint") {
-    e->joint = v;
-    return e->joint == "rotary" || e->joint == "linear";
-  }
-  if (name == "--serial") {
-    char* end = nullptr;
-    e->serial = static_cast<uint32_t>(std::strtoul(v, &end, 0));
-    return end != v && *end == '\0';
-  }
-  return false;
-}
 
 // ERM joints (DESIGN.md §5): 111:1 gearboxes, d1 on a 20 mm lead screw.
 sim::DcMotorParams MotorFor(bool linear) {
@@ -132,7 +118,11 @@ int main(int argc, char** argv) {
   node_runtime::NodeProcess proc("drive_node", kUsage);
   proc.options().tick_us = 100;  // the joint loop at 10 kHz
   Extra extra;
-  if (!proc.Parse(argc, argv, ParseExtra, &extra)) return 2;
+  const bool parsed = proc.Parse(argc, argv, [&extra](CLI::App& app) {
+    app.add_option("--joint", extra.joint, "rotary | linear (default: by node id)")->check(CLI::IsMember({"rotary", "linear"}));
+    app.add_option("--serial", extra.serial, "identity object serial number")->check(cli::Integer(0, 0xFFFFFFFFLL));
+  });
+  if (!parsed) return 2;
   const node_runtime::NodeOptions& o = proc.options();
   const bool linear = extra.joint.empty() ? o.node == 2 : extra.joint == "linear";
   node_runtime::InstallSignalInput();

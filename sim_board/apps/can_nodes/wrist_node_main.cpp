@@ -23,15 +23,6 @@ struct Extra {
   double sway_hz = 0.0;
 };
 
-bool ParseExtra(const std::string& name, const char* v, void* ctx) {
-  auto* e = static_cast<Extra*>(ctx);
-  double* target = name == "--theta4" ? &e->theta4 : name == "--theta5" ? &e->theta5
-                 : name == "--sway-hz" ? &e->sway_hz : nullptr;
-  if (target == nullptr || v == nullptr) return false;
-  char* end = nullptr;
-  *target = std::strtod(v, &end);
-  return end != v && *end == '\0' && std::isfinite(*target);
-}
 
 class WristApp final : public node_runtime::NodeApp {
  public:
@@ -62,7 +53,12 @@ int main(int argc, char** argv) {
   proc.options().node = canopen::WristEncoderNode::kDefaultNodeId;
   proc.options().tick_us = 1000;
   Extra extra;
-  if (!proc.Parse(argc, argv, ParseExtra, &extra)) return 2;
+  const bool parsed = proc.Parse(argc, argv, [&extra](CLI::App& app) {
+    app.add_option("--theta4", extra.theta4, "wrist angle (rad)")->check(cli::Number(-10.0, 10.0));
+    app.add_option("--theta5", extra.theta5, "wrist angle (rad)")->check(cli::Number(-10.0, 10.0));
+    app.add_option("--sway-hz", extra.sway_hz, "slow sway of 0.1 rad around them")->check(cli::Number(0.0, 100.0));
+  });
+  if (!parsed) return 2;
   // NMT, SYNC and our SDO requests.
   const uint16_t id = static_cast<uint16_t>(proc.options().node);
   const sim::CanFilter filters[] = {{0x000, 0x7FF}, {0x080, 0x7FF}, {static_cast<uint16_t>(0x600 + id), 0x7FF}};

@@ -31,32 +31,6 @@ struct Extra {
   double boot_timeout_s = 5.0;
 };
 
-bool ParseU32(const char* v, uint32_t* out) {
-  char* end = nullptr;
-  const unsigned long x = std::strtoul(v, &end, 0);
-  if (end == v || *end != '\0') return false;
-  *out = static_cast<uint32_t>(x);
-  return true;
-}
-
-bool ParseExtra(const std::string& name, const char* v, void* ctx) {
-  auto* e = static_cast<Extra*>(ctx);
-  if (name == "--plant-gains") {
-    if (v != nullptr) return false;  // a flag: takes no value
-    e->plant_gains = true;
-    return true;
-  }
-  if (v == nullptr) return false;
-  if (name == "--sync-hz") return ParseU32(v, &e->sync_hz) && (e->sync_hz == 500 || e->sync_hz == 1000);
-  if (name == "--telemetry-div") return ParseU32(v, &e->telemetry_div) && e->telemetry_div >= 1 && e->telemetry_div <= 240;
-  if (name == "--boot-timeout-s") {
-    char* end = nullptr;
-    e->boot_timeout_s = std::strtod(v, &end);
-    return end != v && *end == '\0' && e->boot_timeout_s > 0.0 && e->boot_timeout_s < 3600.0;
-  }
-  return false;
-}
-
 class MasterApp final : public node_runtime::NodeApp {
  public:
   explicit MasterApp(erm_master::ErmMasterNode* node) : node_(node) {}
@@ -91,7 +65,13 @@ int main(int argc, char** argv) {
   proc.options().node = erm_master::kDefaultMasterId;
   proc.options().tick_us = 100;
   Extra extra;
-  if (!proc.Parse(argc, argv, ParseExtra, &extra)) return 2;
+  const bool parsed = proc.Parse(argc, argv, [&extra](CLI::App& app) {
+    app.add_option("--sync-hz", extra.sync_hz, "SYNC = control rate")->check(CLI::IsMember({500, 1000}));
+    app.add_option("--telemetry-div", extra.telemetry_div, "telemetry every n-th SYNC")->check(cli::Integer(1, 240));
+    app.add_flag("--plant-gains", extra.plant_gains, "write the plant-verified PID gains to the drives");
+    app.add_option("--boot-timeout-s", extra.boot_timeout_s, "wait for the nodes' boot-up")->check(cli::Number(1e-3, 3600.0));
+  });
+  if (!parsed) return 2;
   node_runtime::InstallSignalInput();  // the e-stop
 
   // What the master consumes, as a CAN controller's acceptance filter: host commands and

@@ -41,30 +41,6 @@ struct Extra {
   bool realtime = false;
 };
 
-bool ParseExtra(const std::string& name, const char* v, void* ctx) {
-  auto* e = static_cast<Extra*>(ctx);
-  if (name == "--realtime") {  // a flag: consumed when asked without a value
-    if (v != nullptr) return false;
-    e->realtime = true;
-    return true;
-  }
-  if (v == nullptr) return false;
-  if (name == "--scenario") {
-    e->scenario = v;
-    return true;
-  }
-  if (name == "--truth") {
-    e->truth = v;
-    return true;
-  }
-  if (name == "--seed") {
-    char* end = nullptr;
-    e->seed = std::strtoll(v, &end, 10);
-    return end != v && *end == '\0' && e->seed >= 0;
-  }
-  return false;
-}
-
 struct Robot {
   explicit Robot(const sim::ErmSystemConfig& c)
       : plant(c.plant),
@@ -145,11 +121,13 @@ int main(int argc, char** argv) {
   node_runtime::NodeOptions& opt = proc.options();
   opt.node = sim::kErmDriveIds[0];  // the nodes' ids are fixed (2, 3, 4, 5)
   Extra extra;
-  if (!proc.Parse(argc, argv, ParseExtra, &extra)) return 2;
-  if (extra.scenario.empty()) {
-    std::fprintf(stderr, "erm_robot: --scenario is required\n%s", kUsage);
-    return 2;
-  }
+  const bool parsed = proc.Parse(argc, argv, [&extra](CLI::App& app) {
+    app.add_option("--scenario", extra.scenario, "scenario file (JSON)")->required();
+    app.add_option("--truth", extra.truth, "write the plant's ground truth here at the end");
+    app.add_option("--seed", extra.seed, "placement draws")->check(cli::Integer(0, INT64_MAX));
+    app.add_flag("--realtime", extra.realtime, "10 kHz locked to the monotonic clock until SIGTERM");
+  });
+  if (!parsed) return 2;
   erm_sim::Scenario s;
   try {
     s = erm_sim::LoadScenarioFile(extra.scenario, extra.seed);

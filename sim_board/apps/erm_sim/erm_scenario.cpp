@@ -4,13 +4,13 @@
 #include <ctime>
 #include <cmath>
 #include <fstream>
-#include <set>
 #include <sstream>
 
 #include "firmware/core/fault.hpp"
 #include "sim_board/can/can_bits.hpp"
 #include "sim_board/erm/erm_geometry.hpp"
 #include "sim_board/hal_sim/host_cycle_counter.hpp"
+#include "sim_board/scenario/scenario_reader.hpp"
 
 #if defined(__x86_64__) || defined(__i386__)
 #include <x86intrin.h>
@@ -24,93 +24,30 @@ namespace {
 
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
-[[noreturn]] void Fail(const std::string& path, const std::string& msg) {
-  throw ScenarioError{path + ": " + msg};
-}
+using scenario::Value;
 
-std::string Join(const std::string& path, const std::string& key) {
-  return path.empty() ? key : path + "." + key;
-}
-
-void CheckKeys(const json& o, const std::string& path, const std::set<std::string>& allowed) {
-  if (!o.is_object()) Fail(path.empty() ? "(top level)" : path, "must be an object");
-  for (auto it = o.begin(); it != o.end(); ++it) {
-    if (allowed.count(it.key()) == 0) Fail(Join(path, it.key()), "unknown key");
-  }
-}
-
-const json* Find(const json& o, const char* key) {
-  auto it = o.find(key);
-  return it == o.end() ? nullptr : &*it;
-}
-
-double Number(const json& o, const std::string& path, const char* key, double lo, double hi,
-              const double* def = nullptr) {
-  const json* v = Find(o, key);
-  const std::string p = Join(path, key);
-  if (v == nullptr) {
-    if (def != nullptr) return *def;
-    Fail(p, "missing");
-  }
-  if (!v->is_number()) Fail(p, "must be a number");
-  const double x = v->get<double>();
-  if (!std::isfinite(x) || x < lo || x > hi) {
-    std::ostringstream m;
-    m << "out of range: " << x << " (allowed " << lo << " .. " << hi << ")";
-    Fail(p, m.str());
-  }
-  return x;
-}
-
-double NumberOr(const json& o, const std::string& path, const char* key, double lo, double hi, double def) {
-  return Number(o, path, key, lo, hi, &def);
-}
-
-bool Bool(const json& o, const std::string& path, const char* key, bool def) {
-  const json* v = Find(o, key);
-  if (v == nullptr) return def;
-  if (!v->is_boolean()) Fail(Join(path, key), "must be true or false");
-  return v->get<bool>();
-}
-
-sim::ErmVec3 Vec3(const json& o, const std::string& path, const char* key, double lim, const sim::ErmVec3* def = nullptr) {
-  const json* v = Find(o, key);
-  const std::string p = Join(path, key);
-  if (v == nullptr) {
-    if (def != nullptr) return *def;
-    Fail(p, "missing");
-  }
-  if (!v->is_array() || v->size() != 3) Fail(p, "must be an array of 3 numbers [x, y, z]");
+sim::ErmVec3 Vec3(const Value& v, double lim) {
   double c[3];
-  for (int i = 0; i < 3; ++i) {
-    const json& e = (*v)[static_cast<size_t>(i)];
-    const std::string pi = p + "[" + std::to_string(i) + "]";
-    if (!e.is_number()) Fail(pi, "must be a number");
-    c[i] = e.get<double>();
-    if (!std::isfinite(c[i]) || std::fabs(c[i]) > lim) Fail(pi, "out of range (|value| <= " + std::to_string(lim) + ")");
-  }
+  v.Numbers(3, -lim, lim, c);
   return {c[0], c[1], c[2]};
 }
 
-void Range(const json& o, const std::string& path, const char* key, double lo, double hi, double def_lo,
-           double def_hi, double* out_lo, double* out_hi) {
-  const json* v = Find(o, key);
-  const std::string p = Join(path, key);
-  if (v == nullptr) {
-    *out_lo = def_lo;
-    *out_hi = def_hi;
-    return;
-  }
-  if (!v->is_array() || v->size() != 2 || !(*v)[0].is_number() || !(*v)[1].is_number()) {
-    Fail(p, "must be [min, max]");
-  }
-  *out_lo = (*v)[0].get<double>();
-  *out_hi = (*v)[1].get<double>();
-  if (!(*out_lo >= lo && *out_hi <= hi && *out_lo <= *out_hi)) {
-    std::ostringstream m;
-    m << "out of range (min <= max within " << lo << " .. " << hi << ")";
-    Fail(p, m.str());
-  }
+sim::ErmVec3 Vec3Or(const Value& o, const char* key, double lim, const sim::ErmVec3& def) {
+  return o.Has(key) ? Vec3(o[key], lim) : def;
+}
+
+// [min, max] within [lo, hi]; the defaults when the key is absent.
+void Range(const Value& o, const char* key, double lo, double hi, double def_lo, double def_hi, double* out_lo,
+           double* out_hi) {
+  *out_lo = def_lo;
+  *out_hi = def_hi;
+  if (!o.Has(key)) return;
+  const Value v = o[key];
+  double r[2];
+  v.Numbers(2, lo, hi, r);
+  if (r[0] > r[1]) v.Fail("must be [min, max] with min <= max");
+  *out_lo = r[0];
+  *out_hi = r[1];
 }
 
 // Deterministic across platforms (std distributions are not): splitmix64.
@@ -153,61 +90,58 @@ bool PlacementOk(const sim::ErmPlantConfig& c, std::string* why) {
   return true;
 }
 
-ScenarioCommand ParseCommand(const json& c, const std::string& p) {
-  if (!c.is_object()) Fail(p, "must be an object");
-  const json* type = Find(c, "type");
-  if (type == nullptr) Fail(Join(p, "type"), "missing");
-  if (!type->is_string()) Fail(Join(p, "type"), "must be a string");
-  const std::string t = type->get<std::string>();
+ScenarioCommand ParseCommand(const Value& c) {
+  static const char* const kTypes[] = {"voice", "target", "joystick", "preset_save", "preset_recall",
+                                       "stop", "reset", "enable", "disable", "estop"};
+  const Value type = c["type"];
+  const std::string t = type.String();
+  bool known = false;
+  for (const char* k : kTypes) known = known || t == k;
+  if (!known) {
+    type.Fail("unknown command type \"" + t +
+              "\" (voice, target, joystick, preset_save, preset_recall, stop, reset, enable, disable, estop)");
+  }
   ScenarioCommand cmd;
-  cmd.time_s = Number(c, p, "time_s", 0.0, 3600.0);
+  cmd.time_s = c["time_s"].Number(0.0, 3600.0);
   if (t == "voice") {
-    CheckKeys(c, p, {"time_s", "type", "word"});
-    const json* w = Find(c, "word");
-    if (w == nullptr) Fail(Join(p, "word"), "missing");
-    if (!w->is_string()) Fail(Join(p, "word"), "must be a string");
+    c.Keys({"time_s", "type", "word"});
     cmd.kind = CmdKind::kVoice;
-    cmd.word = w->get<std::string>();
+    cmd.word = c["word"].String();
     cmd.voice = erm::ParseVoiceWord(cmd.word.c_str());
-    if (cmd.voice == erm::VoiceWord::kUnknown) Fail(Join(p, "word"), "unknown voice word \"" + cmd.word + "\"");
+    if (cmd.voice == erm::VoiceWord::kUnknown) c["word"].Fail("unknown voice word \"" + cmd.word + "\"");
   } else if (t == "target") {
-    CheckKeys(c, p, {"time_s", "type", "alpha_deg", "beta_deg", "rho_mm", "relative"});
+    c.Keys({"time_s", "type", "alpha_deg", "beta_deg", "rho_mm", "relative"});
     cmd.kind = CmdKind::kTarget;
-    cmd.relative = Bool(c, p, "relative", false);
+    cmd.relative = c.Bool("relative", false);
     const double alim = cmd.relative ? 90.0 : 180.0;
-    if (Find(c, "alpha_deg")) { cmd.has_alpha = true; cmd.alpha_deg = Number(c, p, "alpha_deg", -alim, alim); }
-    if (Find(c, "beta_deg")) {
+    if (c.Has("alpha_deg")) { cmd.has_alpha = true; cmd.alpha_deg = c["alpha_deg"].Number(-alim, alim); }
+    if (c.Has("beta_deg")) {
       cmd.has_beta = true;
-      cmd.beta_deg = cmd.relative ? Number(c, p, "beta_deg", -90.0, 90.0) : Number(c, p, "beta_deg", -90.0, 0.0);
+      cmd.beta_deg = cmd.relative ? c["beta_deg"].Number(-90.0, 90.0) : c["beta_deg"].Number(-90.0, 0.0);
     }
-    if (Find(c, "rho_mm")) {
+    if (c.Has("rho_mm")) {
       cmd.has_rho = true;
-      cmd.rho_mm = cmd.relative ? Number(c, p, "rho_mm", -300.0, 300.0) : Number(c, p, "rho_mm", 0.0, 600.0);
+      cmd.rho_mm = cmd.relative ? c["rho_mm"].Number(-300.0, 300.0) : c["rho_mm"].Number(0.0, 600.0);
     }
-    if (!cmd.has_alpha && !cmd.has_beta && !cmd.has_rho) Fail(p, "a target needs alpha_deg, beta_deg or rho_mm");
+    if (!cmd.has_alpha && !cmd.has_beta && !cmd.has_rho) c.Fail("a target needs alpha_deg, beta_deg or rho_mm");
   } else if (t == "joystick") {
-    CheckKeys(c, p, {"time_s", "type", "alpha", "beta", "rho", "duration_s"});
+    c.Keys({"time_s", "type", "alpha", "beta", "rho", "duration_s"});
     cmd.kind = CmdKind::kJoystick;
-    cmd.joy_alpha = NumberOr(c, p, "alpha", -1.0, 1.0, 0.0);
-    cmd.joy_beta = NumberOr(c, p, "beta", -1.0, 1.0, 0.0);
-    cmd.joy_rho = NumberOr(c, p, "rho", -1.0, 1.0, 0.0);
-    cmd.duration_s = Number(c, p, "duration_s", 0.0, 600.0);
+    cmd.joy_alpha = c.Number("alpha", -1.0, 1.0, 0.0);
+    cmd.joy_beta = c.Number("beta", -1.0, 1.0, 0.0);
+    cmd.joy_rho = c.Number("rho", -1.0, 1.0, 0.0);
+    cmd.duration_s = c["duration_s"].Number(0.0, 600.0);
   } else if (t == "preset_save" || t == "preset_recall") {
-    CheckKeys(c, p, {"time_s", "type", "slot"});
+    c.Keys({"time_s", "type", "slot"});
     cmd.kind = t == "preset_save" ? CmdKind::kPresetSave : CmdKind::kPresetRecall;
-    cmd.slot = static_cast<int>(Number(c, p, "slot", 0.0, erm::kPresetSlots - 1));
-    if (Number(c, p, "slot", 0, 9) != cmd.slot) Fail(Join(p, "slot"), "must be an integer");
+    cmd.slot = static_cast<int>(c["slot"].Integer(0, erm::kPresetSlots - 1));
   } else if (t == "stop" || t == "reset" || t == "enable" || t == "disable") {
-    CheckKeys(c, p, {"time_s", "type"});
+    c.Keys({"time_s", "type"});
     cmd.kind = t == "stop" ? CmdKind::kStop : t == "reset" ? CmdKind::kReset : t == "enable" ? CmdKind::kEnable : CmdKind::kDisable;
-  } else if (t == "estop") {
-    CheckKeys(c, p, {"time_s", "type", "pressed"});
-    cmd.kind = CmdKind::kEstop;
-    if (Find(c, "pressed") == nullptr) Fail(Join(p, "pressed"), "missing");
-    cmd.pressed = Bool(c, p, "pressed", false);
   } else {
-    Fail(Join(p, "type"), "unknown command type \"" + t +
-                              "\" (voice, target, joystick, preset_save, preset_recall, stop, reset, enable, disable, estop)");
+    c.Keys({"time_s", "type", "pressed"});
+    cmd.kind = CmdKind::kEstop;
+    cmd.pressed = c["pressed"].Bool();
   }
   return cmd;
 }
@@ -243,48 +177,40 @@ class TscCycleCounter final : public hal::CycleCounter {
 
 }  // namespace
 
-Scenario ParseScenario(const json& j, const std::string& file) {
-  CheckKeys(j, "", {"name", "description", "duration_s", "seed", "fulcrum_mm", "initial", "elbow",
-                    "rho_estimate_error_mm", "breathing", "bumps", "commands", "placement", "sync_hz",
-                    "telemetry_divider", "metrics", "log_period_ms", "acquisition"});
+Scenario ParseScenario(const json& doc, const std::string& file) {
+  const Value j(doc);
+  j.Keys({"name", "description", "duration_s", "seed", "fulcrum_mm", "initial", "elbow", "rho_estimate_error_mm",
+          "breathing", "bumps", "commands", "placement", "sync_hz", "telemetry_divider", "metrics", "log_period_ms", "acquisition"});
   Scenario s;
   s.file = file;
-  if (const json* n = Find(j, "name")) {
-    if (!n->is_string()) Fail("name", "must be a string");
-    s.name = n->get<std::string>();
-  }
-  if (const json* d = Find(j, "description")) {
-    if (!d->is_string()) Fail("description", "must be a string");
-  }
-  s.duration_s = Number(j, "", "duration_s", 0.01, 3600.0);
-  if (const json* sd = Find(j, "seed")) {
-    if (!sd->is_number_integer() || sd->get<int64_t>() < 0) Fail("seed", "must be a non-negative integer");
-    s.seed = sd->get<uint64_t>();
-  }
+  if (j.Has("name")) s.name = j["name"].String();
+  if (j.Has("description")) j["description"].String();
+  s.duration_s = j["duration_s"].Number(0.01, 3600.0);
+  s.seed = static_cast<uint64_t>(j.Integer("seed", 0, INT64_MAX, 1));
   sim::ErmPlantConfig& pc = s.system.plant;
   erm_master::ErmMasterConfig& mc = s.system.master;
 
-  const json* placement = Find(j, "placement");
-  s.random_placement = placement != nullptr;
+  s.random_placement = j.Has("placement");
   if (!s.random_placement) {
-    pc.fulcrum_mm = Vec3(j, "", "fulcrum_mm", 2000.0);
-    const json* in = Find(j, "initial");
-    if (in == nullptr) Fail("initial", "missing");
-    CheckKeys(*in, "initial", {"alpha_deg", "beta_deg", "rho_mm"});
-    pc.alpha0_rad = Number(*in, "initial", "alpha_deg", -120.0, 120.0) * kDeg;
-    pc.beta0_rad = Number(*in, "initial", "beta_deg", -80.0, -1.0) * kDeg;
-    pc.rho0_mm = Number(*in, "initial", "rho_mm", 50.0, 390.0);
+    pc.fulcrum_mm = Vec3(j["fulcrum_mm"], 2000.0);
+    const Value in = j["initial"];
+    in.Keys({"alpha_deg", "beta_deg", "rho_mm"});
+    pc.alpha0_rad = in["alpha_deg"].Number(-120.0, 120.0) * kDeg;
+    pc.beta0_rad = in["beta_deg"].Number(-80.0, -1.0) * kDeg;
+    pc.rho0_mm = in["rho_mm"].Number(50.0, 390.0);
   } else {
-    if (Find(j, "fulcrum_mm") || Find(j, "initial")) Fail("placement", "give either placement or fulcrum_mm/initial, not both");
-    CheckKeys(*placement, "placement", {"fulcrum_min_mm", "fulcrum_max_mm", "alpha_deg", "beta_deg", "rho_mm"});
-    const sim::ErmVec3 dmin{450.0, -250.0, 100.0}, dmax{750.0, 250.0, 250.0};
-    const sim::ErmVec3 fmin = Vec3(*placement, "placement", "fulcrum_min_mm", 2000.0, &dmin);
-    const sim::ErmVec3 fmax = Vec3(*placement, "placement", "fulcrum_max_mm", 2000.0, &dmax);
-    if (!(fmin.x <= fmax.x && fmin.y <= fmax.y && fmin.z <= fmax.z)) Fail("placement.fulcrum_max_mm", "below fulcrum_min_mm");
+    const Value placement = j["placement"];
+    if (j.Has("fulcrum_mm") || j.Has("initial")) placement.Fail("give either placement or fulcrum_mm/initial, not both");
+    placement.Keys({"fulcrum_min_mm", "fulcrum_max_mm", "alpha_deg", "beta_deg", "rho_mm"});
+    const sim::ErmVec3 fmin = Vec3Or(placement, "fulcrum_min_mm", 2000.0, {450.0, -250.0, 100.0});
+    const sim::ErmVec3 fmax = Vec3Or(placement, "fulcrum_max_mm", 2000.0, {750.0, 250.0, 250.0});
+    if (!(fmin.x <= fmax.x && fmin.y <= fmax.y && fmin.z <= fmax.z)) {
+      throw scenario::Error("placement.fulcrum_max_mm", "below fulcrum_min_mm");
+    }
     double alo, ahi, blo, bhi, rlo, rhi;
-    Range(*placement, "placement", "alpha_deg", -120.0, 120.0, -30.0, 30.0, &alo, &ahi);
-    Range(*placement, "placement", "beta_deg", -80.0, -1.0, -60.0, -35.0, &blo, &bhi);
-    Range(*placement, "placement", "rho_mm", 50.0, 390.0, 170.0, 230.0, &rlo, &rhi);
+    Range(placement, "alpha_deg", -120.0, 120.0, -30.0, 30.0, &alo, &ahi);
+    Range(placement, "beta_deg", -80.0, -1.0, -60.0, -35.0, &blo, &bhi);
+    Range(placement, "rho_mm", 50.0, 390.0, 170.0, 230.0, &rlo, &rhi);
     Rng rng{s.seed};
     std::string why;
     bool ok = false;
@@ -295,65 +221,67 @@ Scenario ParseScenario(const json& j, const std::string& file) {
       pc.rho0_mm = rng.Uniform(rlo, rhi);
       ok = PlacementOk(pc, &why);
     }
-    if (!ok) Fail("placement", "no reachable placement in 1000 draws (" + why + ")");
+    if (!ok) placement.Fail("no reachable placement in 1000 draws (" + why + ")");
   }
-  if (const json* e = Find(j, "elbow")) {
-    if (!e->is_number_integer() || (e->get<int>() != 1 && e->get<int>() != -1)) Fail("elbow", "must be 1 or -1");
-    pc.elbow_sign = e->get<int>();
+  if (j.Has("elbow")) {
+    const Value e = j["elbow"];
+    pc.elbow_sign = static_cast<int>(e.Integer(-1, 1));
+    if (pc.elbow_sign == 0) e.Fail("must be 1 or -1");
   }
   if (!s.random_placement) {
     std::string why;
-    if (!PlacementOk(pc, &why)) Fail("fulcrum_mm", why);
+    if (!PlacementOk(pc, &why)) throw scenario::Error("fulcrum_mm", why);
   }
-  s.rho_estimate_error_mm = NumberOr(j, "", "rho_estimate_error_mm", -100.0, 100.0, 0.0);
+  s.rho_estimate_error_mm = j.Number("rho_estimate_error_mm", -100.0, 100.0, 0.0);
   mc.controller.rho_initial_mm = static_cast<float>(pc.rho0_mm + s.rho_estimate_error_mm);
-  mc.controller.acquire_at_start = Bool(j, "", "acquisition", true);
+  mc.controller.acquire_at_start = j.Bool("acquisition", true);
 
-  if (const json* b = Find(j, "breathing")) {
-    CheckKeys(*b, "breathing", {"amplitude_mm", "period_s", "direction", "phase_deg"});
-    pc.breathing.amplitude_mm = Number(*b, "breathing", "amplitude_mm", 0.0, 30.0);
-    pc.breathing.period_s = Number(*b, "breathing", "period_s", 0.5, 60.0);
-    const sim::ErmVec3 up{0.0, 0.0, 1.0};
-    pc.breathing.direction = Vec3(*b, "breathing", "direction", 1e6, &up);
-    if (sim::ErmNorm(pc.breathing.direction) < 1e-9) Fail("breathing.direction", "must not be zero");
-    pc.breathing.phase_rad = NumberOr(*b, "breathing", "phase_deg", -360.0, 360.0, 0.0) * kDeg;
+  if (j.Has("breathing")) {
+    const Value b = j["breathing"];
+    b.Keys({"amplitude_mm", "period_s", "direction", "phase_deg"});
+    pc.breathing.amplitude_mm = b["amplitude_mm"].Number(0.0, 30.0);
+    pc.breathing.period_s = b["period_s"].Number(0.5, 60.0);
+    pc.breathing.direction = Vec3Or(b, "direction", 1e6, {0.0, 0.0, 1.0});
+    if (sim::ErmNorm(pc.breathing.direction) < 1e-9) b["direction"].Fail("must not be zero");
+    pc.breathing.phase_rad = b.Number("phase_deg", -360.0, 360.0, 0.0) * kDeg;
   }
-  if (const json* bs = Find(j, "bumps")) {
-    if (!bs->is_array()) Fail("bumps", "must be an array");
-    if (bs->size() > sim::kErmMaxBumps) Fail("bumps", "at most " + std::to_string(sim::kErmMaxBumps) + " bumps");
-    for (size_t i = 0; i < bs->size(); ++i) {
-      const std::string p = "bumps[" + std::to_string(i) + "]";
-      const json& b = (*bs)[i];
-      CheckKeys(b, p, {"time_s", "displacement_mm", "rise_time_s"});
+  if (j.Has("bumps")) {
+    const Value bs = j["bumps"];
+    const size_t n = bs.Size(0, sim::kErmMaxBumps);
+    for (size_t i = 0; i < n; ++i) {
+      const Value b = bs[i];
+      b.Keys({"time_s", "displacement_mm", "rise_time_s"});
       sim::ErmBump& bump = pc.bumps[i];
-      bump.time_s = Number(b, p, "time_s", 0.0, 3600.0);
-      bump.displacement_mm = Vec3(b, p, "displacement_mm", 50.0);
-      bump.rise_time_s = NumberOr(b, p, "rise_time_s", 0.0, 10.0, 0.0);
+      bump.time_s = b["time_s"].Number(0.0, 3600.0);
+      bump.displacement_mm = Vec3(b["displacement_mm"], 50.0);
+      bump.rise_time_s = b.Number("rise_time_s", 0.0, 10.0, 0.0);
     }
-    pc.bump_count = bs->size();
+    pc.bump_count = n;
   }
-  const double sync_hz = NumberOr(j, "", "sync_hz", 100.0, 2000.0, 500.0);
+  const double sync_hz = j.Number("sync_hz", 100.0, 2000.0, 500.0);
   mc.sync_period_us = static_cast<uint32_t>(std::lround(1e6 / sync_hz));
-  if (mc.sync_period_us % sim::kErmSystemTickUs != 0) Fail("sync_hz", "the SYNC period must be a multiple of 100 us");
-  mc.telemetry_divider = static_cast<uint8_t>(NumberOr(j, "", "telemetry_divider", 1.0, 240.0, 10.0));
-  if (const json* m = Find(j, "metrics")) {
-    CheckKeys(*m, "metrics", {"hold_after_s", "settle_band_deg"});
-    s.hold_after_s = NumberOr(*m, "metrics", "hold_after_s", 0.0, 3600.0, -1.0);
-    s.settle_band_deg = NumberOr(*m, "metrics", "settle_band_deg", 0.001, 10.0, 0.1);
+  if (mc.sync_period_us % sim::kErmSystemTickUs != 0) {
+    throw scenario::Error("sync_hz", "the SYNC period must be a multiple of 100 us");
   }
-  s.log_period_us = static_cast<uint32_t>(std::lround(NumberOr(j, "", "log_period_ms", 0.1, 1000.0, 1.0) * 1000.0));
+  mc.telemetry_divider = static_cast<uint8_t>(j.Integer("telemetry_divider", 1, 240, 10));
+  if (j.Has("metrics")) {
+    const Value m = j["metrics"];
+    m.Keys({"hold_after_s", "settle_band_deg"});
+    s.hold_after_s = m.Number("hold_after_s", 0.0, 3600.0, -1.0);
+    s.settle_band_deg = m.Number("settle_band_deg", 0.001, 10.0, 0.1);
+  }
+  s.log_period_us = static_cast<uint32_t>(std::lround(j.Number("log_period_ms", 0.1, 1000.0, 1.0) * 1000.0));
   s.log_period_us = (s.log_period_us / sim::kErmSystemTickUs) * sim::kErmSystemTickUs;
   if (s.log_period_us == 0) s.log_period_us = sim::kErmSystemTickUs;
 
-  const json* cmds = Find(j, "commands");
-  if (cmds == nullptr) Fail("commands", "missing");
-  if (!cmds->is_array()) Fail("commands", "must be an array");
+  const Value cmds = j["commands"];
+  const size_t n = cmds.Size(0, 100000);
   double last_t = 0.0;
-  for (size_t i = 0; i < cmds->size(); ++i) {
-    const std::string p = "commands[" + std::to_string(i) + "]";
-    ScenarioCommand c = ParseCommand((*cmds)[i], p);
-    if (c.time_s < last_t) Fail(Join(p, "time_s"), "commands must be in time order");
-    if (c.time_s > s.duration_s) Fail(Join(p, "time_s"), "after the end of the scenario (duration_s)");
+  for (size_t i = 0; i < n; ++i) {
+    const Value ci = cmds[i];
+    ScenarioCommand c = ParseCommand(ci);
+    if (c.time_s < last_t) ci["time_s"].Fail("commands must be in time order");
+    if (c.time_s > s.duration_s) ci["time_s"].Fail("after the end of the scenario (duration_s)");
     last_t = c.time_s;
     s.commands.push_back(c);
   }
@@ -361,14 +289,7 @@ Scenario ParseScenario(const json& j, const std::string& file) {
 }
 
 Scenario LoadScenarioFile(const std::string& path, int64_t seed_override) {
-  std::ifstream in(path);
-  if (!in) throw ScenarioError{path + ": cannot open"};
-  json j;
-  try {
-    j = json::parse(in);
-  } catch (const json::parse_error& e) {
-    throw ScenarioError{path + ": not valid JSON: " + e.what()};
-  }
+  json j = scenario::ReadFile(path);
   if (seed_override >= 0 && j.is_object()) j["seed"] = seed_override;
   return ParseScenario(j, path);
 }

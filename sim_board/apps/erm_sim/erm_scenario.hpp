@@ -11,6 +11,7 @@
 
 #include "sim_board/erm_system/erm_metrics.hpp"
 #include "sim_board/erm_system/erm_system.hpp"
+#include "sim_board/scenario/scenario_reader.hpp"
 
 namespace erm_sim {
 
@@ -56,10 +57,9 @@ struct Scenario {
   std::vector<ScenarioCommand> commands;
 };
 
-// Parses a scenario.  Throws ScenarioError with "path: message" on any problem.
-struct ScenarioError {
-  std::string message;
-};
+// Parses a scenario (sim_board/scenario: the reader all scenario files share).  Throws
+// ScenarioError with message "path: what" on any problem.
+using ScenarioError = scenario::Error;
 Scenario ParseScenario(const nlohmann::json& j, const std::string& file = "");
 // Reads and parses a file; seed_override >= 0 replaces the file's seed (random placement).
 Scenario LoadScenarioFile(const std::string& path, int64_t seed_override = -1);

@@ -9,54 +9,30 @@
 #include <iostream>
 #include <string>
 
+#include "sim_board/apps/cli/cli.hpp"
 #include "sim_board/apps/erm_sim/erm_bus_mode.hpp"
 #include "sim_board/apps/erm_sim/erm_scenario.hpp"
-
-namespace {
-int Usage(const char* why) {
-  std::fprintf(stderr,
-               "erm_sim: %s\nusage: erm_sim --scenario FILE.json [--log FILE.csv] [--summary] [--seed N] [--bus IFACE [--realtime]]\n",
-               why);
-  return 2;
-}
-}  // namespace
 
 int main(int argc, char** argv) {
   std::string scenario, log, bus;
   bool summary = false;
   bool realtime = false;
   long long seed = -1;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&](std::string* out) {
-      if (i + 1 >= argc) return false;
-      *out = argv[++i];
-      return true;
-    };
-    std::string v;
-    if (a == "--scenario") {
-      if (!value(&scenario)) return Usage("--scenario needs a file");
-    } else if (a == "--log") {
-      if (!value(&log)) return Usage("--log needs a file");
-    } else if (a == "--bus") {
-      if (!value(&bus)) return Usage("--bus needs an interface");
-    } else if (a == "--seed") {
-      if (!value(&v)) return Usage("--seed needs a number");
-      char* end = nullptr;
-      seed = std::strtoll(v.c_str(), &end, 10);
-      if (end == v.c_str() || *end != '\0' || seed < 0) return Usage("--seed needs a non-negative integer");
-    } else if (a == "--summary") {
-      summary = true;
-    } else if (a == "--realtime") {
-      realtime = true;
-    } else if (a == "-h" || a == "--help") {
-      Usage("help");
-      return 0;
-    } else {
-      return Usage(("unknown argument " + a).c_str());
-    }
+  CLI::App app{"Runs one ERM scenario on the virtual board (README: the ERM scenario runner).\n"
+               "Exit status: 0 ran, 1 the run failed (never reached Run, or --bus failed), 2 bad arguments\n"
+               "or a bad scenario file (the message names the path, e.g. commands[3].word).",
+               "erm_sim"};
+  app.add_option("--scenario", scenario, "scenario file (JSON)")->required();
+  app.add_option("--log", log, "CSV log, one row per log period");
+  app.add_flag("--summary", summary, "print the summary (one JSON object)");
+  app.add_option("--seed", seed, "placement draws (overrides the file's seed)")->check(cli::Integer(0, INT64_MAX));
+  app.add_option("--bus", bus, "run the master here and erm_robot over this SocketCAN interface");
+  app.add_flag("--realtime", realtime, "with --bus: pace by the monotonic clock instead of SYNC lockstep");
+  if (const int rc = cli::Parse(app, argc, argv); rc >= 0) return rc;
+  if (realtime && bus.empty()) {
+    std::fprintf(stderr, "erm_sim: --realtime needs --bus\n");
+    return 2;
   }
-  if (scenario.empty()) return Usage("--scenario is required");
   erm_sim::Scenario s;
   try {
     s = erm_sim::LoadScenarioFile(scenario, seed);
@@ -68,11 +44,13 @@ int main(int argc, char** argv) {
   erm_sim::RunOptions o;
   if (!log.empty()) {
     csv.open(log);
-    if (!csv) return Usage(("cannot write " + log).c_str());
+    if (!csv) {
+      std::fprintf(stderr, "erm_sim: cannot write %s\n", log.c_str());
+      return 2;
+    }
     o.csv = &csv;
   }
   erm_sim::RunResult r;
-  if (realtime && bus.empty()) return Usage("--realtime needs --bus");
   o.realtime = realtime;
   if (!bus.empty()) {
     std::string error;

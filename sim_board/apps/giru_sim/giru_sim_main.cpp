@@ -9,36 +9,22 @@
 #include <iostream>
 #include <string>
 
+#include "sim_board/apps/cli/cli.hpp"
 #include "sim_board/giru/giru_scenario.hpp"
-
-namespace {
-int Usage() {
-  std::fprintf(stderr, "usage: giru_sim --scenario FILE [--log CSV] [--summary] [--rate HZ]\n"
-                       "  --rate HZ  overrides control.rate_hz (100..100000)\n");
-  return 2;
-}
-}  // namespace
 
 int main(int argc, char** argv) {
   std::string scenario_path, log_path;
   bool summary = false;
   double rate_hz = 0.0;
-  for (int i = 1; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--scenario") == 0 && i + 1 < argc) {
-      scenario_path = argv[++i];
-    } else if (std::strcmp(argv[i], "--log") == 0 && i + 1 < argc) {
-      log_path = argv[++i];
-    } else if (std::strcmp(argv[i], "--rate") == 0 && i + 1 < argc) {
-      char* end = nullptr;
-      rate_hz = std::strtod(argv[++i], &end);
-      if (end == nullptr || *end != '\0' || !(rate_hz >= 100.0 && rate_hz <= 100000.0)) return Usage();
-    } else if (std::strcmp(argv[i], "--summary") == 0) {
-      summary = true;
-    } else {
-      return Usage();
-    }
-  }
-  if (scenario_path.empty()) return Usage();
+  CLI::App app{"Runs a GIRU haptic scenario (docs/giru.md).\n"
+               "Exit status: 0 ran, 1 the run faulted the plant, 2 bad arguments or a bad scenario file\n"
+               "(the message names the path).",
+               "giru_sim"};
+  app.add_option("--scenario", scenario_path, "scenario file (JSON)")->required();
+  app.add_option("--log", log_path, "CSV log, one row per period");
+  app.add_flag("--summary", summary, "print the summary (one JSON object)");
+  app.add_option("--rate", rate_hz, "overrides control.rate_hz")->check(cli::Number(100.0, 100000.0));
+  if (const int rc = cli::Parse(app, argc, argv); rc >= 0) return rc;
   sim::GiruScenario s;
   std::string error;
   if (!sim::LoadGiruScenario(scenario_path, &s, &error)) {

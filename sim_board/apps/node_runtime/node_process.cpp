@@ -82,8 +82,8 @@ void InstallSignalInput() {
   sigaction(SIGUSR2, &sa, nullptr);
 }
 
-bool NodeProcess::Parse(int argc, char** argv, ExtraOption extra, void* ctx) {
-  if (!ParseNodeOptions(argc, argv, usage_, &o_, extra, ctx)) return false;
+bool NodeProcess::Parse(int argc, char** argv, const ExtraOptions& extra) {
+  if (!ParseNodeOptions(argc, argv, usage_, &o_, extra)) return false;
   InstallStopHandlers();
   return true;
 }

@@ -7,7 +7,7 @@
 //
 //   node_runtime::NodeProcess p("wrist_node", kUsage);
 //   p.options().node = 5;  p.options().tick_us = 1000;
-//   if (!p.Parse(argc, argv, ParseExtra, &extra)) return 2;
+//   if (!p.Parse(argc, argv, [&](CLI::App& app) { app.add_option("--x", x); })) return 2;
 //   if (!p.OpenBus(filters, n)) return 1;
 //   canopen::WristEncoderNode node(id, p.port());  ...  WristApp app{...};
 //   node.Boot(0);
@@ -69,7 +69,7 @@ class NodeProcess {
 
   // The common options (NodeOptions) and the node's own (`extra`, see ParseNodeOptions), then
   // SIGTERM/SIGINT handlers.  False: bad arguments, message and usage printed (exit status 2).
-  bool Parse(int argc, char** argv, ExtraOption extra = nullptr, void* ctx = nullptr);
+  bool Parse(int argc, char** argv, const ExtraOptions& extra = {});
 
   // Opens --bus.  Unless --accept-all, `filters` (what the node consumes, as a CAN
   // controller's acceptance filter; nullptr: none set, every frame).  receive_buffer_bytes > 0:

@@ -14,14 +14,6 @@ volatile std::sig_atomic_t g_stop = 0;
 namespace {
 void OnStop(int) { g_stop = 1; }
 
-bool ParseU32(const char* s, uint32_t* out) {
-  char* end = nullptr;
-  const unsigned long v = std::strtoul(s, &end, 0);
-  if (end == s || *end != '\0' || v > 0xFFFFFFFFul) return false;
-  *out = static_cast<uint32_t>(v);
-  return true;
-}
-
 int64_t MonoNs() {
   timespec ts{};
   clock_gettime(CLOCK_MONOTONIC, &ts);
@@ -55,74 +47,28 @@ void InstallStopHandlers() {
   sigaction(SIGINT, &sa, nullptr);
 }
 
-bool ParseNodeOptions(int argc, char** argv, const char* usage, NodeOptions* o, ExtraOption extra,
-                      void* ctx) {
-  auto fail = [&](const char* why, const char* what) {
-    std::fprintf(stderr, "%s: %s%s%s\n%s", argv[0], why, what ? " " : "", what ? what : "", usage);
-    return false;
-  };
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    const char* v = i + 1 < argc ? argv[i + 1] : nullptr;
-    uint32_t u = 0;
-    if (a == "--help" || a == "-h") {
-      std::fputs(usage, stdout);
-      std::exit(0);
-    } else if (a == "--bus") {
-      if (!v) return fail("missing value for", "--bus");
-      o->bus = v;
-      ++i;
-    } else if (a == "--node") {
-      if (!v || !ParseU32(v, &u) || u < 1 || u > 127) return fail("--node needs 1..127, got", v);
-      o->node = static_cast<int>(u);
-      ++i;
-    } else if (a == "--tick-us") {
-      if (!v || !ParseU32(v, &u) || u == 0) return fail("--tick-us needs a positive integer, got", v);
-      o->tick_us = u;
-      ++i;
-    } else if (a == "--wake-us") {
-      if (!v || !ParseU32(v, &u)) return fail("--wake-us needs an integer, got", v);
-      o->wake_us = u;
-      ++i;
-    } else if (a == "--duration") {
-      char* end = nullptr;
-      if (!v) return fail("missing value for", "--duration");
-      o->duration_s = std::strtod(v, &end);
-      if (end == v || *end != '\0' || !(o->duration_s >= 0.0)) return fail("bad --duration", v);
-      ++i;
-    } else if (a == "--holdback-us") {
-      if (!v || !ParseU32(v, &u) || u > 100000) return fail("--holdback-us needs 0..100000, got", v);
-      o->holdback_us = u;
-      ++i;
-    } else if (a == "--rt-priority") {
-      if (!v || !ParseU32(v, &u) || u > 99) return fail("--rt-priority needs 0..99, got", v);
-      o->rt_priority = static_cast<int>(u);
-      ++i;
-    } else if (a == "--stall-us") {
-      if (!v || !ParseU32(v, &u) || u < 1000 || u > 10000000) return fail("--stall-us needs 1000..10000000, got", v);
-      o->stall_us = u;
-      ++i;
-    } else if (a == "--accept-all") {
-      o->accept_all = true;
-    } else if (a == "--free-run") {
-      o->free_run = true;
-    } else if (a == "--verbose" || a == "-v") {
-      o->verbose = true;
-    } else if (extra != nullptr && a.rfind("--", 0) == 0) {
-      // Flags first, then options with a value.
-      if (extra(a, nullptr, ctx)) continue;
-      if (v != nullptr && extra(a, v, ctx)) {
-        ++i;
-        continue;
-      }
-      return fail("bad option or value:", argv[i]);
-    } else {
-      return fail("unknown argument", argv[i]);
-    }
-  }
-  if (o->bus.empty()) return fail("--bus IFACE is required", nullptr);
-  if (o->node < 0) return fail("--node N is required", nullptr);
-  return true;
+bool ParseNodeOptions(int argc, char** argv, const char* usage, NodeOptions* o, const ExtraOptions& extra) {
+  const char* slash = std::strrchr(argv[0], '/');
+  CLI::App app{usage, slash != nullptr ? slash + 1 : argv[0]};
+  app.add_option("--bus", o->bus, "SocketCAN interface")->required();
+  CLI::Option* node = app.add_option("--node", o->node, "CANopen node id")->check(cli::Integer(1, 127));
+  if (o->node < 0) node->required();
+  app.add_option("--tick-us", o->tick_us, "step period (us)")->check(cli::Integer(1, 1000000));
+  app.add_option("--wake-us", o->wake_us, "real time: wake every W us (0: every tick)")->check(cli::Integer(0, 1000000));
+  app.add_option("--holdback-us", o->holdback_us, "real time: node time may trail wall time by H us")
+      ->check(cli::Integer(0, 100000));
+  app.add_option("--rt-priority", o->rt_priority, "SCHED_FIFO priority (0: none)")->check(cli::Integer(0, 99));
+  app.add_option("--stall-us", o->stall_us, "a loop stalled this long resets the node (as its IWDG)")
+      ->check(cli::Integer(1000, 10000000));
+  app.add_flag("--accept-all", o->accept_all, "no receive filter on the socket");
+  app.add_flag("--free-run", o->free_run, "never sleep: simulated time as fast as the CPU allows");
+  app.add_option("--duration", o->duration_s, "exit after S s of node time (0: until SIGTERM)")
+      ->check(cli::Number(0.0, 1e7));
+  app.add_flag("-v,--verbose", o->verbose, "a status line every second of node time");
+  if (extra) extra(app);
+  const int rc = cli::Parse(app, argc, argv);
+  if (rc == 0) std::exit(0);  // --help
+  return rc < 0;
 }
 
 namespace {

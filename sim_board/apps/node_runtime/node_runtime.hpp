@@ -2,7 +2,10 @@
 // Host runtime shared by the CAN node executables: command line, signals, real-time pacing.
 #include <csignal>
 #include <cstdint>
+#include <functional>
 #include <string>
+
+#include "sim_board/apps/cli/cli.hpp"
 
 #include "hal/clock.hpp"
 
@@ -44,12 +47,11 @@ struct NodeOptions {
   bool verbose = false;
 };
 
-// Parses the common options; node-specific ones are given to `extra(name, value)` which
-// returns true if it used the value (options without a value get value nullptr: return
-// false then to say "needs a value").  Prints usage and returns false on any error.
-using ExtraOption = bool (*)(const std::string& name, const char* value, void* ctx);
-bool ParseNodeOptions(int argc, char** argv, const char* usage, NodeOptions* out,
-                      ExtraOption extra = nullptr, void* ctx = nullptr);
+// Parses the common options (CLI11, sim_board/apps/cli) and the node's own, which `extra` adds
+// to the command line.  --help prints the usage and exits 0; false (message on stderr) on any
+// bad command line: the caller exits 2.
+using ExtraOptions = std::function<void(CLI::App& app)>;
+bool ParseNodeOptions(int argc, char** argv, const char* usage, NodeOptions* out, const ExtraOptions& extra = {});
 
 // Set by SIGTERM / SIGINT.
 extern volatile std::sig_atomic_t g_stop;

@@ -5,48 +5,31 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
 #include <string>
 
 #include <nlohmann/json.hpp>
 
+#include "sim_board/apps/cli/cli.hpp"
 #include "sim_board/apps/pa10_sim/scenario_json.hpp"
 #include "sim_board/pa10/scenario.hpp"
-
-namespace {
-
-int Usage(const char* msg) {
-  if (msg != nullptr) std::fprintf(stderr, "pa10_sim: %s\n", msg);
-  std::fprintf(stderr,
-               "usage: pa10_sim --scenario FILE [--log CSV] [--summary] [--solver adaptive|pinv|dls] [--no-null]\n");
-  return 2;
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   std::string scenario_path, log_path, solver;
   bool summary = false, no_null = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--scenario" && i + 1 < argc) scenario_path = argv[++i];
-    else if (a == "--log" && i + 1 < argc) log_path = argv[++i];
-    else if (a == "--solver" && i + 1 < argc) solver = argv[++i];
-    else if (a == "--summary") summary = true;
-    else if (a == "--no-null") no_null = true;
-    else return Usage(("unknown or incomplete argument '" + a + "'").c_str());
-  }
-  if (scenario_path.empty()) return Usage("--scenario is required");
-  std::ifstream f(scenario_path);
-  if (!f) {
-    std::fprintf(stderr, "pa10_sim: cannot open '%s'\n", scenario_path.c_str());
-    return 2;
-  }
+  CLI::App app{"Runs one PA10-7C scenario on the virtual board (docs/pa10.md).\n"
+               "Exit status: 0 ran, 2 bad arguments or a bad scenario file (the message names the path).",
+               "pa10_sim"};
+  app.add_option("--scenario", scenario_path, "scenario file (JSON)")->required();
+  app.add_option("--log", log_path, "CSV log at 100 Hz");
+  app.add_flag("--summary", summary, "print the summary (one JSON object)");
+  app.add_option("--solver", solver, "IK solver override")->check(CLI::IsMember({"adaptive", "pinv", "dls"}));
+  app.add_flag("--no-null", no_null, "no null-space (secondary) task");
+  if (const int rc = cli::Parse(app, argc, argv); rc >= 0) return rc;
   nlohmann::json j;
   try {
-    f >> j;
-  } catch (const nlohmann::json::exception& e) {
-    std::fprintf(stderr, "pa10_sim: %s: $: not valid JSON (%s)\n", scenario_path.c_str(), e.what());
+    j = scenario::ReadFile(scenario_path);
+  } catch (const scenario::Error& e) {
+    std::fprintf(stderr, "pa10_sim: %s: %s\n", scenario_path.c_str(), e.message.c_str());
     return 2;
   }
   sim::Scenario s;
@@ -55,7 +38,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "pa10_sim: %s: %s\n", scenario_path.c_str(), err.c_str());
     return 2;
   }
-  if (!solver.empty() && !sim::ApplySolverName(solver, &s.cfg)) return Usage("--solver: adaptive | pinv | dls");
+  if (!solver.empty()) sim::ApplySolverName(solver, &s.cfg);
   if (no_null) s.cfg.ik.null_space = false;
 
   FILE* log = nullptr;

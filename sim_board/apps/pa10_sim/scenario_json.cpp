@@ -2,125 +2,178 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
-#include <stdexcept>
 
 namespace sim {
 namespace {
 
 using nlohmann::json;
+using scenario::Value;
 
-struct BadPath : std::runtime_error {
-  explicit BadPath(const std::string& m) : std::runtime_error(m) {}
-};
+// Numbers that become floats on the firmware side stay well inside float's range.
+constexpr double kBig = 1e6;
+constexpr double kTiny = 1e-12;
 
-[[noreturn]] void Fail(const std::string& path, const std::string& what) { throw BadPath(path + ": " + what); }
-
-double Num(const json& j, const std::string& path) {
-  if (!j.is_number()) Fail(path, "expected a number");
-  const double v = j.get<double>();
-  if (!std::isfinite(v)) Fail(path, "not finite");
-  return v;
-}
-
-double Positive(const json& j, const std::string& path) {
-  const double v = Num(j, path);
-  if (!(v > 0.0)) Fail(path, "must be > 0");
-  return v;
-}
+double Positive(const Value& v) { return v.Number(kTiny, kBig); }
 
 template <int N>
-Eigen::Matrix<double, N, 1> Vec(const json& j, const std::string& path) {
-  if (!j.is_array() || j.size() != N) Fail(path, "expected an array of " + std::to_string(N) + " numbers");
-  Eigen::Matrix<double, N, 1> v;
-  for (int i = 0; i < N; ++i) v(i) = Num(j[i], path + "[" + std::to_string(i) + "]");
-  return v;
+Eigen::Matrix<double, N, 1> Vec(const Value& v, double lim = kBig) {
+  Eigen::Matrix<double, N, 1> out;
+  v.Numbers(N, -lim, lim, out.data());
+  return out;
 }
 
-void Optional(const json& j, const char* key, const std::string& path, double* out) {
-  if (j.contains(key)) *out = Num(j[key], path + "." + key);
+void OptionalF(const Value& j, const char* key, float* out) {
+  if (j.Has(key)) *out = static_cast<float>(j[key].Number(-kBig, kBig));
 }
-void OptionalF(const json& j, const char* key, const std::string& path, float* out) {
-  if (j.contains(key)) *out = static_cast<float>(Num(j[key], path + "." + key));
-}
-void OptionalPos(const json& j, const char* key, const std::string& path, float* out) {
-  if (j.contains(key)) *out = static_cast<float>(Positive(j[key], path + "." + key));
+void OptionalPos(const Value& j, const char* key, float* out) {
+  if (j.Has(key)) *out = static_cast<float>(Positive(j[key]));
 }
 
-void ParseIk(const json& j, const std::string& path, pa10::ControllerConfig* c) {
-  if (!j.is_object()) Fail(path, "expected an object");
-  if (j.contains("solver")) {
-    if (!j["solver"].is_string() || !ApplySolverName(j["solver"].get<std::string>(), c))
-      Fail(path + ".solver", "expected \"adaptive\", \"pinv\" or \"dls\"");
+void ParseIk(const Value& j, pa10::ControllerConfig* c) {
+  j.Keys({"solver", "scale_law", "k0", "alpha", "lambda", "rank_tol", "task_length", "demand_speed", "null_space",
+          "warm_start", "k_sinc", "k_limit"});
+  if (j.Has("solver")) {
+    static const pa10::Solver kSolvers[] = {pa10::Solver::kAdaptiveDls, pa10::Solver::kPseudoinverse,
+                                            pa10::Solver::kConstantDls};
+    c->ik.solver = kSolvers[j["solver"].OneOf({"adaptive", "pinv", "dls"})];
   }
-  if (j.contains("scale_law")) {
-    const json& s = j["scale_law"];
-    if (s == "constant") c->ik.scale_law = pa10::ScaleLaw::kConstant;
-    else if (s == "condition") c->ik.scale_law = pa10::ScaleLaw::kConditionScaled;
-    else Fail(path + ".scale_law", "expected \"constant\" or \"condition\"");
+  if (j.Has("scale_law")) {
+    c->ik.scale_law = j["scale_law"].OneOf({"constant", "condition"}) == 0 ? pa10::ScaleLaw::kConstant
+                                                                          : pa10::ScaleLaw::kConditionScaled;
   }
-  OptionalPos(j, "k0", path, &c->ik.k0);
-  OptionalPos(j, "alpha", path, &c->ik.alpha);
-  OptionalPos(j, "lambda", path, &c->ik.lambda);
-  OptionalPos(j, "rank_tol", path, &c->ik.rank_tol);
-  OptionalPos(j, "task_length", path, &c->ik.task_length);
-  OptionalF(j, "demand_speed", path, &c->ik.demand_speed);
-  if (c->ik.demand_speed < 0.0F) Fail(path + ".demand_speed", "must be >= 0 (0: off)");
-  if (j.contains("null_space")) {
-    if (!j["null_space"].is_boolean()) Fail(path + ".null_space", "expected true or false");
-    c->ik.null_space = j["null_space"].get<bool>();
-  }
-  if (j.contains("warm_start")) {
-    if (!j["warm_start"].is_boolean()) Fail(path + ".warm_start", "expected true or false");
-    c->ik.eigen.warm_start = j["warm_start"].get<bool>();
-  }
-  if (j.contains("k_sinc") || j.contains("k_limit")) {
-    double ks = 1.0, kl = 1.0;
-    Optional(j, "k_sinc", path, &ks);
-    Optional(j, "k_limit", path, &kl);
-    if (ks < 0 || kl < 0) Fail(path, "k_sinc and k_limit must be >= 0");
+  OptionalPos(j, "k0", &c->ik.k0);
+  OptionalPos(j, "alpha", &c->ik.alpha);
+  OptionalPos(j, "lambda", &c->ik.lambda);
+  OptionalPos(j, "rank_tol", &c->ik.rank_tol);
+  OptionalPos(j, "task_length", &c->ik.task_length);
+  if (j.Has("demand_speed")) c->ik.demand_speed = static_cast<float>(j["demand_speed"].Number(0.0, kBig));  // 0: off
+  c->ik.null_space = j.Bool("null_space", c->ik.null_space);
+  c->ik.eigen.warm_start = j.Bool("warm_start", c->ik.eigen.warm_start);
+  if (j.Has("k_sinc") || j.Has("k_limit")) {
+    const double ks = j.Number("k_sinc", 0.0, kBig, 1.0);
+    const double kl = j.Number("k_limit", 0.0, kBig, 1.0);
     pa10::DefaultPotentials(&c->ik, static_cast<float>(ks), static_cast<float>(kl));
   }
 }
 
-void ParseConstraint(const json& j, const std::string& path, pa10::ConstraintConfig* c) {
-  if (!j.is_object() || !j.contains("type") || !j["type"].is_string()) Fail(path + ".type", "expected a string");
-  const std::string t = j["type"].get<std::string>();
-  if (t == "none") c->type = pa10::ConstraintType::kNone;
-  else if (t == "line") c->type = pa10::ConstraintType::kLine;
-  else if (t == "curve") c->type = pa10::ConstraintType::kCurve;
-  else if (t == "sphere") c->type = pa10::ConstraintType::kSphere;
-  else if (t == "cylinder") c->type = pa10::ConstraintType::kCylinder;
-  else if (t == "box") c->type = pa10::ConstraintType::kBox;
-  else if (t == "cone") c->type = pa10::ConstraintType::kCone;
-  else Fail(path + ".type", "unknown constraint '" + t + "'");
-  if (j.contains("point")) c->point = Vec<3>(j["point"], path + ".point").cast<float>();
-  if (j.contains("axis")) {
-    const Eigen::Vector3d a = Vec<3>(j["axis"], path + ".axis");
-    if (a.norm() < 1e-9) Fail(path + ".axis", "zero vector");
+void ParseConstraint(const Value& j, pa10::ConstraintConfig* c) {
+  j.Keys({"type", "point", "axis", "radius", "length", "s_min", "s_max", "half_angle", "pull_gain", "half_extents",
+          "lock_orientation", "curve"});
+  static const pa10::ConstraintType kTypes[] = {pa10::ConstraintType::kNone,     pa10::ConstraintType::kLine,
+                                                pa10::ConstraintType::kCurve,    pa10::ConstraintType::kSphere,
+                                                pa10::ConstraintType::kCylinder, pa10::ConstraintType::kBox,
+                                                pa10::ConstraintType::kCone};
+  c->type = kTypes[j["type"].OneOf({"none", "line", "curve", "sphere", "cylinder", "box", "cone"})];
+  if (j.Has("point")) c->point = Vec<3>(j["point"]).cast<float>();
+  if (j.Has("axis")) {
+    const Eigen::Vector3d a = Vec<3>(j["axis"]);
+    if (a.norm() < 1e-9) j["axis"].Fail("zero vector");
     c->axis = a.normalized().cast<float>();
   }
-  OptionalPos(j, "radius", path, &c->radius);
-  OptionalPos(j, "length", path, &c->length);
-  OptionalF(j, "s_min", path, &c->s_min);
-  OptionalF(j, "s_max", path, &c->s_max);
-  OptionalPos(j, "half_angle", path, &c->half_angle);
-  OptionalPos(j, "pull_gain", path, &c->pull_gain);
-  if (j.contains("half_extents")) c->half_extents = Vec<3>(j["half_extents"], path + ".half_extents").cast<float>();
-  if (j.contains("lock_orientation")) c->lock_orientation = j["lock_orientation"].get<bool>();
-  if (j.contains("curve")) {
-    const json& p = j["curve"];
-    if (!p.is_array() || p.size() < 2 || p.size() > static_cast<size_t>(pa10::kMaxCurvePoints))
-      Fail(path + ".curve", "expected 2.." + std::to_string(pa10::kMaxCurvePoints) + " points");
-    for (size_t i = 0; i < p.size(); ++i) c->curve[i] = Vec<3>(p[i], path + ".curve[" + std::to_string(i) + "]").cast<float>();
-    c->curve_points = static_cast<int>(p.size());
+  OptionalPos(j, "radius", &c->radius);
+  OptionalPos(j, "length", &c->length);
+  OptionalF(j, "s_min", &c->s_min);
+  OptionalF(j, "s_max", &c->s_max);
+  OptionalPos(j, "half_angle", &c->half_angle);
+  OptionalPos(j, "pull_gain", &c->pull_gain);
+  if (j.Has("half_extents")) c->half_extents = Vec<3>(j["half_extents"]).cast<float>();
+  c->lock_orientation = j.Bool("lock_orientation", c->lock_orientation);
+  if (j.Has("curve")) {
+    const Value p = j["curve"];
+    const size_t n = p.Size(2, static_cast<size_t>(pa10::kMaxCurvePoints));
+    for (size_t i = 0; i < n; ++i) c->curve[i] = Vec<3>(p[i]).cast<float>();
+    c->curve_points = static_cast<int>(n);
   }
 }
 
-Eigen::Matrix4d Transform(const json& j, const std::string& path) {
-  if (!j.is_array() || j.size() != 4) Fail(path, "expected a 4x4 matrix (array of 4 rows)");
+Eigen::Matrix4d Transform(const Value& j) {
+  if (!j.json().is_array() || j.json().size() != 4) j.Fail("expected a 4x4 matrix (array of 4 rows)");
   Eigen::Matrix4d T;
-  for (int r = 0; r < 4; ++r) T.row(r) = Vec<4>(j[r], path + "[" + std::to_string(r) + "]").transpose();
+  for (size_t r = 0; r < 4; ++r) T.row(static_cast<int>(r)) = Vec<4>(j[r]).transpose();
   return T;
+}
+
+void Parse(const Value& j, Scenario* s) {
+  j.Keys({"name", "description", "comment", "mode", "duration_s", "dt_s", "q0", "ik", "limits", "admittance",
+          "constraint", "hand", "twist", "twist_start_s", "twist_stop_s", "twist_ramp_s", "goals", "events"});
+  if (j.Has("name")) s->name = j["name"].String();
+  if (j.Has("description")) j["description"].String();
+  if (j.Has("comment")) j["comment"].String();
+  static const pa10::Mode kModes[] = {pa10::Mode::kCooperative, pa10::Mode::kVelocity, pa10::Mode::kPlanner};
+  s->mode = kModes[j["mode"].OneOf({"cooperative", "velocity", "planner"})];
+  // Bounded run: an hour of simulated time at most, periods of 0.1 ms .. 100 ms (the period
+  // count, duration / dt, then fits easily and a run cannot go on unbounded).
+  s->duration_s = j["duration_s"].Number(1e-3, 3600.0);
+  s->dt_s = j.Number("dt_s", 1e-4, 0.1, s->dt_s);
+  if (s->dt_s > s->duration_s) j["dt_s"].Fail("longer than duration_s: no period would run");
+  const Value q0 = j["q0"];
+  s->q0 = Vec<7>(q0);
+  for (size_t i = 0; i < 7; ++i) {
+    if (std::fabs(s->q0(static_cast<int>(i))) >= pa10::JointLimit<double>(static_cast<int>(i))) q0[i].Fail("beyond the joint limit");
+  }
+  if (j.Has("ik")) ParseIk(j["ik"], &s->cfg);
+  if (j.Has("limits")) {
+    const Value l = j["limits"];
+    l.Keys({"v_max", "w_max"});
+    OptionalPos(l, "v_max", &s->cfg.v_max);
+    OptionalPos(l, "w_max", &s->cfg.w_max);
+  }
+  if (j.Has("admittance")) {
+    const Value a = j["admittance"];
+    a.Keys({"mass", "damping", "inertia", "rot_damping", "filter_cutoff_hz"});
+    OptionalPos(a, "mass", &s->cfg.adm.mass);
+    OptionalPos(a, "damping", &s->cfg.adm.damping);
+    OptionalPos(a, "inertia", &s->cfg.adm.inertia);
+    OptionalPos(a, "rot_damping", &s->cfg.adm.rot_damping);
+    OptionalPos(a, "filter_cutoff_hz", &s->cfg.adm.filter_cutoff_hz);
+  }
+  if (j.Has("constraint")) ParseConstraint(j["constraint"], &s->cfg.constraint);
+  if (j.Has("hand")) {
+    const Value h = j["hand"];
+    h.Keys({"stiffness", "damping", "rot_stiffness", "path"});
+    s->hand.k_lin = h.Number("stiffness", -kBig, kBig, s->hand.k_lin);
+    s->hand.d_lin = h.Number("damping", -kBig, kBig, s->hand.d_lin);
+    s->hand.k_rot = h.Number("rot_stiffness", -kBig, kBig, s->hand.k_rot);
+    if (h.Has("path")) {
+      const Value p = h["path"];
+      const size_t n = p.Size(1, 100000);
+      double last_t = -1.0;
+      for (size_t i = 0; i < n; ++i) {
+        const Eigen::Vector4d w = Vec<4>(p[i]);
+        if (w(0) < last_t) p[i].Fail("times must not decrease");
+        last_t = w(0);
+        s->hand_path.push_back({w(0), w.tail<3>()});
+      }
+    }
+  }
+  if (j.Has("twist")) s->twist = Vec<6>(j["twist"]);
+  s->twist_start_s = j.Number("twist_start_s", -kBig, 1e9, s->twist_start_s);
+  s->twist_stop_s = j.Number("twist_stop_s", -kBig, 1e9, s->twist_stop_s);
+  s->twist_ramp_s = j.Number("twist_ramp_s", -kBig, kBig, s->twist_ramp_s);
+  if (j.Has("goals")) {
+    const Value g = j["goals"];
+    const size_t n = g.Size(0, 10000);
+    for (size_t i = 0; i < n; ++i) {
+      g[i].Keys({"t", "T"});
+      PlannerGoal goal;
+      goal.t = g[i]["t"].Number(0.0, 3600.0);
+      goal.T = Transform(g[i]["T"]);
+      s->goals.push_back(goal);
+    }
+  }
+  if (j.Has("events")) {
+    const Value e = j["events"];
+    const size_t n = e.Size(0, 10000);
+    for (size_t i = 0; i < n; ++i) {
+      e[i].Keys({"t", "kind", "duration_s"});
+      ScenarioEvent ev;
+      ev.t = e[i]["t"].Number(0.0, 3600.0);
+      e[i]["kind"].OneOf({"nan_wrench", "saturated_wrench", "reset_faults", "nan_twist", "huge_twist"});
+      ev.kind = e[i]["kind"].String();
+      ev.duration_s = e[i].Number("duration_s", 0.0, 3600.0, 0.0);
+      s->events.push_back(ev);
+    }
+  }
 }
 
 }  // namespace
@@ -135,97 +188,9 @@ bool ApplySolverName(const std::string& name, pa10::ControllerConfig* c) {
 
 bool ParseScenario(const json& j, Scenario* s, std::string* error) {
   try {
-    if (!j.is_object()) Fail("$", "expected an object");
-    if (j.contains("name")) s->name = j["name"].get<std::string>();
-    if (!j.contains("mode") || !j["mode"].is_string()) Fail("$.mode", "expected \"cooperative\", \"velocity\" or \"planner\"");
-    const std::string m = j["mode"].get<std::string>();
-    if (m == "cooperative") s->mode = pa10::Mode::kCooperative;
-    else if (m == "velocity") s->mode = pa10::Mode::kVelocity;
-    else if (m == "planner") s->mode = pa10::Mode::kPlanner;
-    else Fail("$.mode", "unknown mode '" + m + "'");
-    if (!j.contains("duration_s")) Fail("$.duration_s", "missing");
-    s->duration_s = Positive(j["duration_s"], "$.duration_s");
-    if (j.contains("dt_s")) s->dt_s = Positive(j["dt_s"], "$.dt_s");
-    if (!j.contains("q0")) Fail("$.q0", "missing");
-    s->q0 = Vec<7>(j["q0"], "$.q0");
-    for (int i = 0; i < 7; ++i) {
-      if (std::fabs(s->q0(i)) >= pa10::JointLimit<double>(i))
-        Fail("$.q0[" + std::to_string(i) + "]", "beyond the joint limit");
-    }
-    if (j.contains("ik")) ParseIk(j["ik"], "$.ik", &s->cfg);
-    if (j.contains("limits")) {
-      const json& l = j["limits"];
-      OptionalPos(l, "v_max", "$.limits", &s->cfg.v_max);
-      OptionalPos(l, "w_max", "$.limits", &s->cfg.w_max);
-    }
-    if (j.contains("admittance")) {
-      const json& a = j["admittance"];
-      const std::string p = "$.admittance";
-      OptionalPos(a, "mass", p, &s->cfg.adm.mass);
-      OptionalPos(a, "damping", p, &s->cfg.adm.damping);
-      OptionalPos(a, "inertia", p, &s->cfg.adm.inertia);
-      OptionalPos(a, "rot_damping", p, &s->cfg.adm.rot_damping);
-      OptionalPos(a, "filter_cutoff_hz", p, &s->cfg.adm.filter_cutoff_hz);
-    }
-    if (j.contains("constraint")) ParseConstraint(j["constraint"], "$.constraint", &s->cfg.constraint);
-    if (j.contains("hand")) {
-      const json& h = j["hand"];
-      Optional(h, "stiffness", "$.hand", &s->hand.k_lin);
-      Optional(h, "damping", "$.hand", &s->hand.d_lin);
-      Optional(h, "rot_stiffness", "$.hand", &s->hand.k_rot);
-      if (h.contains("path")) {
-        const json& p = h["path"];
-        if (!p.is_array() || p.empty()) Fail("$.hand.path", "expected a non-empty array of [t, dx, dy, dz]");
-        double last_t = -1.0;
-        for (size_t i = 0; i < p.size(); ++i) {
-          const std::string pp = "$.hand.path[" + std::to_string(i) + "]";
-          const Eigen::Vector4d w = Vec<4>(p[i], pp);
-          if (w(0) < last_t) Fail(pp, "times must not decrease");
-          last_t = w(0);
-          s->hand_path.push_back({w(0), w.tail<3>()});
-        }
-      }
-    }
-    if (j.contains("twist")) s->twist = Vec<6>(j["twist"], "$.twist");
-    if (j.contains("twist_start_s")) s->twist_start_s = Num(j["twist_start_s"], "$.twist_start_s");
-    if (j.contains("twist_stop_s")) s->twist_stop_s = Num(j["twist_stop_s"], "$.twist_stop_s");
-    if (j.contains("twist_ramp_s")) s->twist_ramp_s = Num(j["twist_ramp_s"], "$.twist_ramp_s");
-    if (j.contains("goals")) {
-      const json& g = j["goals"];
-      if (!g.is_array()) Fail("$.goals", "expected an array");
-      for (size_t i = 0; i < g.size(); ++i) {
-        const std::string gp = "$.goals[" + std::to_string(i) + "]";
-        PlannerGoal goal;
-        if (!g[i].contains("t")) Fail(gp + ".t", "missing");
-        goal.t = Num(g[i]["t"], gp + ".t");
-        if (!g[i].contains("T")) Fail(gp + ".T", "missing");
-        goal.T = Transform(g[i]["T"], gp + ".T");
-        s->goals.push_back(goal);
-      }
-    }
-    if (j.contains("events")) {
-      const json& e = j["events"];
-      if (!e.is_array()) Fail("$.events", "expected an array");
-      for (size_t i = 0; i < e.size(); ++i) {
-        const std::string ep = "$.events[" + std::to_string(i) + "]";
-        ScenarioEvent ev;
-        if (!e[i].contains("t")) Fail(ep + ".t", "missing");
-        ev.t = Num(e[i]["t"], ep + ".t");
-        if (!e[i].contains("kind") || !e[i]["kind"].is_string()) Fail(ep + ".kind", "expected a string");
-        ev.kind = e[i]["kind"].get<std::string>();
-        static const char* kKinds[] = {"nan_wrench", "saturated_wrench", "reset_faults", "nan_twist", "huge_twist"};
-        bool known = false;
-        for (const char* k : kKinds) known = known || ev.kind == k;
-        if (!known) Fail(ep + ".kind", "unknown event '" + ev.kind + "'");
-        if (e[i].contains("duration_s")) ev.duration_s = Num(e[i]["duration_s"], ep + ".duration_s");
-        s->events.push_back(ev);
-      }
-    }
-  } catch (const BadPath& e) {
-    *error = e.what();
-    return false;
-  } catch (const nlohmann::json::exception& e) {
-    *error = std::string("$: ") + e.what();
+    Parse(Value(j), s);
+  } catch (const scenario::Error& e) {
+    *error = e.message;
     return false;
   }
   return true;

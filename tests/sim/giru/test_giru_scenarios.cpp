@@ -143,14 +143,14 @@ TEST(GiruSim, BadInputIsCountedAndSafe) {
 
 TEST(GiruSim, BadScenarioFilesNameTheJsonPath) {
   const char* cases[][2] = {
-      {"{\"cube\": {\"min_m\": [0.08, 0.1], \"max_m\": [0.15, 0.25, 0.5]}}", "/cube/min_m"},
+      {"{\"cube\": {\"min_m\": [0.08, 0.1], \"max_m\": [0.15, 0.25, 0.5]}}", "cube.min_m"},
       {"{\"cube\": {\"min_m\": [0.08, 0.1, 0], \"max_m\": [0.15, 0.25, 0.5]}, \"operator\": {\"waypoints\": [[0, 0.1, \"a\", 0]]}}",
-       "/operator/waypoints/0/2"},
-      {"{\"cube\": {\"min_m\": [0.08, 0.1, 0], \"max_m\": [0.15, 0.25, 0.5]}, \"contrl\": {}}", "/contrl"},
-      {"{\"control\": {\"rate_hz\": 5}, \"cube\": {}}", "/control/rate_hz"},
+       "operator.waypoints[0][2]"},
+      {"{\"cube\": {\"min_m\": [0.08, 0.1, 0], \"max_m\": [0.15, 0.25, 0.5]}, \"contrl\": {}}", "contrl"},
+      {"{\"control\": {\"rate_hz\": 5}, \"cube\": {}}", "control.rate_hz"},
       {"{\"cube\": {\"min_m\": [0.08, 0.1, -0.5], \"max_m\": [0.15, 0.25, 0.5]}, \"operator\": {\"waypoints\": [[0, 0.5, 0.5, 0]]}}",
-       "/operator/waypoints/0"},
-      {"{ not json", "/"},
+       "operator.waypoints[0]"},
+      {"{ not json", "(top level)"},
   };
   for (const auto& c : cases) {
     const std::string path = "giru_bad_case.json";

@@ -3,7 +3,7 @@ target_compile_definitions(sim_pa10_scenarios PRIVATE PA10_SCENARIO_DIR="${PROJE
 # A malformed scenario file: exit status 2 and the JSON path of the problem on stderr.
 add_test(NAME sim_pa10_bad_scenario
          COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:pa10_sim> -DFILE=${CMAKE_CURRENT_SOURCE_DIR}/bad_scenario.json
-                 -DEXPECT=$.q0[3] -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit2.cmake)
+                 -DEXPECT=q0[3] -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit2.cmake)
 set_tests_properties(sim_pa10_bad_scenario PROPERTIES LABELS sim)
 # `kin pa10 fk` at the zero pose: the arm stands straight up, flange at 1.317 m.
 add_test(NAME sim_pa10_kin_fk COMMAND kin pa10 fk 0 0 0 0 0 0 0)

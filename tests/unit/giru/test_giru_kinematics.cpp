@@ -204,3 +204,34 @@ TEST(GiruKinematics, FloatRoundTripIsSubMicron) {
     for (int k = 0; k < 3; ++k) DOUBLES_EQUAL(p[k], pd[k], 1e-6);
   }
 }
+
+// WrapAngle against an independent reduction in long double (k = nearest whole turn), over
+// ordinary and large angles, in both precisions; and total: huge, infinite and NaN inputs
+// return at once (a subtract-2-pi loop never returns on these) with NaN for the non-finite.
+TEST(GiruKinematics, WrapAngleIsConstantTimeAndTotal) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-2000.0, 2000.0);
+  const long double two_pi = 2.0L * static_cast<long double>(giru::kPi);
+  for (int i = 0; i < 20000; ++i) {
+    const double a = u(rng) * (i % 2 == 0 ? 1.0 : 1e-3);
+    const double w = giru::WrapAngle(a);
+    CHECK(w > -giru::kPi && w <= giru::kPi);
+    const long double k = std::nearbyint(static_cast<long double>(a) / two_pi);
+    DOUBLES_EQUAL(static_cast<double>(static_cast<long double>(a) - k * two_pi), w, 1e-12);
+    const float wf = giru::WrapAngle(static_cast<float>(a));
+    CHECK(wf > -static_cast<float>(giru::kPi) && wf <= static_cast<float>(giru::kPi));
+    CHECK(std::fabs(giru::WrapAngle(w - static_cast<double>(wf))) < 2e-3);  // near +-pi they may sit on either side
+  }
+  DOUBLES_EQUAL(giru::kPi, giru::WrapAngle(-giru::kPi), 0.0);  // (-pi, pi]: -pi maps to pi
+  DOUBLES_EQUAL(giru::kPi, giru::WrapAngle(giru::kPi), 0.0);
+  DOUBLES_EQUAL(0.0, giru::WrapAngle(-0.0), 0.0);
+  for (double big : {1e308, -1e308, 1e300, 4.5e15}) {
+    const double w = giru::WrapAngle(big);
+    CHECK(std::isfinite(w) && w > -giru::kPi && w <= giru::kPi);
+  }
+  const float wf = giru::WrapAngle(3.0e38F);
+  CHECK(std::isfinite(wf) && wf > -3.1416F && wf <= 3.1416F);
+  CHECK(std::isnan(giru::WrapAngle(std::numeric_limits<double>::infinity())));
+  CHECK(std::isnan(giru::WrapAngle(-std::numeric_limits<float>::infinity())));
+  CHECK(std::isnan(giru::WrapAngle(std::numeric_limits<double>::quiet_NaN())));
+}
