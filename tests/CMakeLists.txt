@@ -30,6 +30,7 @@ endfunction()
 
 add_subdirectory(unit)
 add_subdirectory(sim)
+add_subdirectory(cli)
 if(NOT FW_SANITIZE)
   add_subdirectory(target)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/hil/CMakeLists.txt)

@@ -2,12 +2,12 @@
 // next to candump/cansend.  Each command is one row of kCommands (name, usage, function):
 // adding one is adding a function and a row.  Output: one JSON object per line.
 //
-//   monitor [--duration S] [--raw]     decode and print every frame (NMT, SYNC, EMCY,
+//   monitor --duration S|--forever [--raw]  decode and print every frame (NMT, SYNC, EMCY,
 //                                      heartbeat, drive TPDO1, wrist TPDO, SDO)
 //   nmt start|stop|preop|reset|resetcomm NODE|all
 //   sdo read NODE INDEX SUB [--real32] expedited upload, e.g. sdo read 3 0x6041 0
 //   sdo write NODE INDEX SUB VALUE SIZE   expedited download of SIZE (1, 2, 4) bytes
-//   sync --hz F [--count N | --duration S]   SYNC producer (stands in for the master)
+//   sync --hz F --count N|--duration S|--forever   SYNC producer (stands in for the master)
 //   busload [--duration S] [--bitrate B]     measured load: worst-case stuffed bits of
 //                                            the frames seen, over the capacity
 //   busload --computed [--sync-hz F] [--bitrate B]   worst case of the ERM PDO map
@@ -16,7 +16,7 @@
 //                                      host commands to the ERM master (0x201, layout in
 //                                      firmware/apps/erm_host_protocol.hpp); each waits for
 //                                      the master's acknowledgement in TPDO2 (exit 1 refused)
-//   telemetry [--count N] [--duration S]   decoded master telemetry (0x181 pose, 0x281 status)
+//   telemetry --count N|--duration S|--forever   decoded master telemetry (0x181 pose, 0x281 status)
 #include <sched.h>
 #include <time.h>
 
@@ -40,6 +40,7 @@
 #include "firmware/canopen/pdo.hpp"
 #include "firmware/canopen/sdo_server.hpp"
 #include "firmware/canopen/sync.hpp"
+#include "sim_board/apps/cli/cli.hpp"
 #include "sim_board/can/can_bits.hpp"
 #include "sim_board/can/socket_can_port.hpp"
 
@@ -53,9 +54,24 @@ constexpr uint8_t kFirstDrive = 2;
 constexpr uint8_t kLastDrive = 4;
 constexpr uint8_t kWristNode = 5;
 
+// The bus is opened on a command's first use of it, after the command has checked its
+// arguments: a typo exits 2 with its message, with or without CAN.
 struct Ctx {
-  sim::SocketCanPort* port;
+  std::string bus;
   std::vector<std::string> args;  // after the command name
+  sim::SocketCanPort socket;
+  bool open = false;
+  sim::SocketCanPort* Port() {
+    if (!open) {
+      std::string err;
+      if (!socket.Open(bus.c_str(), &err)) {
+        std::fprintf(stderr, "ermctl: %s\n", err.c_str());
+        std::exit(1);
+      }
+      open = true;
+    }
+    return &socket;
+  }
 };
 
 int Usage(const std::string& msg) {
@@ -78,9 +94,14 @@ bool ParseNum(const std::string& s, long long* out) {
 }
 bool ParseDouble(const std::string& s, double* out) {
   char* end = nullptr;
+  errno = 0;
   *out = std::strtod(s.c_str(), &end);
-  return end != s.c_str() && *end == '\0' && std::isfinite(*out);
+  return end != s.c_str() && *end == '\0' && errno != ERANGE && std::isfinite(*out);
 }
+// A time span: (0, kMaxSeconds].  Commands that would otherwise run until interrupted take
+// --duration S (or --count N), or --forever to say so.
+constexpr double kMaxSeconds = 1e6;
+bool ParseSeconds(const std::string& s, double* out) { return ParseDouble(s, out) && *out > 0.0 && *out <= kMaxSeconds; }
 bool ParseNode(const std::string& s, uint8_t* node, bool allow_all) {
   if (allow_all && s == "all") {
     *node = 0;
@@ -108,6 +129,24 @@ bool Flag(const std::vector<std::string>& a, const char* name) {
   return false;
 }
 
+// The end of a run: duration given, else --forever (or a count) was required.
+bool RunLength(const std::vector<std::string>& a, bool count_allowed, bool count_given, double* duration,
+               std::string* why) {
+  std::string v;
+  if (Option(a, "--duration", &v)) {
+    if (!ParseSeconds(v, duration)) {
+      *why = "bad --duration " + v + " (0 < S <= 1e6 s)";
+      return false;
+    }
+    return true;
+  }
+  *duration = 0.0;
+  if (!count_given && !Flag(a, "--forever")) {
+    *why = std::string("give --duration S") + (count_allowed ? ", --count N" : "") + " or --forever";
+    return false;
+  }
+  return true;
+}
 std::string Hex(uint32_t v, int digits) {
   char b[16];
   std::snprintf(b, sizeof b, "0x%0*X", digits, v);
@@ -239,16 +278,16 @@ json Decode(const hal::CanFrame& f) {
 }
 
 int CmdMonitor(Ctx& c) {
-  std::string v;
   double duration = 0.0;
-  if (Option(c.args, "--duration", &v) && !ParseDouble(v, &duration)) return Usage("bad --duration");
+  std::string why;
+  if (!RunLength(c.args, false, false, &duration, &why)) return Usage("monitor: " + why);
   const bool raw = Flag(c.args, "--raw");
   const int64_t t0 = sim::MonotonicMicros();
   const int64_t end = duration > 0 ? t0 + static_cast<int64_t>(duration * 1e6) : INT64_MAX;
   hal::CanFrame f;
   while (sim::MonotonicMicros() < end) {
-    if (!c.port->WaitReadable(std::min<int64_t>(end - sim::MonotonicMicros(), 200000))) continue;
-    while (c.port->Receive(&f)) {
+    if (!c.Port()->WaitReadable(std::min<int64_t>(end - sim::MonotonicMicros(), 200000))) continue;
+    while (c.Port()->Receive(&f)) {
       json j = Decode(f);
       j["t"] = static_cast<double>(sim::MonotonicMicros() - t0) * 1e-6;
       if (raw) {
@@ -278,7 +317,7 @@ int CmdNmt(Ctx& c) {
   if (!ParseNode(c.args[1], &node, true)) return Usage("bad node " + c.args[1]);
   for (const auto& n : kNmt) {
     if (c.args[0] == n.name) {
-      const bool ok = c.port->Send(canopen::EncodeNmt(n.cmd, node));
+      const bool ok = c.Port()->Send(canopen::EncodeNmt(n.cmd, node));
       Print({{"nmt", n.name}, {"node", node}, {"sent", ok}});
       return ok ? 0 : 1;
     }
@@ -309,12 +348,12 @@ int CmdSdo(Ctx& c) {
     return Usage("sdo read NODE INDEX SUB | sdo write NODE INDEX SUB VALUE SIZE");
   }
   const sim::CanFilter reply_filter{static_cast<uint16_t>(canopen::kCobSdoTxBase + node), 0x7FF};
-  c.port->SetFilters(&reply_filter, 1);
-  if (!c.port->Send(req)) return Usage("send failed");
+  c.Port()->SetFilters(&reply_filter, 1);
+  if (!c.Port()->Send(req)) return Usage("send failed");
   hal::CanFrame f;
   const int64_t deadline = sim::MonotonicMicros() + 1000000;
   while (sim::MonotonicMicros() < deadline) {
-    if (!c.port->ReceiveWait(&f, deadline - sim::MonotonicMicros())) break;
+    if (!c.Port()->ReceiveWait(&f, deadline - sim::MonotonicMicros())) break;
     const canopen::SdoReply r = canopen::ParseSdoReply(f, node);
     if (r.kind == canopen::SdoReply::kInvalid || r.index != index || r.sub != sub) continue;
     json j{{"node", node}, {"index", Hex(static_cast<uint32_t>(index), 4)}, {"sub", sub}};
@@ -348,8 +387,10 @@ int CmdSync(Ctx& c) {
   if (!Option(c.args, "--hz", &v) || !ParseDouble(v, &hz) || hz <= 0.0 || hz > 10000.0) {
     return Usage("sync --hz F (0 < F <= 10000) [--count N | --duration S]");
   }
-  if (Option(c.args, "--count", &v) && (!ParseNum(v, &count) || count < 0)) return Usage("bad --count");
-  if (Option(c.args, "--duration", &v) && !ParseDouble(v, &duration)) return Usage("bad --duration");
+  const bool has_count = Option(c.args, "--count", &v);
+  if (has_count && (!ParseNum(v, &count) || count < 1 || count > 1000000000LL)) return Usage("bad --count (1..1e9)");
+  std::string why;
+  if (!RunLength(c.args, true, has_count, &duration, &why)) return Usage("sync: " + why);
   const auto period_ns = static_cast<int64_t>(1e9 / hz);
   // A SYNC producer must be punctual: real-time priority where permitted (root, UML).
   sched_param sp{};
@@ -360,13 +401,13 @@ int CmdSync(Ctx& c) {
   const int64_t t_end = duration > 0 ? sim::MonotonicMicros() + static_cast<int64_t>(duration * 1e6) : INT64_MAX;
   long long sent = 0, failed = 0;
   while ((count == 0 || sent + failed < count) && sim::MonotonicMicros() < t_end) {
-    if (c.port->Send(canopen::MakeFrame(canopen::kCobSync, 0))) {
+    if (c.Port()->Send(canopen::MakeFrame(canopen::kCobSync, 0))) {
       ++sent;
     } else {
       ++failed;
     }
     hal::CanFrame sink;
-    while (c.port->Receive(&sink)) {
+    while (c.Port()->Receive(&sink)) {
     }
     const int64_t ns = next.tv_nsec + period_ns;
     next.tv_sec += static_cast<time_t>(ns / 1000000000);
@@ -386,9 +427,13 @@ const uint8_t kErmPeriodicDlcs[] = {0, 6, 6, 6, 6, 6, 6, 8};
 int CmdBusload(Ctx& c) {
   std::string v;
   double bitrate = 1e6, sync_hz = 500.0, duration = 1.0;
-  if (Option(c.args, "--bitrate", &v) && (!ParseDouble(v, &bitrate) || bitrate <= 0)) return Usage("bad --bitrate");
+  if (Option(c.args, "--bitrate", &v) && (!ParseDouble(v, &bitrate) || bitrate < 10e3 || bitrate > 1e6)) {
+    return Usage("bad --bitrate (10000..1000000)");
+  }
   if (Flag(c.args, "--computed")) {
-    if (Option(c.args, "--sync-hz", &v) && (!ParseDouble(v, &sync_hz) || sync_hz <= 0)) return Usage("bad --sync-hz");
+    if (Option(c.args, "--sync-hz", &v) && (!ParseDouble(v, &sync_hz) || sync_hz <= 0 || sync_hz > 10000)) {
+      return Usage("bad --sync-hz (0 < F <= 10000)");
+    }
     const float periodic = sim::CanPeriodicLoad(kErmPeriodicDlcs, sizeof kErmPeriodicDlcs,
                                                 static_cast<float>(sync_hz), static_cast<uint32_t>(bitrate));
     // Heartbeats of the five nodes, 1 byte each, every 100 ms.
@@ -401,14 +446,14 @@ int CmdBusload(Ctx& c) {
            {"bitrate", bitrate}});
     return 0;
   }
-  if (Option(c.args, "--duration", &v) && (!ParseDouble(v, &duration) || duration <= 0)) return Usage("bad --duration");
+  if (Option(c.args, "--duration", &v) && !ParseSeconds(v, &duration)) return Usage("bad --duration (0 < S <= 1e6)");
   uint64_t bits = 0, frames = 0, syncs = 0;
   hal::CanFrame f;
   const int64_t t0 = sim::MonotonicMicros();
   const int64_t end = t0 + static_cast<int64_t>(duration * 1e6);
   while (sim::MonotonicMicros() < end) {
-    c.port->WaitReadable(end - sim::MonotonicMicros());
-    while (c.port->Receive(&f)) {
+    c.Port()->WaitReadable(end - sim::MonotonicMicros());
+    while (c.Port()->Receive(&f)) {
       bits += sim::CanFrameBitsWorstCase(f);
       ++frames;
       if (f.id == canopen::kCobSync) ++syncs;
@@ -444,8 +489,8 @@ bool SeqOf(const std::vector<std::string>& a, uint8_t* seq) {
 int SendHost(Ctx& c, const erm_master::HostCommand& cmd) {
   const bool wait = !Flag(c.args, "--no-wait");
   const sim::CanFilter filter{static_cast<uint16_t>(erm_master::kTelemetryStatusCobBase + kMasterNode), 0x7FF};
-  c.port->SetFilters(&filter, 1);
-  const bool ok = c.port->Send(erm_master::EncodeHostCommand(kMasterNode, cmd));
+  c.Port()->SetFilters(&filter, 1);
+  const bool ok = c.Port()->Send(erm_master::EncodeHostCommand(kMasterNode, cmd));
   json j{{"command", static_cast<int>(cmd.type)}, {"seq", cmd.seq}, {"sent", ok}};
   if (!ok || !wait) {
     Print(j);
@@ -454,7 +499,7 @@ int SendHost(Ctx& c, const erm_master::HostCommand& cmd) {
   hal::CanFrame f;
   const int64_t deadline = sim::MonotonicMicros() + 1000000;
   while (sim::MonotonicMicros() < deadline) {
-    if (!c.port->ReceiveWait(&f, deadline - sim::MonotonicMicros())) break;
+    if (!c.Port()->ReceiveWait(&f, deadline - sim::MonotonicMicros())) break;
     erm_master::TelemetryStatus s;
     if (erm_master::DecodeTelemetryStatus(f, kMasterNode, &s) != erm_master::TelemetryDecode::kOk) continue;
     if (s.last_seq != cmd.seq) continue;
@@ -495,16 +540,18 @@ int CmdJoystick(Ctx& c) {
   const bool deadman = Flag(a, "--deadman");
   std::string v;
   double duration = 0.0;
-  if (Option(a, "--duration", &v) && (!ParseDouble(v, &duration) || duration < 0)) return Usage("bad --duration");
+  if (Option(a, "--duration", &v) && (!ParseDouble(v, &duration) || duration < 0 || duration > 600)) {
+    return Usage("bad --duration (0..600 s)");
+  }
   if (duration <= 0.0) return SendHost(c, erm_master::HostCommand::Joystick(seq, q[0], q[1], q[2], deadman));
   // A held joystick: repeat every 50 ms (the master stops after 150 ms without one), then release.
   const int64_t end = sim::MonotonicMicros() + static_cast<int64_t>(duration * 1e6);
   long long sent = 0;
   while (sim::MonotonicMicros() < end) {
-    if (c.port->Send(erm_master::EncodeHostCommand(kMasterNode, erm_master::HostCommand::Joystick(seq, q[0], q[1], q[2], deadman)))) ++sent;
+    if (c.Port()->Send(erm_master::EncodeHostCommand(kMasterNode, erm_master::HostCommand::Joystick(seq, q[0], q[1], q[2], deadman)))) ++sent;
     seq = static_cast<uint8_t>(seq + 1);
     hal::CanFrame sink;
-    while (c.port->Receive(&sink)) {
+    while (c.Port()->Receive(&sink)) {
     }
     timespec ts{0, 50000000};
     nanosleep(&ts, nullptr);
@@ -518,6 +565,10 @@ int CmdTarget(Ctx& c) {
   double al = 0, be = 0, rho = 0;
   if (a.size() < 3 || !ParseDouble(a[0], &al) || !ParseDouble(a[1], &be) || !ParseDouble(a[2], &rho)) {
     return Usage("target ALPHA_DEG BETA_DEG RHO_MM");
+  }
+  // The ranges a scenario's target has (README); the master checks its workspace on top.
+  if (std::fabs(al) > 180.0 || be < -90.0 || be > 0.0 || rho < 0.0 || rho > 600.0) {
+    return Usage("target out of range: ALPHA -180..180 deg, BETA -90..0 deg, RHO 0..600 mm");
   }
   uint8_t seq = 0;
   if (!SeqOf(a, &seq)) return Usage("bad --seq (0..255)");
@@ -556,19 +607,21 @@ int CmdTelemetry(Ctx& c) {
   std::string v;
   long long count = 0;
   double duration = 0.0;
-  if (Option(c.args, "--count", &v) && (!ParseNum(v, &count) || count < 0)) return Usage("bad --count");
-  if (Option(c.args, "--duration", &v) && (!ParseDouble(v, &duration) || duration < 0)) return Usage("bad --duration");
+  const bool has_count = Option(c.args, "--count", &v);
+  if (has_count && (!ParseNum(v, &count) || count < 1 || count > 1000000000LL)) return Usage("bad --count (1..1e9)");
+  std::string why;
+  if (!RunLength(c.args, true, has_count, &duration, &why)) return Usage("telemetry: " + why);
   const sim::CanFilter filters[2] = {
       {static_cast<uint16_t>(erm_master::kTelemetryPoseCobBase + kMasterNode), 0x7FF},
       {static_cast<uint16_t>(erm_master::kTelemetryStatusCobBase + kMasterNode), 0x7FF}};
-  c.port->SetFilters(filters, 2);
+  c.Port()->SetFilters(filters, 2);
   const int64_t t0 = sim::MonotonicMicros();
   const int64_t end = duration > 0 ? t0 + static_cast<int64_t>(duration * 1e6) : INT64_MAX;
   json status;
   long long printed = 0;
   hal::CanFrame f;
   while ((count == 0 || printed < count) && sim::MonotonicMicros() < end) {
-    if (!c.port->ReceiveWait(&f, std::min<int64_t>(end - sim::MonotonicMicros(), 200000))) continue;
+    if (!c.Port()->ReceiveWait(&f, std::min<int64_t>(end - sim::MonotonicMicros(), 200000))) continue;
     erm_master::TelemetryStatus s;
     erm_master::TelemetryPose p;
     if (erm_master::DecodeTelemetryStatus(f, kMasterNode, &s) == erm_master::TelemetryDecode::kOk) {
@@ -591,10 +644,10 @@ struct Command {
 };
 
 const Command kCommands[] = {
-    {"monitor", "monitor [--duration S] [--raw]", CmdMonitor},
+    {"monitor", "monitor --duration S | --forever [--raw]", CmdMonitor},
     {"nmt", "nmt start|stop|preop|reset|resetcomm NODE|all", CmdNmt},
     {"sdo", "sdo read NODE INDEX SUB [--real32] | sdo write NODE INDEX SUB VALUE SIZE", CmdSdo},
-    {"sync", "sync --hz F [--count N | --duration S]", CmdSync},
+    {"sync", "sync --hz F --count N | --duration S | --forever", CmdSync},
     {"busload", "busload [--duration S] [--bitrate B] | busload --computed [--sync-hz F]", CmdBusload},
     {"voice", "voice WORD [--seq N] [--no-wait]   (English or Spanish; waits for the master's ack)", CmdVoice},
     {"word", "word WORD (same as voice)", CmdVoice},
@@ -608,48 +661,33 @@ const Command kCommands[] = {
     {"reset", "reset   (fault reset)", CmdReset},
     {"enable", "enable", CmdEnable},
     {"disable", "disable", CmdDisable},
-    {"telemetry", "telemetry [--count N] [--duration S]   (decoded 0x181/0x281 of the master)", CmdTelemetry},
+    {"telemetry", "telemetry --count N | --duration S | --forever   (decoded 0x181/0x281 of the master)", CmdTelemetry},
 };
-
-void PrintHelp() {
-  std::printf("usage: ermctl [--bus IFACE (vcan0)] COMMAND [ARGS...]\ncommands:\n");
-  for (const auto& c : kCommands) std::printf("  %s\n", c.usage);
-}
 
 }  // namespace
 
 int main(int argc, char** argv) {
   std::string bus = "vcan0";
-  int i = 1;
-  for (; i < argc && argv[i][0] == '-'; ++i) {
-    const std::string a = argv[i];
-    if (a == "--help" || a == "-h") {
-      PrintHelp();
-      return 0;
-    }
-    if (a == "--bus" && i + 1 < argc) {
-      bus = argv[++i];
-    } else {
-      return Usage("unknown option " + a);
-    }
-  }
-  if (i >= argc) {
-    PrintHelp();
-    return 2;
-  }
-  const std::string name = argv[i++];
+  CLI::App app{"Command-line client for the ERM's CAN bus; one JSON object per line on stdout.\n"
+               "Exit status: 0 done / accepted, 1 refused, no answer or no bus, 2 bad arguments.",
+               "ermctl"};
+  app.add_option("--bus", bus, "SocketCAN interface")->capture_default_str();
+  app.require_subcommand(1);
+  // Each command of the table is a subcommand; its own arguments are checked by its function
+  // (before it opens the bus), so they are passed through as they are.
   for (const auto& cmd : kCommands) {
-    if (name != cmd.name) continue;
-    // Bus load computation needs no bus.
-    sim::SocketCanPort port;
-    const bool offline = (name == "busload" && std::find(argv + i, argv + argc, std::string("--computed")) != argv + argc);
-    std::string err;
-    if (!offline && !port.Open(bus.c_str(), &err)) {
-      std::fprintf(stderr, "ermctl: %s\n", err.c_str());
-      return 1;
-    }
-    Ctx c{&port, std::vector<std::string>(argv + i, argv + argc)};
+    CLI::App* sub = app.add_subcommand(cmd.name, cmd.usage);
+    sub->allow_extras();
+    sub->positionals_at_end(false);
+  }
+  if (const int rc = cli::Parse(app, argc, argv); rc >= 0) return rc;
+  for (const auto& cmd : kCommands) {
+    CLI::App* sub = app.get_subcommand(cmd.name);
+    if (!sub->parsed()) continue;
+    Ctx c;
+    c.bus = bus;
+    c.args = sub->remaining();
     return cmd.fn(c);
   }
-  return Usage("unknown command " + name);
+  return 2;
 }

@@ -24,7 +24,7 @@ const char kUsage[] =
     "kin erm VERB ...\n"
     "  errors --rho-mm R --rho-error-mm E --beta-deg B            eqs. 3-4 (R is rho')\n"
     "  gamma --rho-mm R --rho-error-mm E --e-alpha-mm EA --beta-deg B   eq. 5\n"
-    "  workspace [--n2 N --n3 M]                                  eqs. 17-20 over eq. 18\n"
+    "  workspace [--n2 N --n3 M]   (N x M <= 1e7)                 eqs. 17-20 over eq. 18\n"
     "  tau --arc-mm L [--tau-floor-s F]                           eq. 13\n"
     "  fk D1_MM TH2 TH3 TH4 TH5                                   radians; wrist centre, optic\n"
     "  ik X_MM Y_MM Z_MM [--elbow +1|-1]                          PRR inverse kinematics\n"
@@ -85,6 +85,14 @@ unsigned GridCount(double v, unsigned lo, unsigned hi, bool* ok) {
   return static_cast<unsigned>(v);
 }
 
+// A grid's whole size: each count alone is bounded, their product too, so no combination of
+// counts runs for hours (100000 x 100000 samples would) or prints gigabytes.
+bool GridTotalOk(unsigned a, unsigned b, double max_total) {
+  if (static_cast<double>(a) * static_cast<double>(b) <= max_total) return true;
+  std::fprintf(stderr, "kin erm: grid of %u x %u points is over %.0f\n", a, b, max_total);
+  return false;
+}
+
 }  // namespace
 
 int KinErm(int argc, char** argv) {
@@ -118,7 +126,7 @@ int KinErm(int argc, char** argv) {
     bool ok = true;
     const unsigned n2 = GridCount(Opt(f, "n2", defaults.psi_grid_theta2), 2, 100000, &ok);
     const unsigned n3 = GridCount(Opt(f, "n3", defaults.psi_grid_theta3), 2, 100000, &ok);
-    if (!ok) return kin::Usage(kUsage);
+    if (!ok || !GridTotalOk(n2, n3, 1e7)) return kin::Usage(kUsage);
     const erm::WorkspacePsi<double> w = erm::ComputeWorkspacePsi<double>(robot, n2, n3);
     Print({{"psi_z", w.psi_z},
            {"psi_xy_min", w.psi_xy_min},
@@ -218,6 +226,7 @@ int KinErm(int argc, char** argv) {
     bool ok = true;
     const unsigned nb = GridCount(Opt(f, "n-beta", 91), 2, 10000, &ok);
     const unsigned nr = GridCount(Opt(f, "n-rho", 76), 2, 10000, &ok);
+    ok = ok && GridTotalOk(nb, nr, 1e6);
     if (!ok) return kin::Usage(kUsage);
     // The axes of Figs. 3-4: beta 0..90 deg, rho 130..280 mm (rho here is rho').
     std::vector<double> betas, rhos;
@@ -241,7 +250,7 @@ int KinErm(int argc, char** argv) {
     bool ok = true;
     const unsigned n2 = GridCount(Opt(f, "n2", 37), 2, 2000, &ok);
     const unsigned n3 = GridCount(Opt(f, "n3", 67), 2, 2000, &ok);
-    if (!ok) return kin::Usage(kUsage);
+    if (!ok || !GridTotalOk(n2, n3, 1e6)) return kin::Usage(kUsage);
     std::vector<double> t2s, t3s;
     for (unsigned i = 0; i < n2; ++i) {
       t2s.push_back(robot.theta2_min_rad + (robot.theta2_max_rad - robot.theta2_min_rad) * i / (n2 - 1));

@@ -4,6 +4,10 @@
 #include <cstdlib>
 #include <cstring>
 
+#include <string>
+#include <vector>
+
+#include "sim_board/apps/cli/cli.hpp"
 #include "sim_board/apps/kin/kin.hpp"
 
 namespace kin {
@@ -28,22 +32,46 @@ int Usage(const char* text) {
 
 }  // namespace kin
 
-namespace {
-const char kUsage[] = "kin ROBOT VERB [ARGS...]   ROBOT: erm | pa10 | giru";
-}
-
 int main(int argc, char** argv) {
-  if (argc < 3) return kin::Usage(kUsage);
-  const char* robot = argv[1];
+  CLI::App app{"The firmware's kinematics and analysis functions as JSON on stdout.\n"
+               "Exit status: 0 done, 2 bad arguments, 3 (ik) unreachable.",
+               "kin"};
+  app.require_subcommand(1);
+  struct Robot {
+    const char* name;
+    const char* what;
+    int (*fn)(int, char**);
+  };
+  const Robot robots[] = {
 #ifdef KIN_HAS_ERM
-  if (std::strcmp(robot, "erm") == 0) return KinErm(argc - 2, argv + 2);
+      {"erm", "errors | gamma | workspace | tau | fk | ik | gains | error-grid | psi-grid | fig14", KinErm},
 #endif
 #ifdef KIN_HAS_PA10
-  if (std::strcmp(robot, "pa10") == 0) return KinPa10(argc - 2, argv + 2);
+      {"pa10", "fk Q1..Q7", KinPa10},
 #endif
 #ifdef KIN_HAS_GIRU
-  if (std::strcmp(robot, "giru") == 0) return KinGiru(argc - 2, argv + 2);
+      {"giru", "fk Q1..Q4 | ik X Y Z", KinGiru},
 #endif
-  std::fprintf(stderr, "kin: unknown robot '%s'\n", robot);
-  return kin::Usage(kUsage);
+  };
+  // Each robot's verbs and their arguments are checked by its handler (kin_<robot>.cpp).
+  for (const Robot& r : robots) {
+    CLI::App* sub = app.add_subcommand(r.name, r.what);
+    sub->allow_extras();
+    sub->positionals_at_end(false);
+  }
+  if (const int rc = cli::Parse(app, argc, argv); rc >= 0) return rc;
+  for (const Robot& r : robots) {
+    CLI::App* sub = app.get_subcommand(r.name);
+    if (!sub->parsed()) continue;
+    std::vector<std::string> args = sub->remaining();
+    std::vector<char*> av;
+    for (std::string& a : args) av.push_back(&a[0]);
+    av.push_back(nullptr);
+    if (args.empty()) {
+      std::fprintf(stderr, "kin %s: a verb is required: %s\n", r.name, r.what);
+      return 2;
+    }
+    return r.fn(static_cast<int>(args.size()), av.data());
+  }
+  return 2;
 }

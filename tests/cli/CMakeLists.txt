@@ -1,0 +1,8 @@
+# Every executable of the virtual board with bad command lines and bad scenario files: each case
+# must exit 2 with a message on stderr within its time limit (no crash, hang or sanitizer
+# report; in the host-asan build too).  Needs no CAN bus.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME cli_bad_input
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/bad_input.py $<TARGET_FILE_DIR:erm_sim>
+                 ${PROJECT_SOURCE_DIR}/sim_board/scenarios)
+set_tests_properties(cli_bad_input PROPERTIES LABELS "unit;faults" TIMEOUT 900)
