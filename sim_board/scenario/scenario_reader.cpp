@@ -136,7 +136,8 @@ size_t Value::Size(size_t min, size_t max) const {
 }
 
 Value Value::operator[](size_t i) const {
-  if (!j_->is_array() || i >= j_->size()) Fail("no element " + std::to_string(i));
+  if (!j_->is_array()) Fail("must be an array");
+  if (i >= j_->size()) throw Error(Index(path_, i), "missing");
   return Value((*j_)[i], Index(path_, i));
 }
 

@@ -1,0 +1,1 @@
+fw_test(unit_scenario_reader LABEL unit SOURCES test_scenario_reader.cpp LIBS sim_scenario_reader)
