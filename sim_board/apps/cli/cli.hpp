@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <iostream>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -51,6 +52,33 @@ inline CLI::Validator Integer(long long lo, long long hi) {
         return "";
       },
       "INTEGER in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+}
+
+// The options every scenario runner (erm_sim, pa10_sim, giru_sim) has, under the same names.
+struct ScenarioOptions {
+  std::string scenario;  // --scenario FILE (required)
+  std::string log;       // --log CSV
+  bool summary = false;  // --summary
+};
+inline void AddScenarioOptions(CLI::App& app, ScenarioOptions* o, const char* log_what) {
+  app.add_option("--scenario", o->scenario, "scenario file (JSON)")->required();
+  app.add_option("--log", o->log, log_what);
+  app.add_flag("--summary", o->summary, "print the summary (one JSON object)");
+}
+
+// Subcommands whose arguments their own handler checks (ermctl's commands, kin's robots): each
+// name is a subcommand with `--help`, the rest of the line is passed through as it is.
+inline void AddPassThrough(CLI::App& app, const char* name, const char* what) {
+  CLI::App* sub = app.add_subcommand(name, what);
+  sub->allow_extras();
+  sub->positionals_at_end(false);
+}
+// True if `name` was the subcommand given; *args its arguments.
+inline bool PassedThrough(CLI::App& app, const char* name, std::vector<std::string>* args) {
+  CLI::App* sub = app.get_subcommand(name);
+  if (!sub->parsed()) return false;
+  *args = sub->remaining();
+  return true;
 }
 
 }  // namespace cli

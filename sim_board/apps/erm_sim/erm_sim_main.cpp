@@ -14,21 +14,22 @@
 #include "sim_board/apps/erm_sim/erm_scenario.hpp"
 
 int main(int argc, char** argv) {
-  std::string scenario, log, bus;
-  bool summary = false;
+  cli::ScenarioOptions so;
+  std::string bus;
   bool realtime = false;
   long long seed = -1;
   CLI::App app{"Runs one ERM scenario on the virtual board (README: the ERM scenario runner).\n"
                "Exit status: 0 ran, 1 the run failed (never reached Run, or --bus failed), 2 bad arguments\n"
                "or a bad scenario file (the message names the path, e.g. commands[3].word).",
                "erm_sim"};
-  app.add_option("--scenario", scenario, "scenario file (JSON)")->required();
-  app.add_option("--log", log, "CSV log, one row per log period");
-  app.add_flag("--summary", summary, "print the summary (one JSON object)");
+  cli::AddScenarioOptions(app, &so, "CSV log, one row per log period");
   app.add_option("--seed", seed, "placement draws (overrides the file's seed)")->check(cli::Integer(0, INT64_MAX));
   app.add_option("--bus", bus, "run the master here and erm_robot over this SocketCAN interface");
   app.add_flag("--realtime", realtime, "with --bus: pace by the monotonic clock instead of SYNC lockstep");
   if (const int rc = cli::Parse(app, argc, argv); rc >= 0) return rc;
+  const std::string& scenario = so.scenario;
+  const std::string& log = so.log;
+  const bool summary = so.summary;
   if (realtime && bus.empty()) {
     std::fprintf(stderr, "erm_sim: --realtime needs --bus\n");
     return 2;

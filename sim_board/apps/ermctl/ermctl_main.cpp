@@ -548,19 +548,12 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   // Each command of the table is a subcommand; its own arguments are checked by its function
   // (before it opens the bus), so they are passed through as they are.
-  for (const auto& cmd : kCommands) {
-    CLI::App* sub = app.add_subcommand(cmd.name, cmd.usage);
-    sub->allow_extras();
-    sub->positionals_at_end(false);
-  }
+  for (const auto& cmd : kCommands) cli::AddPassThrough(app, cmd.name, cmd.usage);
   if (const int rc = cli::Parse(app, argc, argv); rc >= 0) return rc;
   for (const auto& cmd : kCommands) {
-    CLI::App* sub = app.get_subcommand(cmd.name);
-    if (!sub->parsed()) continue;
     Ctx c;
     c.bus = bus;
-    c.args = sub->remaining();
-    return cmd.fn(c);
+    if (cli::PassedThrough(app, cmd.name, &c.args)) return cmd.fn(c);
   }
   return 2;
 }

@@ -13,18 +13,18 @@
 #include "sim_board/giru/giru_scenario.hpp"
 
 int main(int argc, char** argv) {
-  std::string scenario_path, log_path;
-  bool summary = false;
+  cli::ScenarioOptions so;
   double rate_hz = 0.0;
   CLI::App app{"Runs a GIRU haptic scenario (docs/giru.md).\n"
                "Exit status: 0 ran, 1 the run faulted the plant, 2 bad arguments or a bad scenario file\n"
                "(the message names the path).",
                "giru_sim"};
-  app.add_option("--scenario", scenario_path, "scenario file (JSON)")->required();
-  app.add_option("--log", log_path, "CSV log, one row per period");
-  app.add_flag("--summary", summary, "print the summary (one JSON object)");
+  cli::AddScenarioOptions(app, &so, "CSV log, one row per period");
   app.add_option("--rate", rate_hz, "overrides control.rate_hz")->check(cli::Number(100.0, 100000.0));
   if (const int rc = cli::Parse(app, argc, argv); rc >= 0) return rc;
+  const std::string& scenario_path = so.scenario;
+  const std::string& log_path = so.log;
+  const bool summary = so.summary;
   sim::GiruScenario s;
   std::string error;
   if (!sim::LoadGiruScenario(scenario_path, &s, &error)) {

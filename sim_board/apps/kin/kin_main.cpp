@@ -54,16 +54,11 @@ int main(int argc, char** argv) {
 #endif
   };
   // Each robot's verbs and their arguments are checked by its handler (kin_<robot>.cpp).
-  for (const Robot& r : robots) {
-    CLI::App* sub = app.add_subcommand(r.name, r.what);
-    sub->allow_extras();
-    sub->positionals_at_end(false);
-  }
+  for (const Robot& r : robots) cli::AddPassThrough(app, r.name, r.what);
   if (const int rc = cli::Parse(app, argc, argv); rc >= 0) return rc;
   for (const Robot& r : robots) {
-    CLI::App* sub = app.get_subcommand(r.name);
-    if (!sub->parsed()) continue;
-    std::vector<std::string> args = sub->remaining();
+    std::vector<std::string> args;
+    if (!cli::PassedThrough(app, r.name, &args)) continue;
     std::vector<char*> av;
     for (std::string& a : args) av.push_back(&a[0]);
     av.push_back(nullptr);

@@ -14,17 +14,19 @@
 #include "sim_board/pa10/scenario.hpp"
 
 int main(int argc, char** argv) {
-  std::string scenario_path, log_path, solver;
-  bool summary = false, no_null = false;
+  cli::ScenarioOptions so;
+  std::string solver;
+  bool no_null = false;
   CLI::App app{"Runs one PA10-7C scenario on the virtual board (docs/pa10.md).\n"
                "Exit status: 0 ran, 2 bad arguments or a bad scenario file (the message names the path).",
                "pa10_sim"};
-  app.add_option("--scenario", scenario_path, "scenario file (JSON)")->required();
-  app.add_option("--log", log_path, "CSV log at 100 Hz");
-  app.add_flag("--summary", summary, "print the summary (one JSON object)");
+  cli::AddScenarioOptions(app, &so, "CSV log at 100 Hz");
   app.add_option("--solver", solver, "IK solver override")->check(CLI::IsMember({"adaptive", "pinv", "dls"}));
   app.add_flag("--no-null", no_null, "no null-space (secondary) task");
   if (const int rc = cli::Parse(app, argc, argv); rc >= 0) return rc;
+  const std::string& scenario_path = so.scenario;
+  const std::string& log_path = so.log;
+  const bool summary = so.summary;
   nlohmann::json j;
   try {
     j = scenario::ReadFile(scenario_path);

@@ -5,19 +5,8 @@
 
 #include "CppUTest/TestHarness.h"
 #include "sim_board/can/erm_frame_json.hpp"
+#include "tests/unit/canopen/fake_can.hpp"
 
-namespace {
-
-hal::CanFrame Frame(uint16_t id, std::initializer_list<uint8_t> bytes) {
-  hal::CanFrame f;
-  f.id = id;
-  f.dlc = static_cast<uint8_t>(bytes.size());
-  int i = 0;
-  for (uint8_t b : bytes) f.data[i++] = b;
-  return f;
-}
-
-}  // namespace
 
 TEST_GROUP(ErmFrameJson){};
 
