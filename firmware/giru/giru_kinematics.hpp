@@ -206,16 +206,18 @@ inline IkStatus InverseGeometric(const T p[3], IkSolutions<T>* out) {
   return IkStatus::kOk;
 }
 
-// Wraps an angle difference into (-pi, pi], in constant time for every input: fmod is exact
-// (no rounding), so one call stands for any number of 2 pi steps, where a loop of them would
+// Wraps an angle difference into (-pi, pi], in bounded time for every input.  |a| <= 3 pi (every
+// difference of two joint angles the controller makes) takes one exact +-2 pi step (Sterbenz:
+// the operands are within a factor 2), as the loop this replaces did, so the 1 kHz path costs
+// the same; anything else goes through fmod, which is exact, where a subtract-2-pi loop would
 // run ~1e307 times on 1e308 and forever on infinity.  NaN and +-inf give NaN, which the
-// callers' range checks then refuse.  The final +-2 pi step is exact too (Sterbenz: the
-// operands are within a factor 2), so |a| < 3 pi gives what a single subtraction gave.
+// callers' range checks then refuse.
 template <typename T>
 inline T WrapAngle(T a) {
   const T pi = static_cast<T>(kPi);
   const T two_pi = static_cast<T>(2.0 * kPi);
-  T r = std::fmod(a, two_pi);  // in (-2 pi, 2 pi), the sign of a
+  T r = a;
+  if (!(std::fabs(a) <= static_cast<T>(3.0 * kPi))) r = std::fmod(a, two_pi);  // in (-2 pi, 2 pi)
   if (r > pi) {
     r -= two_pi;
   } else if (r <= -pi) {
