@@ -62,10 +62,6 @@ int main(int argc, char** argv) {
     std::vector<char*> av;
     for (std::string& a : args) av.push_back(&a[0]);
     av.push_back(nullptr);
-    if (args.empty()) {
-      std::fprintf(stderr, "kin %s: a verb is required: %s\n", r.name, r.what);
-      return 2;
-    }
     return r.fn(static_cast<int>(args.size()), av.data());
   }
   return 2;
