@@ -26,8 +26,10 @@ function(hil_test name)
   add_test(NAME ${name}
            COMMAND ${HIL_RUNNER} -q --timeout ${uml_timeout} $<TARGET_FILE:${name}> -c -v)
   set_tests_properties(${name} PROPERTIES LABELS hil TIMEOUT ${T_TIMEOUT}
-                       # UML boots share the machine's 2 cores; one at a time.
-                       RESOURCE_LOCK vcan_uml)
+                       # Real-time processes over vcan inside User-Mode Linux: alone on the
+                       # machine, so a busy neighbour (a sim, the voice corpus) cannot make a
+                       # deadline test flake (hil_cia402_master did, next to an ASan build).
+                       RUN_SERIAL TRUE)
 endfunction()
 
 hil_test(hil_can_transport SOURCES test_transport.cpp)
