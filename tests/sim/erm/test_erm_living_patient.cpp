@@ -120,7 +120,9 @@ TEST(ErmLivingPatient, KnockedTrocar) {
 TEST(ErmLivingPatient, AlphaMoveWithAWrongEstimateAsksNoDepth) {
   for (double err : {-50.0, -20.0, 20.0, 50.0}) {
     for (double da : {38.0, 60.0}) {
-      json s = Base(24.0, err);  // a 60 deg move: tau ~ 3.5 s (eq. 13), 5 tau + settling
+      // tau from the planned arc (eq. 13): 60 deg with the estimate 50 mm long is 6.4 s, 5 tau
+      // + settling.
+      json s = Base(40.0, err);
       s["acquisition"] = false;  // learn on the move itself
       s["commands"].push_back(Target(1.0, "alpha_deg", da, true));
       const json j = Run(s);
