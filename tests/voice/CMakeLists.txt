@@ -4,6 +4,8 @@ if(NOT TARGET ermvoice_lib OR NOT TARGET ermvoice_corpus)
   return()
 endif()
 fw_test(test_voice LABEL unit SOURCES test_voice.cpp LIBS ermvoice_lib)
+# Under LeakSanitizer: sphinxbase leaks its JSGF lexer on a failed grammar load (lsan.supp).
+set_tests_properties(test_voice PROPERTIES ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
 add_test(NAME voice_corpus
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_corpus.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}
                  $<TARGET_FILE:ermvoice_corpus>)
