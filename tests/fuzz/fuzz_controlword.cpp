@@ -31,9 +31,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const uint16_t cw = r.U16();
     if ((r.U8() & 0x0F) == 0) s = S::kFault;  // a fault may strike between any two words
     const canopen::Cia402Step st = canopen::Cia402Apply(s, cw, prev);
-    if (st.refused) fuzz::Require(st.next == s);
-    if (st.next != s) fuzz::Require(Edge(s, st.next) && st.transition != 0);
-    fuzz::Require(canopen::Cia402FromStatusword(canopen::Cia402StateBits(st.next)) == st.next);
+    if (st.refused) FUZZ_REQUIRE(st.next == s);
+    if (st.next != s) FUZZ_REQUIRE(Edge(s, st.next) && st.transition != 0);
+    FUZZ_REQUIRE(canopen::Cia402FromStatusword(canopen::Cia402StateBits(st.next)) == st.next);
     s = st.next;
     prev = cw;
   }

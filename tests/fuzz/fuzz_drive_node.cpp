@@ -42,7 +42,7 @@ class Out final : public hal::DigitalOutput {
 class Port final : public hal::CanPort {
  public:
   bool Send(const hal::CanFrame& f) override {
-    fuzz::Require(f.dlc <= 8 && f.id <= 0x7FF);
+    FUZZ_REQUIRE(f.dlc <= 8 && f.id <= 0x7FF);
     return !full;
   }
   bool Receive(hal::CanFrame*) override { return false; }
@@ -64,9 +64,9 @@ void PrintStats() {
 void CheckOutputs(const canopen::DriveNode& n, const Pwm& pwm, const Out& brake) {
   const S s = n.drive_state();
   ++g_seen[static_cast<int>(s) & 7];
-  if (pwm.enabled) fuzz::Require(s == S::kOperationEnabled || s == S::kQuickStopActive);
-  if (s == S::kFault) fuzz::Require(!pwm.enabled && pwm.duty == 0.0F && brake.v);
-  fuzz::Require(pwm.duty >= -1.0F && pwm.duty <= 1.0F);
+  if (pwm.enabled) FUZZ_REQUIRE(s == S::kOperationEnabled || s == S::kQuickStopActive);
+  if (s == S::kFault) FUZZ_REQUIRE(!pwm.enabled && pwm.duty == 0.0F && brake.v);
+  FUZZ_REQUIRE(pwm.duty >= -1.0F && pwm.duty <= 1.0F);
 }
 }  // namespace
 
@@ -106,7 +106,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         for (int i = 0; i < ticks; ++i) {
           node.Step(now += 100);
           CheckOutputs(node, pwm, brake);
-          if (node.faults().Any()) fuzz::Require(node.drive_state() == S::kFault);
+          if (node.faults().Any()) FUZZ_REQUIRE(node.drive_state() == S::kFault);
         }
         break;
       }
@@ -121,7 +121,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
           // Time jump: up to 65 ms pass before the next Step (watchdog, heartbeat timeouts).
           node.Step(now += r.U16());
           CheckOutputs(node, pwm, brake);
-          if (node.faults().Any()) fuzz::Require(node.drive_state() == S::kFault);
+          if (node.faults().Any()) FUZZ_REQUIRE(node.drive_state() == S::kFault);
         } else {
           enc.raw += static_cast<uint32_t>(static_cast<int8_t>(r.U8()));
         }

@@ -10,14 +10,14 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     canopen::Emcy e;
     if (canopen::DecodeEmcy(f, &e) == canopen::EmcyDecode::kOk) {
       const hal::CanFrame back = canopen::EncodeEmcy(e);
-      fuzz::Require(back.id == f.id && back.dlc == 8);
-      for (int i = 0; i < 4; ++i) fuzz::Require(back.data[i] == f.data[i]);
+      FUZZ_REQUIRE(back.id == f.id && back.dlc == 8);
+      for (int i = 0; i < 4; ++i) FUZZ_REQUIRE(back.data[i] == f.data[i]);
       const auto fault = static_cast<fw::Fault>(e.fault_number);
       (void)canopen::EmcyCodeFor(fault);
       const uint8_t bits = canopen::ErrorRegisterBitsFor(fault);
-      fuzz::Require(e.fault_number == 0 || (bits & 0x01) != 0);
+      FUZZ_REQUIRE(e.fault_number == 0 || (bits & 0x01) != 0);
       latch.Raise(fault);
-      fuzz::Require(!latch.Any() || (canopen::ErrorRegisterFor(latch) & 0x01) != 0);
+      FUZZ_REQUIRE(!latch.Any() || (canopen::ErrorRegisterFor(latch) & 0x01) != 0);
     }
   }
   return 0;

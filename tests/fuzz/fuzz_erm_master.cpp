@@ -3,8 +3,9 @@
 // Invariants checked after every step (a violation aborts, which libFuzzer reports):
 //   * every frame the master sends is a valid classic frame;
 //   * after a Tick, a latched fault means MasterState::kFault (no motion state with a fault);
-//   * in kFault the drives only ever get hold words (0x0F, 0x02 or 0x00) and a target that
-//     stays the same for as long as the fault lasts (the frozen hold position);
+//   * in kFault the drives only ever get hold words (0x0F, 0x02 or 0x00) and, in the words
+//     that keep a bridge powered (0x0F, 0x02), a target that stays the same for as long as the
+//     fault lasts (the frozen hold position);
 //   * in kRun every RPDO carries controlword 0x0F;
 //   * the controller re-plans at most once per master Step (one motion command per SYNC
 //     period, erm_master.cpp HandleMasterCommands), never in the Step that runs the PI update
@@ -32,7 +33,6 @@
 
 namespace {
 
-using fuzz::Require;
 
 constexpr uint16_t kIds[15] = {0x201, 0x182, 0x183, 0x184, 0x185, 0x082, 0x083, 0x085,
                                0x582, 0x585, 0x702, 0x705, 0x601, 0x080, 0x000};
@@ -80,8 +80,8 @@ struct World {
     const bool restarted = replans < replans0 || pi < pi0;
     const uint32_t dr = replans - (restarted ? 0 : replans0);
     const uint32_t dp = pi - (restarted ? 0 : pi0);
-    Require(dr <= 1);
-    Require(dr == 0 || dp == 0);  // a re-plan and the PI update never share a Step
+    FUZZ_REQUIRE(dr <= 1);
+    FUZZ_REQUIRE(dr == 0 || dp == 0);  // a re-plan and the PI update never share a Step
   }
   void StepMaster() {
     const uint32_t replans0 = master.controller().state().replans;
@@ -89,7 +89,7 @@ struct World {
     port.ClearSent();
     master.Step(now);
     CheckSent();
-    Require(!master.faults().Any() || master.state() == erm_master::MasterState::kFault);
+    FUZZ_REQUIRE(!master.faults().Any() || master.state() == erm_master::MasterState::kFault);
     CheckReplans(replans0, pi0);
   }
   void HandleFrame(const hal::CanFrame& f) {
@@ -98,29 +98,34 @@ struct World {
     port.ClearSent();
     master.HandleFrame(f, now);
     CheckSent();
-    Require(master.controller().state().replans == replans0);
-    Require(master.controller().state().pi_samples == pi0);
+    FUZZ_REQUIRE(master.controller().state().replans == replans0);
+    FUZZ_REQUIRE(master.controller().state().pi_samples == pi0);
   }
 
   void CheckSent() {
     using erm_master::MasterState;
     if (master.state() != MasterState::kFault) have_hold[0] = have_hold[1] = have_hold[2] = false;
-    Require(!port.SentFull());  // so every frame sent was recorded, and is checked here
+    FUZZ_REQUIRE(!port.SentFull());  // so every frame sent was recorded, and is checked here
     for (int i = 0; i < port.sent_count(); ++i) {
       const hal::CanFrame& f = port.sent(i);
-      Require(sim::CanFrameValid(f));
+      FUZZ_REQUIRE(sim::CanFrameValid(f));
       const uint8_t id = static_cast<uint8_t>(f.id & 0x7F);
       if ((f.id & 0x780) != canopen::kCobRpdo1Base || id < 2 || id > 4) continue;
       canopen::Rpdo1 p;
-      Require(canopen::DecodeRpdo1(f, id, &p) == canopen::PdoDecode::kOk);
+      FUZZ_REQUIRE(canopen::DecodeRpdo1(f, id, &p) == canopen::PdoDecode::kOk);
       if (master.state() == MasterState::kFault) {
-        Require(p.controlword == 0x0F || p.controlword == 0x02 || p.controlword == 0x00);
-        // The hold target is frozen for as long as the fault lasts.
-        if (have_hold[id - 2]) Require(p.target_position == hold[id - 2]);
-        hold[id - 2] = p.target_position;
-        have_hold[id - 2] = true;
+        FUZZ_REQUIRE(p.controlword == 0x0F || p.controlword == 0x02 || p.controlword == 0x00);
+        // The hold target is frozen for as long as the fault lasts, in every word that keeps
+        // the bridge powered (0x0F hold, 0x02 quick stop).  With 0x00 the bridge is off and the
+        // target moves nothing: before a drive has reported (an e-stop during boot) it is
+        // where the master last heard the drive was, and it becomes the hold on the first TPDO.
+        if (p.controlword != 0x00) {
+          if (have_hold[id - 2]) FUZZ_REQUIRE(p.target_position == hold[id - 2]);
+          hold[id - 2] = p.target_position;
+          have_hold[id - 2] = true;
+        }
       }
-      if (master.state() == MasterState::kRun) Require(p.controlword == 0x0F);
+      if (master.state() == MasterState::kRun) FUZZ_REQUIRE(p.controlword == 0x0F);
     }
   }
   void Steps(int k, bool emulate) {

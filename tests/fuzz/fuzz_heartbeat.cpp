@@ -13,11 +13,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const hal::CanFrame f = fuzz::ReadFrame(&r, r.U8() & 1 ? static_cast<uint16_t>(0x700 + c.node_id()) : 0xFFFF);
     canopen::Heartbeat hb;
     if (canopen::DecodeHeartbeat(f, &hb) == canopen::HeartbeatDecode::kOk) {
-      fuzz::Require(f.dlc == 1 && !f.rtr && hb.node_id >= 1 && hb.node_id <= 127);
+      FUZZ_REQUIRE(f.dlc == 1 && !f.rtr && hb.node_id >= 1 && hb.node_id <= 127);
       if (c.OnHeartbeat(hb, now)) timeouts_since_heartbeat = 0;
     }
     if (c.TimedOut(now)) ++timeouts_since_heartbeat;
-    fuzz::Require(timeouts_since_heartbeat <= 1);  // reported once per silence
+    FUZZ_REQUIRE(timeouts_since_heartbeat <= 1);  // reported once per silence
   }
   return 0;
 }

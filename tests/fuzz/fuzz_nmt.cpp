@@ -11,14 +11,14 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     canopen::NmtRequest req;
     const canopen::NmtDecode d = canopen::DecodeNmt(f, self, &req);
     if (d == canopen::NmtDecode::kOk) {
-      fuzz::Require(f.id == 0 && f.dlc == 2 && !f.rtr);
-      fuzz::Require(req.node_id == 0 || req.node_id == self);
+      FUZZ_REQUIRE(f.id == 0 && f.dlc == 2 && !f.rtr);
+      FUZZ_REQUIRE(req.node_id == 0 || req.node_id == self);
       const hal::CanFrame back = canopen::EncodeNmt(req.command, req.node_id);
-      fuzz::Require(back.data[0] == f.data[0] && back.data[1] == f.data[1]);
+      FUZZ_REQUIRE(back.data[0] == f.data[0] && back.data[1] == f.data[1]);
       state = canopen::NmtNext(state, req.command);
     }
     const auto s = static_cast<uint8_t>(state);
-    fuzz::Require(s == 0x00 || s == 0x04 || s == 0x05 || s == 0x7F);
+    FUZZ_REQUIRE(s == 0x00 || s == 0x04 || s == 0x05 || s == 0x7F);
   }
   return 0;
 }

@@ -19,7 +19,7 @@ void Refused(F f) {
   try {
     f();
   } catch (const scenario::Error& e) {
-    fuzz::Require(NamesPath(e));
+    FUZZ_REQUIRE(NamesPath(e));
   }
 }
 
@@ -27,20 +27,20 @@ void Walk(const scenario::Value& v, int depth) {
   if (depth > 64) return;
   Refused([&] {
     const double x = v.Number(-1e6, 1e6);
-    fuzz::Require(std::isfinite(x) && x >= -1e6 && x <= 1e6);
+    FUZZ_REQUIRE(std::isfinite(x) && x >= -1e6 && x <= 1e6);
   });
   Refused([&] {
     const int64_t i = v.Integer(-1000, 1000);
-    fuzz::Require(i >= -1000 && i <= 1000 && v.json().get<double>() == static_cast<double>(i));
+    FUZZ_REQUIRE(i >= -1000 && i <= 1000 && v.json().get<double>() == static_cast<double>(i));
   });
   Refused([&] { v.Bool(); });
   Refused([&] { v.String(); });
-  Refused([&] { fuzz::Require(v.OneOf({"up", "down"}) < 2); });
+  Refused([&] { FUZZ_REQUIRE(v.OneOf({"up", "down"}) < 2); });
   Refused([&] { v.Keys({"time_s", "type"}); });
   Refused([&] {
     double out[3];
     v.Numbers(3, -1.0, 1.0, out);
-    for (double o : out) fuzz::Require(o >= -1.0 && o <= 1.0);
+    for (double o : out) FUZZ_REQUIRE(o >= -1.0 && o <= 1.0);
   });
   Refused([&] { v["time_s"]; });
   Refused([&] { v[3]; });
@@ -62,12 +62,12 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   try {
     j = scenario::ParseText(text);
   } catch (const scenario::Error& e) {
-    fuzz::Require(NamesPath(e));
+    FUZZ_REQUIRE(NamesPath(e));
     return 0;
   }
   // What was accepted reads back the same: no key was kept silently twice.
   const nlohmann::json back = scenario::ParseText(j.dump());
-  fuzz::Require(back == j);
+  FUZZ_REQUIRE(back == j);
   Walk(scenario::Value(j), 0);
   return 0;
 }

@@ -4,6 +4,7 @@
 // 9..15 — outside the hal contract — are produced too), then up to 8 data bytes.
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 
 #include "hal/can_port.hpp"
@@ -36,9 +37,13 @@ inline hal::CanFrame ReadFrame(Reader* r, uint16_t fixed_id_or_ffff = 0xFFFF) {
   return f;
 }
 
-// Invariant check that survives -DNDEBUG: a violated property is a crash libFuzzer reports.
-inline void Require(bool ok) {
-  if (!ok) std::abort();
+// Invariant check that survives -DNDEBUG: a violated property is a crash libFuzzer reports,
+// after saying which one (file, line and the condition), so a crash log names the invariant.
+[[noreturn]] inline void RequireFailed(const char* file, int line, const char* what) {
+  std::fprintf(stderr, "fuzz invariant violated at %s:%d: %s\n", file, line, what);
+  std::abort();
 }
 
 }  // namespace fuzz
+
+#define FUZZ_REQUIRE(cond) ((cond) ? static_cast<void>(0) : ::fuzz::RequireFailed(__FILE__, __LINE__, #cond))

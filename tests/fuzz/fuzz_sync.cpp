@@ -13,16 +13,16 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const hal::CanFrame f = fuzz::ReadFrame(&r, r.U8() & 1 ? 0x080 : 0xFFFF);
     canopen::Sync s;
     if (canopen::DecodeSync(f, &s) == canopen::SyncDecode::kOk) {
-      fuzz::Require(f.id == 0x080 && f.dlc <= 1);
-      fuzz::Require(!s.has_counter || (s.counter >= 1 && s.counter <= 240));
+      FUZZ_REQUIRE(f.id == 0x080 && f.dlc <= 1);
+      FUZZ_REQUIRE(!s.has_counter || (s.counter >= 1 && s.counter <= 240));
     }
     now += r.U16();
     hal::CanFrame out;
     if (p.Poll(now, &out)) {
-      fuzz::Require(out.id == 0x080 && out.dlc <= 1);
+      FUZZ_REQUIRE(out.id == 0x080 && out.dlc <= 1);
       canopen::Sync back;
-      fuzz::Require(canopen::DecodeSync(out, &back) == canopen::SyncDecode::kOk);
-      if (out.dlc == 1) fuzz::Require(back.counter >= 1 && back.counter <= overflow);
+      FUZZ_REQUIRE(canopen::DecodeSync(out, &back) == canopen::SyncDecode::kOk);
+      if (out.dlc == 1) FUZZ_REQUIRE(back.counter >= 1 && back.counter <= overflow);
     }
   }
   return 0;
