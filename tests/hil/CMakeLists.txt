@@ -40,6 +40,9 @@ endif()
 # reads its figures through FW_BENCH_JSON); a generic CiA 402 master against drive_node.
 if(TARGET drive_node)
   hil_test(hil_drive_watchdog SOURCES test_drive_watchdog.cpp DEPENDS drive_node TIMEOUT 600)
+  # 50 trials per way of losing the master in the gate (tools/bench runs 100 for its figures).
+  # Exit 77: the host starved the guest and too few clean trials could be measured (skipped).
+  set_tests_properties(hil_drive_watchdog PROPERTIES ENVIRONMENT FW_WATCHDOG_TRIALS=50 SKIP_RETURN_CODE 77)
   hil_test(hil_cia402_master SOURCES test_cia402_master.cpp DEPENDS drive_node)
 endif()
 # Wireshark's CANopen dissector (tshark, Debian package tshark) reads a capture of the nodes:

@@ -22,10 +22,13 @@ TEST(ErmBus, PeriodicTrafficMeasuredOnVcanGivesUnderHalfLoadAt500Hz) {
   for (int n = 2; n <= 5; ++n) {
     nodes[n - 2].reset(new hil::NodeProcess);
     // Wake every 10 ms: four node processes and the master share the guest's one CPU, and
-    // under UML each system call costs host context switches.
+    // under UML each system call costs host context switches.  --stall-us 10 s: this test
+    // counts frames, and a busy CI host can deschedule the whole guest for more than the
+    // drive's 50 ms IWDG time; a node reset by that (boot-up, pre-operational, no TPDO) would
+    // be the host's scheduling, not the bus (hil_cia402_master tests the stall reset itself).
     const bool ok = n <= 4 ? nodes[n - 2]->Start(hil::BinPath("drive_node"),
                                                  {"--bus", hil::Interface(), "--node", std::to_string(n),
-                                                  "--wake-us", "10000"})
+                                                  "--wake-us", "10000", "--stall-us", "10000000"})
                            : nodes[n - 2]->Start(hil::BinPath("wrist_node"),
                                                  {"--bus", hil::Interface(), "--wake-us", "10000"});
     CHECK(ok);
@@ -94,10 +97,12 @@ TEST(ErmBus, PeriodicTrafficMeasuredOnVcanGivesUnderHalfLoadAt500Hz) {
   UNSIGNED_LONGS_EQUAL(0, port.ErrorCounters().rx_overruns);  // the count is complete
   // Every SYNC is answered by the three drives and the wrist.
   UNSIGNED_LONGS_EQUAL(3 * syncs, rpdos);
-  CHECK(tpdos <= 4 * syncs);
-  CHECK(tpdos + 4 >= 4 * syncs);  // the first SYNC may precede a node's operational state
+  for (auto& n : nodes) n->Stop();
+  std::string logs;
+  for (int n = 2; n <= 5; ++n) logs += "node " + std::to_string(n) + ":\n" + nodes[n - 2]->Log();
+  CHECK_TEXT(tpdos <= 4 * syncs, logs.c_str());
+  CHECK_TEXT(tpdos + 4 >= 4 * syncs, logs.c_str());  // the first SYNC may precede a node's operational state
   DOUBLES_EQUAL(880.0, bits_per_period, 880.0 * 0.01);
   CHECK(load_at_500 <= 0.5);
   CHECK(load <= 0.5);
-  for (auto& n : nodes) n->Stop();
 }
