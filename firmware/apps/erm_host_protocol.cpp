@@ -45,6 +45,14 @@ float CmmToMm(uint16_t cmm) {
 
 float JoyToUnit(int8_t v) { return static_cast<float>(v) / 127.0F; }
 
+int8_t UnitToJoy(float u) {
+  if (std::isnan(u)) return 0;
+  const float q = std::round(u * 127.0F);
+  if (q <= -127.0F) return -127;
+  if (q >= 127.0F) return 127;
+  return static_cast<int8_t>(q);
+}
+
 HostCommand HostCommand::Voice(uint8_t seq, erm::VoiceWord w) {
   HostCommand c;
   c.type = HostCommandType::kVoice;
@@ -63,6 +71,12 @@ HostCommand HostCommand::Joystick(uint8_t seq, int8_t alpha, int8_t beta, int8_t
   c.deadman = deadman_held ? 1 : 0;
   return c;
 }
+
+HostCommand HostCommand::JoystickUnit(uint8_t seq, float alpha, float beta, float rho, bool deadman_held) {
+  return Joystick(seq, UnitToJoy(alpha), UnitToJoy(beta), UnitToJoy(rho), deadman_held);
+}
+
+HostCommand HostCommand::JoystickStop(uint8_t seq) { return Joystick(seq, 0, 0, 0, false); }
 
 HostCommand HostCommand::Target(uint8_t seq, float alpha_deg, float beta_deg, float rho_mm) {
   HostCommand c;

@@ -16,7 +16,9 @@
 //                    and the controller refuses it (kSetpointOutOfRange).  b5 dead-man: 0
 //                    released, 1 held, anything else refused (kHostCommandInvalid).  A held
 //                    dead-man must be repeated faster than the controller's joystick timeout
-//                    (150 ms) or motion stops.
+//                    (150 ms) or motion stops: hosts repeat it every kJoystickRepeatUs (50 ms).
+//                    The joystick stop is this frame with the dead-man released and zero
+//                    deflections (HostCommand::JoystickStop).
 //     3 target       b2..3 alpha, b4..5 beta: INTEGER16 in 0.01 deg; b6..7 rho: UNSIGNED16 in
 //                    0.01 mm.  alpha/beta 0x8000 and rho 0xFFFF mean "not a number": decoded as
 //                    NaN, refused by the controller (kSetpointNotFinite).  Out-of-range values
@@ -65,6 +67,12 @@ constexpr uint16_t kTelemetryPoseCobBase = 0x180;    // + master id: TPDO1
 constexpr uint16_t kTelemetryStatusCobBase = 0x280;  // + master id: TPDO2
 constexpr uint8_t kHostFrameLength = 8;
 
+// A held dead-man is repeated at this period, and no faster: a third of the controller's
+// joystick timeout (erm::ErmControllerConfig::joystick_timeout_s, 150 ms), so one lost frame
+// does not stop the motion; faster would only load the bus and the master's host queue
+// (kHostQueueDepth), whose motion commands are taken one per SYNC period.
+constexpr uint32_t kJoystickRepeatUs = 50000;
+
 constexpr int16_t kCdegNotANumber = INT16_MIN;  // 0x8000
 constexpr uint16_t kCmmNotANumber = 0xFFFF;
 
@@ -104,6 +112,10 @@ struct HostCommand {
 
   static HostCommand Voice(uint8_t seq, erm::VoiceWord w);
   static HostCommand Joystick(uint8_t seq, int8_t alpha, int8_t beta, int8_t rho, bool deadman_held);
+  // Deflections as fractions of full scale, encoded by UnitToJoy.
+  static HostCommand JoystickUnit(uint8_t seq, float alpha, float beta, float rho, bool deadman_held);
+  // The joystick stop: dead-man released, no deflection.
+  static HostCommand JoystickStop(uint8_t seq);
   // Degrees and mm, converted with rounding and saturation (NaN -> the not-a-number code).
   static HostCommand Target(uint8_t seq, float alpha_deg, float beta_deg, float rho_mm);
   static HostCommand PresetSave(uint8_t seq, uint8_t slot);
@@ -133,6 +145,9 @@ float CdegToDeg(int16_t cdeg);    // kCdegNotANumber -> NaN
 uint16_t MmToCmm(float mm);       // negative -> 0
 float CmmToMm(uint16_t cmm);      // kCmmNotANumber -> NaN
 float JoyToUnit(int8_t v);        // v / 127 (so -128 is beyond full scale)
+// The joystick encoding, JoyToUnit's inverse on [-1, 1]: round(u * 127), saturated to
+// -127..127 (never -128, which the controller refuses); NaN -> 0, no motion.
+int8_t UnitToJoy(float u);
 
 // Telemetry TPDO1 (pose and state).
 struct TelemetryPose {

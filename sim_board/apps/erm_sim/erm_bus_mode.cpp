@@ -210,11 +210,13 @@ bool RunScenarioOnBus(const Scenario& s, const std::string& bus, const char* arg
     // A joystick segment: dead-man events every joystick_repeat_s, then the release (as in-process).
     if (joy_active && now >= joy_next_us) {
       const bool held = now < joy_end_us;
-      auto defl = [&](double v) { return static_cast<int8_t>(std::lround(std::fmax(-1.0, std::fmin(1.0, held ? v : 0.0)) * 127.0)); };
       seq = static_cast<uint8_t>(seq == 255 ? 1 : seq + 1);
       port.Inject(erm_master::EncodeHostCommand(
           sim::kErmMasterId,
-          erm_master::HostCommand::Joystick(seq, defl(joy.joy_alpha), defl(joy.joy_beta), defl(joy.joy_rho), held)));
+          held ? erm_master::HostCommand::JoystickUnit(seq, static_cast<float>(joy.joy_alpha),
+                                                       static_cast<float>(joy.joy_beta),
+                                                       static_cast<float>(joy.joy_rho), true)
+               : erm_master::HostCommand::JoystickStop(seq)));
       joy_next_us = now + static_cast<uint64_t>(std::llround(s.joystick_repeat_s * 1e6));
       if (!held) joy_active = false;
     }

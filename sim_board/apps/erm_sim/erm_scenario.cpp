@@ -344,8 +344,6 @@ erm_master::HostCommand ToHost(const ScenarioCommand& c, uint8_t seq, const sim:
   }
 }
 
-int8_t Deflection(double v) { return static_cast<int8_t>(std::lround(std::fmax(-1.0, std::fmin(1.0, v)) * 127.0)); }
-
 bool IsMotion(CmdKind k) {
   return k == CmdKind::kVoice || k == CmdKind::kTarget || k == CmdKind::kJoystick || k == CmdKind::kPresetRecall;
 }
@@ -411,9 +409,11 @@ RunResult RunScenario(const Scenario& s, const RunOptions& o) {
     }
     if (joy_active && now >= joy_next_us) {
       const bool held = now < joy_end_us;
-      sys->SendHost(erm_master::HostCommand::Joystick(sys->NextSeq(), Deflection(held ? joy.joy_alpha : 0.0),
-                                                      Deflection(held ? joy.joy_beta : 0.0),
-                                                      Deflection(held ? joy.joy_rho : 0.0), held));
+      const uint8_t seq = sys->NextSeq();
+      sys->SendHost(held ? erm_master::HostCommand::JoystickUnit(seq, static_cast<float>(joy.joy_alpha),
+                                                                 static_cast<float>(joy.joy_beta),
+                                                                 static_cast<float>(joy.joy_rho), true)
+                         : erm_master::HostCommand::JoystickStop(seq));
       joy_next_us = now + joy_repeat_us;
       if (!held) joy_active = false;
     }

@@ -52,7 +52,8 @@ struct Scenario {
   double hold_after_s = -1.0;       // metrics: holding RMS from this time (default: first move's end)
   double settle_band_deg = 0.1;
   uint32_t log_period_us = 1000;    // CSV decimation
-  double joystick_repeat_s = 0.05;  // dead-man events while a joystick segment is held
+  // Dead-man events while a joystick segment is held: the protocol's rate.
+  double joystick_repeat_s = erm_master::kJoystickRepeatUs * 1e-6;
   sim::ErmSystemConfig system;
   std::vector<ScenarioCommand> commands;
 };

@@ -3,6 +3,7 @@
 
 #include "CppUTest/TestHarness.h"
 #include "firmware/apps/erm_host_protocol.hpp"
+#include "firmware/erm/erm_controller.hpp"
 #include "firmware/canopen/wrist_encoder_node.hpp"
 
 using namespace erm_master;
@@ -93,6 +94,47 @@ TEST(HostProtocol, UnitsRoundAndSaturate) {
   DOUBLES_EQUAL(212.5, CmmToMm(21250), 1e-4);
   DOUBLES_EQUAL(1.0, JoyToUnit(127), 1e-7);
   CHECK_TRUE(JoyToUnit(-128) < -1.0F);
+}
+
+// The joystick encoding (UnitToJoy) against the decoder (JoyToUnit): every wire value comes back
+// through the encoder, and each fraction lands on the nearest wire value.
+TEST(HostProtocol, JoystickEncoderInvertsTheDecoder) {
+  for (int v = -127; v <= 127; ++v) LONGS_EQUAL(v, UnitToJoy(JoyToUnit(static_cast<int8_t>(v))));
+  for (int k = -1000; k <= 1000; ++k) {
+    const float u = static_cast<float>(k) / 1000.0F;
+    CHECK_TRUE(std::fabs(JoyToUnit(UnitToJoy(u)) - u) <= 0.5F / 127.0F + 1e-6F);
+  }
+  LONGS_EQUAL(127, UnitToJoy(1.5F));
+  LONGS_EQUAL(-127, UnitToJoy(-1.0F));  // never -128: the controller refuses that
+  LONGS_EQUAL(-127, UnitToJoy(-1e30F));
+  LONGS_EQUAL(0, UnitToJoy(NAN));        // no motion
+  LONGS_EQUAL(127, UnitToJoy(INFINITY));
+}
+
+// One joystick frame by hand: seq 7, alpha 0.5 -> round(63.5) = 64 = 0x40, beta -1 -> -127 =
+// 0x81, rho 0.25 -> round(31.75) = 32 = 0x20, dead-man held; and the stop.
+TEST(HostProtocol, JoystickFrameByHand) {
+  const uint8_t want[8] = {0x02, 0x07, 0x40, 0x81, 0x20, 0x01, 0x00, 0x00};
+  const hal::CanFrame f = EncodeHostCommand(1, HostCommand::JoystickUnit(7, 0.5F, -1.0F, 0.25F, true));
+  LONGS_EQUAL(0x201, f.id);
+  LONGS_EQUAL(8, f.dlc);
+  MEMCMP_EQUAL(want, f.data, 8);
+  HostCommand d;
+  CHECK_TRUE(DecodeHostCommand(f, 1, &d) == HostDecode::kOk);
+  erm::ErmCommand e;
+  CHECK_TRUE(ToErmCommand(d, &e) == fw::Fault::kNone);
+  DOUBLES_EQUAL(64.0 / 127.0, e.joy_alpha, 1e-6);
+  DOUBLES_EQUAL(-1.0, e.joy_beta, 1e-6);
+  DOUBLES_EQUAL(32.0 / 127.0, e.joy_rho, 1e-6);
+  CHECK_TRUE(e.deadman);
+  const uint8_t stop[8] = {0x02, 0x08, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00};
+  MEMCMP_EQUAL(stop, EncodeHostCommand(1, HostCommand::JoystickStop(8)).data, 8);
+}
+
+// The repeat is a third of the controller's dead-man timeout (the header's claim): one lost frame,
+// a 100 ms gap, does not stop the motion.
+TEST(HostProtocol, JoystickRepeatIsAThirdOfTheTimeout) {
+  DOUBLES_EQUAL(erm::ErmControllerConfig{}.joystick_timeout_s / 3.0, static_cast<double>(kJoystickRepeatUs) * 1e-6, 1e-6);
 }
 
 TEST(HostProtocol, ToErmCommand) {
