@@ -11,13 +11,20 @@
 //   busload [--duration S] [--bitrate B]     measured load: worst-case stuffed bits of
 //                                            the frames seen, over the capacity
 //   busload --computed [--sync-hz F] [--bitrate B]   worst case of the ERM PDO map
+//   joystick --device /dev/input/eventN|FILE|FIFO [--map F] [--alpha|--beta|--rho [-]AXIS]
+//            [--deadman-button BTN] [--dead-zone F] [--dry-run] [--grab]
+//                                      an evdev stick with a dead-man to joystick frames at the
+//                                      protocol's rate (sim_board/apps/ermctl/joystick_input.hpp)
 //   voice WORD | joystick A B R [--deadman] [--duration S] | target ALPHA_DEG BETA_DEG RHO_MM
 //   | save N | recall N | stop | reset | enable | disable
 //                                      host commands to the ERM master (0x201, layout in
 //                                      firmware/apps/erm_host_protocol.hpp); each waits for
 //                                      the master's acknowledgement in TPDO2 (exit 1 refused)
 //   telemetry --count N|--duration S|--forever   decoded master telemetry (0x181 pose, 0x281 status)
+#include <poll.h>
 #include <sched.h>
+#include <signal.h>
+#include <sys/stat.h>
 #include <time.h>
 
 #include <algorithm>
@@ -26,6 +33,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -41,6 +49,7 @@
 #include "firmware/canopen/sdo_server.hpp"
 #include "firmware/canopen/sync.hpp"
 #include "sim_board/apps/cli/cli.hpp"
+#include "sim_board/apps/ermctl/joystick_input.hpp"
 #include "sim_board/can/can_bits.hpp"
 #include "sim_board/can/erm_frame_json.hpp"
 #include "sim_board/can/socket_can_port.hpp"
@@ -397,8 +406,178 @@ int CmdVoice(Ctx& c) {
   return SendHost(c, erm_master::HostCommand::Voice(seq, w));
 }
 
+// ---- joystick --device: an evdev stick (sim_board/apps/ermctl/joystick_input.hpp) -------------
+
+volatile sig_atomic_t g_signal = 0;
+void OnSignal(int) { g_signal = 1; }
+
+json JoyFrameJson(const ermjoy::JoyFrame& f, uint64_t t0_us) {
+  return {{"t_us", f.t_us - t0_us},
+          {"seq", f.cmd.seq},
+          {"alpha", f.cmd.joy_alpha},
+          {"beta", f.cmd.joy_beta},
+          {"rho", f.cmd.joy_rho},
+          {"deadman", f.cmd.deadman}};
+}
+
+json JoySummary(const ermjoy::JoystickCounters& k, ermjoy::JoyEnd end, uint64_t send_failed) {
+  return {{"joystick", "end"},
+          {"end", ermjoy::JoyEndName(end)},
+          {"records", k.records},
+          {"frames", k.frames},
+          {"stops", k.stops},
+          {"send_failed", send_failed},
+          {"ignored", k.ignored},
+          {"rejected",
+           {{"out_of_range", k.out_of_range},
+            {"malformed", k.malformed},
+            {"dropped", k.dropped},
+            {"truncated_bytes", k.truncated_bytes}}}};
+}
+
+// Exit 0 when the input ended as inputs do (end of file, a signal) with nothing refused and every
+// frame sent; 1 otherwise (device unplugged, read error, rejected input, send failure).
+int JoyStatus(const ermjoy::JoystickCounters& k, ermjoy::JoyEnd end, uint64_t send_failed) {
+  const bool normal_end = end == ermjoy::JoyEnd::kEndOfFile || end == ermjoy::JoyEnd::kSignal;
+  return normal_end && k.Rejected() == 0 && send_failed == 0 ? 0 : 1;
+}
+
+int CmdJoystickDevice(Ctx& c) {
+  CLI::App app{"An evdev joystick or gamepad (or a file / FIFO of struct input_event records) to the "
+               "master's joystick frames, with a dead-man button.",
+               "ermctl joystick"};
+  std::string device, map_file, deadman;
+  std::string spec[ermjoy::kJoyAxes];
+  double dead_zone = -1.0;
+  bool dry_run = false, grab = false;
+  app.add_option("--device", device, "/dev/input/eventN, or a file or FIFO of raw input_event records")->required();
+  app.add_option("--map", map_file, "JSON map file (README: ermctl joystick); default: a gamepad's sticks");
+  for (int i = 0; i < ermjoy::kJoyAxes; ++i) {
+    app.add_option(std::string("--") + ermjoy::JoyAxisName(i), spec[i], "[-]AXIS (evdev name, e.g. -ABS_Y) or none");
+  }
+  app.add_option("--deadman-button", deadman, "evdev key name of the dead-man (default BTN_TR)");
+  app.add_option("--dead-zone", dead_zone, "dead zone of every axis, fraction of the half range")
+      ->check(cli::Number(0.0, ermjoy::kMaxDeadZone));
+  app.add_flag("--dry-run", dry_run, "print the frames (JSON lines) instead of sending them; a file is "
+                                     "replayed on its own time stamps without waiting");
+  app.add_flag("--grab", grab, "grab the device (EVIOCGRAB): no other program sees its events");
+  std::vector<std::string> rev(c.args.rbegin(), c.args.rend());
+  try {
+    app.parse(rev);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+
+  ermjoy::JoystickMap map = ermjoy::JoystickMap::Default();
+  ermjoy::MapError err;
+  if (!map_file.empty() && !ermjoy::ReadMapFile(map_file, &map, &err)) return Usage("joystick --map: " + err.message);
+  for (int i = 0; i < ermjoy::kJoyAxes; ++i) {
+    if (!spec[i].empty() && !ermjoy::ParseAxisSpec(spec[i], &map.axis[i], &err)) {
+      return Usage(std::string("joystick --") + ermjoy::JoyAxisName(i) + ": " + err.message);
+    }
+  }
+  if (!deadman.empty() && !ermjoy::ParseButton(deadman, &map.deadman, &err)) return Usage("joystick: " + err.message);
+  if (dead_zone >= 0.0) {
+    for (auto& a : map.axis) a.dead_zone = dead_zone;
+  }
+  if (!ermjoy::CheckMap(map, &err)) return Usage("joystick: " + err.message);
+
+  struct sigaction sa {};
+  sa.sa_handler = OnSignal;  // no SA_RESTART: poll and sleeps return at once
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+
+  uint64_t send_failed = 0;
+  auto out = [&](const ermjoy::JoyFrame& f, uint64_t t0) {
+    if (dry_run) {
+      Print(JoyFrameJson(f, t0));
+    } else if (!c.Port()->Send(erm_master::EncodeHostCommand(kMasterNode, f.cmd))) {
+      ++send_failed;
+    }
+  };
+
+  struct stat st {};
+  if (stat(device.c_str(), &st) != 0) return Usage("joystick --device " + device + ": " + std::strerror(errno));
+  if (S_ISREG(st.st_mode)) {
+    // A recording: its frames are a pure function of it (ermjoy::Replay), sent on its time stamps.
+    constexpr off_t kMaxReplayBytes = 64 << 20;
+    if (st.st_size > kMaxReplayBytes) return Usage("joystick --device " + device + ": larger than 64 MiB");
+    std::vector<uint8_t> bytes(static_cast<size_t>(st.st_size));
+    FILE* fp = std::fopen(device.c_str(), "rb");
+    if (fp == nullptr || std::fread(bytes.data(), 1, bytes.size(), fp) != bytes.size()) {
+      if (fp != nullptr) std::fclose(fp);
+      return Usage("joystick --device " + device + ": cannot read it");
+    }
+    std::fclose(fp);
+    const ermjoy::ReplayResult r = ermjoy::Replay(map, bytes.data(), bytes.size());
+    ermjoy::JoyEnd end = r.end;
+    ermjoy::JoystickCounters k = r.counters;
+    const int64_t start = sim::MonotonicMicros();
+    uint8_t last_seq = 0;
+    uint64_t frames_out = 0, stops_out = 0;
+    for (const ermjoy::JoyFrame& f : r.frames) {
+      while (!dry_run && !g_signal && sim::MonotonicMicros() - start < static_cast<int64_t>(f.t_us)) {
+        const int64_t wait = static_cast<int64_t>(f.t_us) - (sim::MonotonicMicros() - start);
+        timespec ts{static_cast<time_t>(wait / 1000000), static_cast<long>(wait % 1000000) * 1000};
+        nanosleep(&ts, nullptr);
+      }
+      if (g_signal) {  // interrupted mid-replay: the stop, as for any end of the input
+        ermjoy::JoyFrame stop;
+        stop.t_us = static_cast<uint64_t>(sim::MonotonicMicros() - start);
+        stop.cmd = erm_master::HostCommand::JoystickStop(static_cast<uint8_t>(last_seq == 255 ? 1 : last_seq + 1));
+        out(stop, 0);
+        end = ermjoy::JoyEnd::kSignal;
+        k.frames = frames_out + 1;
+        k.stops = stops_out + 1;
+        break;
+      }
+      out(f, 0);
+      last_seq = f.cmd.seq;
+      ++frames_out;
+      if (f.cmd.deadman == 0) ++stops_out;
+    }
+    Print(JoySummary(k, end, send_failed));
+    return JoyStatus(k, end, send_failed);
+  }
+
+  std::string why;
+  std::unique_ptr<ermjoy::LiveInput> in = ermjoy::LiveInput::Open(device, grab, &map, &why);
+  if (!in) return g_signal ? 1 : Usage("joystick --device " + why);
+  if (!dry_run) c.Port();  // the bus before the first event, so a missing bus is found at once
+  ermjoy::JoystickMapper m(map);
+  const auto t0 = static_cast<uint64_t>(sim::MonotonicMicros());
+  std::vector<ermjoy::JoyFrame> frames;
+  bool live = true;
+  while (live) {
+    auto now = static_cast<uint64_t>(sim::MonotonicMicros());
+    int timeout_ms = -1;
+    if (m.NextDue() != UINT64_MAX) {
+      timeout_ms = m.NextDue() <= now ? 0 : static_cast<int>((m.NextDue() - now + 999) / 1000);
+    }
+    pollfd p{in->fd(), POLLIN, 0};
+    poll(&p, 1, timeout_ms);
+    now = static_cast<uint64_t>(sim::MonotonicMicros());
+    frames.clear();
+    if (g_signal) {
+      m.End(now, ermjoy::JoyEnd::kSignal, &frames);
+      live = false;
+    } else {
+      live = in->ReadAvailable(&m, now, &frames);
+    }
+    for (const auto& f : frames) out(f, t0);
+    if (!dry_run) {  // the bus's other traffic is not ours
+      hal::CanFrame sink;
+      while (c.Port()->Receive(&sink)) {
+      }
+    }
+  }
+  Print(JoySummary(m.counters(), m.end(), send_failed));
+  return JoyStatus(m.counters(), m.end(), send_failed);
+}
+
 int CmdJoystick(Ctx& c) {
   const auto& a = c.args;
+  if (std::find(a.begin(), a.end(), "--device") != a.end()) return CmdJoystickDevice(c);
   double d[3] = {0, 0, 0};
   if (a.size() < 3 || !ParseDouble(a[0], &d[0]) || !ParseDouble(a[1], &d[1]) || !ParseDouble(a[2], &d[2])) {
     return Usage("joystick A B R [--deadman] [--duration S]   (deflections -1..1)");
@@ -406,7 +585,7 @@ int CmdJoystick(Ctx& c) {
   int8_t q[3];
   for (int i = 0; i < 3; ++i) {
     if (std::fabs(d[i]) > 1.0) return Usage("joystick deflections are -1..1");
-    q[i] = static_cast<int8_t>(std::lround(d[i] * 127.0));
+    q[i] = erm_master::UnitToJoy(static_cast<float>(d[i]));
   }
   uint8_t seq = 0;
   if (!SeqOf(a, &seq)) return Usage("bad --seq (0..255)");
@@ -417,7 +596,8 @@ int CmdJoystick(Ctx& c) {
     return Usage("bad --duration (0..600 s)");
   }
   if (duration <= 0.0) return SendHost(c, erm_master::HostCommand::Joystick(seq, q[0], q[1], q[2], deadman));
-  // A held joystick: repeat every 50 ms (the master stops after 150 ms without one), then release.
+  // A held joystick: repeat at the protocol's rate (the master stops after 150 ms without one),
+  // then release.
   const int64_t end = sim::MonotonicMicros() + static_cast<int64_t>(duration * 1e6);
   long long sent = 0;
   while (sim::MonotonicMicros() < end) {
@@ -426,11 +606,11 @@ int CmdJoystick(Ctx& c) {
     hal::CanFrame sink;
     while (c.Port()->Receive(&sink)) {
     }
-    timespec ts{0, 50000000};
+    timespec ts{0, static_cast<long>(erm_master::kJoystickRepeatUs) * 1000};
     nanosleep(&ts, nullptr);
   }
   Print({{"joystick_frames", sent}, {"seconds", duration}});
-  return SendHost(c, erm_master::HostCommand::Joystick(seq, 0, 0, 0, false));
+  return SendHost(c, erm_master::HostCommand::JoystickStop(seq));
 }
 
 int CmdTarget(Ctx& c) {
@@ -524,7 +704,13 @@ const Command kCommands[] = {
     {"busload", "busload [--duration S] [--bitrate B] | busload --computed [--sync-hz F]", CmdBusload},
     {"voice", "voice WORD [--seq N] [--no-wait]   (English or Spanish; waits for the master's ack)", CmdVoice},
     {"word", "word WORD (same as voice)", CmdVoice},
-    {"joystick", "joystick A B R [--deadman] [--duration S]   (deflections -1..1; repeated every 50 ms)", CmdJoystick},
+    {"joystick", "joystick A B R [--deadman] [--duration S]   (deflections -1..1; repeated every 50 ms)\n"
+                 "  | joystick --device /dev/input/eventN|FILE|FIFO   an evdev stick (or its raw input_event records)\n"
+                 "      [--map FILE]               JSON map (README); default: gamepad sticks, BTN_TR dead-man\n"
+                 "      [--alpha|--beta|--rho [-]AXIS|none]   e.g. --rho -ABS_RY\n"
+                 "      [--deadman-button BTN] [--dead-zone F (0..0.5)]\n"
+                 "      [--dry-run]                print the frames; a FILE replays on its time stamps at once\n"
+                 "      [--grab]                   EVIOCGRAB: no other program sees the device", CmdJoystick},
     {"joy", "joy A B R [--deadman] [--duration S] (same as joystick)", CmdJoystick},
     {"target", "target ALPHA_DEG BETA_DEG RHO_MM", CmdTarget},
     {"save", "save N   (preset slot)", CmdSave},
