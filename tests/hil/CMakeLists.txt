@@ -69,3 +69,6 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_voice_e2e.cpp AND TARGET ermvoice AND
            DEPENDS ermvoice erm_sim erm_robot TIMEOUT 600)
   target_compile_definitions(hil_voice_e2e PRIVATE VOICE_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}/scenarios")
 endif()
+# ermctl joystick: a recorded stick stream (raw input_event records) -> ermctl --bus -> the
+# frames on vcan0, byte for byte those the replay computes.
+hil_test(hil_joystick_bus SOURCES test_joystick_bus.cpp LIBS ermctl_joystick fw_erm_master DEPENDS ermctl)
