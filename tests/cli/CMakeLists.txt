@@ -6,3 +6,7 @@ add_test(NAME cli_bad_input
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/bad_input.py $<TARGET_FILE_DIR:erm_sim>
                  ${PROJECT_SOURCE_DIR}/sim_board/scenarios)
 set_tests_properties(cli_bad_input PROPERTIES LABELS "unit;faults" TIMEOUT 900)
+# ermctl joystick --device through its command line: recorded streams and a FIFO, --dry-run.
+add_test(NAME cli_joystick_replay
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/joystick_replay.py $<TARGET_FILE:ermctl>)
+set_tests_properties(cli_joystick_replay PROPERTIES LABELS unit TIMEOUT 120)

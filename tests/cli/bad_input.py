@@ -147,6 +147,33 @@ def main():
         ["voice", "arriva"], ["voice"], ["save", "1e23"], ["recall", "-1"], ["nmt", "start", "128"], ["nmt", "jump", "2"],
         ["sdo", "read", "3", "0x10000", "0"], ["sdo", "write", "3", "0x6065", "0", "1", "3"],
         ["busload", "--computed", "--sync-hz", "inf"], ["busload", "--duration", "-1"])]
+    # ermctl joystick --device: bad devices, options and maps (checked before any device or bus
+    # is opened, so the FIFO, which has no writer, is never waited on).
+    joy_maps = {
+        "unknown_axis": '{"alpha": {"axis": "ABS_NOPE"}}',
+        "huge_scale": '{"alpha": {"axis": "ABS_X", "scale": 1e400}}',
+        "scale_0": '{"alpha": {"axis": "ABS_X", "scale": 0}}',
+        "sign_3": '{"alpha": {"axis": "ABS_X", "sign": 3}}',
+        "dead_zone_1": '{"alpha": {"axis": "ABS_X", "dead_zone": 1}}',
+        "min_max": '{"alpha": {"axis": "ABS_X", "min": 10, "max": -10}}',
+        "unknown_key": '{"alpha": {"axis": "ABS_X", "gain": 2}}',
+        "dup": '{"deadman": "BTN_TR", "deadman": "BTN_TL", "alpha": {"axis": "ABS_X"}}',
+        "same_axis": '{"alpha": {"axis": "ABS_X"}, "rho": {"axis": "ABS_X"}}',
+        "no_axis": '{"deadman": "BTN_TR"}',
+        "bad_button": '{"deadman": "KEY_NOPE", "alpha": {"axis": "ABS_X"}}',
+    }
+    rec = write("joy.bin", "")
+    cases += [("ermctl", ["joystick", "--device", rec, "--map", write("joy_" + k + ".json", v)])
+              for k, v in joy_maps.items()]
+    cases += [("ermctl", ["joystick"] + a) for a in (
+        ["--device"], ["--device", "/nonexistent/event0"], ["--device", "/dev/null"], ["--device", tmp],
+        ["--device", rec, "--alpha", "ABS_NOPE"], ["--device", rec, "--rho", "--ABS_RY"],
+        ["--device", rec, "--alpha", "none", "--beta", "none", "--rho", "none"],
+        ["--device", rec, "--beta", "ABS_X"], ["--device", rec, "--deadman-button", "BTN_NOPE"],
+        ["--device", rec, "--dead-zone", "nan"], ["--device", rec, "--dead-zone", "0.6"],
+        ["--device", rec, "--dead-zone", "1e400"], ["--device", rec, "--map", fifo],
+        ["--device", fifo, "--map", write("joy_fifo_bad.json", joy_maps["unknown_axis"])],
+        ["--device", rec, "--frob"])]
 
     failed = 0
     for exe, args in cases:

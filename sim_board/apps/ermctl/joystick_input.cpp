@@ -127,7 +127,9 @@ bool ParseMapText(const std::string& text, JoystickMap* map, MapError* err) {
 
 bool ReadMapFile(const std::string& path, JoystickMap* map, MapError* err) {
   try {
-    return ReadMap(scenario::ReadFile(path), map, err);
+    if (ReadMap(scenario::ReadFile(path), map, err)) return true;
+    err->message = path + ": " + err->message;
+    return false;
   } catch (const scenario::Error& e) {
     err->message = path + ": " + e.message;
     return false;
