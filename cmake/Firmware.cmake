@@ -2,6 +2,8 @@
 # that runs on the target also gets no exceptions and no RTTI.
 
 set(FW_WARNINGS -Wall -Wextra -Werror -Wconversion -Wdouble-promotion -Wshadow)
+# Every other host target (virtual board, apps, tests): set once by fw_host_warnings below.
+set(FW_HOST_WARNINGS -Wall -Wextra -Werror)
 
 # Reproducible floating point between host and target: no fused multiply-add contraction,
 # so the host build and the Cortex-M4F build compute the same trajectories.
@@ -37,6 +39,23 @@ function(fw_library name)
     target_include_directories(${name} INTERFACE ${PROJECT_SOURCE_DIR})
     target_link_libraries(${name} INTERFACE ${FW_DEPS})
   endif()
+endfunction()
+
+# fw_host_warnings(DIR): FW_HOST_WARNINGS on every target compiled in DIR and below, so no
+# host target can be added without them (the top-level CMakeLists.txt calls it for the host
+# build, once every directory is read).  Firmware libraries keep their stricter set on top.
+function(fw_host_warnings dir)
+  get_property(targets DIRECTORY ${dir} PROPERTY BUILDSYSTEM_TARGETS)
+  foreach(t ${targets})
+    get_target_property(type ${t} TYPE)
+    if(type MATCHES "^(EXECUTABLE|STATIC_LIBRARY|SHARED_LIBRARY|MODULE_LIBRARY|OBJECT_LIBRARY)$")
+      target_compile_options(${t} PRIVATE ${FW_HOST_WARNINGS})
+    endif()
+  endforeach()
+  get_property(subdirs DIRECTORY ${dir} PROPERTY SUBDIRECTORIES)
+  foreach(sub ${subdirs})
+    fw_host_warnings(${sub})
+  endforeach()
 endfunction()
 
 # Headers of a firmware library are also compiled once with the strict warnings on their

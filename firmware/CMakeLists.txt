@@ -2,7 +2,5 @@
 add_subdirectory(core)
 add_subdirectory(joint)
 foreach(module erm canopen giru pa10 apps)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
-    add_subdirectory(${module})
-  endif()
+  add_subdirectory(${module})
 endforeach()

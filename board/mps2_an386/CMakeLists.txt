@@ -60,3 +60,8 @@ if(TARGET sim_erm_system)
            LIBS mps2_board sim_erm_system)
   target_include_directories(pil_erm_fig14 PRIVATE ${ERM_PIL_GEN_DIR})
 endif()
+
+# The images the host build's `target` tests run (tests/target): what tools/check builds of
+# this preset.  `bench` is tools/bench's; `cmake --build --preset mps2-an386` builds it too.
+add_custom_target(target_test_images)
+add_dependencies(target_test_images pil_joint_step pil_erm_fig14)

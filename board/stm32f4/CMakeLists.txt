@@ -28,13 +28,9 @@ fw_image(drivers_bringup_stm32f4 LINKER_SCRIPT ${STM32F4_LD} SOURCES drivers_bri
 # Node images.  The stack reservation (NODE_STACK_SIZE, linked at the top of SRAM) is sized
 # from tools/image-report's worst-case figure with margin; see README.md "Node images".
 set(STM32F4_NODE_LD ${CMAKE_CURRENT_SOURCE_DIR}/stm32f405_node.ld)
-if(TARGET fw_erm_master)
-  fw_image(erm_master_stm32f4 LINKER_SCRIPT ${STM32F4_NODE_LD} SOURCES erm_master_main.cpp
-           LIBS stm32f4_drivers fw_erm_master)
-  target_link_options(erm_master_stm32f4 PRIVATE -Wl,--defsym=NODE_STACK_SIZE=8192)
-endif()
-if(TARGET fw_canopen)
-  fw_image(joint_drive_stm32f4 LINKER_SCRIPT ${STM32F4_NODE_LD} SOURCES joint_drive_main.cpp
-           LIBS stm32f4_drivers fw_canopen)
-  target_link_options(joint_drive_stm32f4 PRIVATE -Wl,--defsym=NODE_STACK_SIZE=3072)
-endif()
+fw_image(erm_master_stm32f4 LINKER_SCRIPT ${STM32F4_NODE_LD} SOURCES erm_master_main.cpp
+         LIBS stm32f4_drivers fw_erm_master)
+target_link_options(erm_master_stm32f4 PRIVATE -Wl,--defsym=NODE_STACK_SIZE=8192)
+fw_image(joint_drive_stm32f4 LINKER_SCRIPT ${STM32F4_NODE_LD} SOURCES joint_drive_main.cpp
+         LIBS stm32f4_drivers fw_canopen)
+target_link_options(joint_drive_stm32f4 PRIVATE -Wl,--defsym=NODE_STACK_SIZE=3072)

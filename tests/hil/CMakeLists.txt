@@ -5,15 +5,19 @@
 find_package(Threads REQUIRED)
 set(HIL_RUNNER ${PROJECT_SOURCE_DIR}/tools/vcan-run)
 
+# What every HIL test links (the vcan helpers and the test runner's main), compiled once.
+add_library(hil_support OBJECT hil_support.cpp)
+target_link_libraries(hil_support PUBLIC cpputest sim_can)
+target_include_directories(hil_support PUBLIC ${PROJECT_SOURCE_DIR})
+# Where the node executables are: the same bin/ as the tests (hil::BinPath).
+target_compile_definitions(hil_support PRIVATE HIL_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+
 # hil_test(NAME SOURCES ... [LIBS ...] [DEPENDS executables...])
 function(hil_test name)
   cmake_parse_arguments(T "" "TIMEOUT" "SOURCES;LIBS;DEPENDS" ${ARGN})
-  add_executable(${name} ${T_SOURCES} hil_support.cpp $<TARGET_OBJECTS:test_main>)
+  add_executable(${name} ${T_SOURCES} $<TARGET_OBJECTS:hil_support> $<TARGET_OBJECTS:test_main>)
   target_link_libraries(${name} PRIVATE cpputest sim_can Threads::Threads ${T_LIBS})
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
-  target_compile_options(${name} PRIVATE -Wall -Wextra -Werror)
-  # Where the node executables are: the same bin/ as the test.
-  target_compile_definitions(${name} PRIVATE HIL_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
   if(T_DEPENDS)
     add_dependencies(${name} ${T_DEPENDS})
   endif()
@@ -30,48 +34,34 @@ function(hil_test name)
                        # machine, so a busy neighbour (a sim, the voice corpus) cannot make a
                        # deadline test flake (hil_cia402_master did, next to an ASan build).
                        RUN_SERIAL TRUE)
+  fw_test_needs(${name} ${name} ${T_DEPENDS})
 endfunction()
 
 hil_test(hil_can_transport SOURCES test_transport.cpp)
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_drive_node.cpp AND TARGET drive_node)
-  hil_test(hil_drive_node SOURCES test_drive_node.cpp DEPENDS drive_node)
-endif()
+hil_test(hil_drive_node SOURCES test_drive_node.cpp DEPENDS drive_node)
 # The drive's watchdog EMCY latency and SDO round trip from kernel time stamps (tools/bench
 # reads its figures through FW_BENCH_JSON); a generic CiA 402 master against drive_node.
-if(TARGET drive_node)
-  hil_test(hil_drive_watchdog SOURCES test_drive_watchdog.cpp DEPENDS drive_node TIMEOUT 600)
-  # 50 trials per way of losing the master in the gate (tools/bench runs 100 for its figures).
-  # Exit 77: the host starved the guest and too few clean trials could be measured (skipped).
-  set_tests_properties(hil_drive_watchdog PROPERTIES ENVIRONMENT FW_WATCHDOG_TRIALS=50 SKIP_RETURN_CODE 77)
-  hil_test(hil_cia402_master SOURCES test_cia402_master.cpp DEPENDS drive_node)
-endif()
-# Wireshark's CANopen dissector (tshark, Debian package tshark) reads a capture of the nodes:
-# registered only where tshark is installed.
-find_program(TSHARK tshark)
-if(TSHARK AND TARGET drive_node AND TARGET wrist_node)
-  hil_test(hil_canopen_dissector SOURCES test_canopen_dissector.cpp DEPENDS drive_node wrist_node)
-endif()
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_wrist_node.cpp AND TARGET wrist_node AND TARGET ermctl)
-  hil_test(hil_wrist_node SOURCES test_wrist_node.cpp DEPENDS wrist_node ermctl)
-endif()
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_erm_bus.cpp AND TARGET drive_node AND TARGET wrist_node)
-  hil_test(hil_erm_bus SOURCES test_erm_bus.cpp DEPENDS drive_node wrist_node)
-endif()
+hil_test(hil_drive_watchdog SOURCES test_drive_watchdog.cpp DEPENDS drive_node TIMEOUT 600)
+# 50 trials per way of losing the master in the gate (tools/bench runs 100 for its figures).
+# Exit 77: the host starved the guest and too few clean trials could be measured (skipped).
+set_tests_properties(hil_drive_watchdog PROPERTIES ENVIRONMENT FW_WATCHDOG_TRIALS=50 SKIP_RETURN_CODE 77)
+hil_test(hil_cia402_master SOURCES test_cia402_master.cpp DEPENDS drive_node)
+# Wireshark's CANopen dissector (tshark, Debian package tshark, installed by tools/deps) reads
+# a capture of the nodes.
+find_program(TSHARK tshark REQUIRED)
+hil_test(hil_canopen_dissector SOURCES test_canopen_dissector.cpp DEPENDS drive_node wrist_node)
+hil_test(hil_wrist_node SOURCES test_wrist_node.cpp DEPENDS wrist_node ermctl)
+hil_test(hil_erm_bus SOURCES test_erm_bus.cpp DEPENDS drive_node wrist_node)
 # The ERM with separate processes over vcan (erm_sim --bus forks erm_robot) against the
 # in-process run of the same scenario.
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_erm_sim_bus.cpp AND TARGET erm_sim AND TARGET erm_robot)
-  find_package(nlohmann_json 3 REQUIRED)
-  hil_test(hil_erm_sim_bus SOURCES test_erm_sim_bus.cpp LIBS nlohmann_json::nlohmann_json
-           DEPENDS erm_sim erm_robot TIMEOUT 600)
-  target_compile_definitions(hil_erm_sim_bus PRIVATE ERM_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim_board/scenarios")
-endif()
+find_package(nlohmann_json 3 REQUIRED)
+hil_test(hil_erm_sim_bus SOURCES test_erm_sim_bus.cpp LIBS nlohmann_json::nlohmann_json
+         DEPENDS erm_sim erm_robot TIMEOUT 600)
+target_compile_definitions(hil_erm_sim_bus PRIVATE ERM_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim_board/scenarios")
 # A spoken command end to end: WAV -> ermvoice -> vcan -> erm_master (erm_sim --bus) -> plant.
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_voice_e2e.cpp AND TARGET ermvoice AND TARGET erm_sim AND TARGET erm_robot)
-  find_package(nlohmann_json 3 REQUIRED)
-  hil_test(hil_voice_e2e SOURCES test_voice_e2e.cpp LIBS nlohmann_json::nlohmann_json fw_erm_master
-           DEPENDS ermvoice erm_sim erm_robot TIMEOUT 600)
-  target_compile_definitions(hil_voice_e2e PRIVATE VOICE_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}/scenarios")
-endif()
+hil_test(hil_voice_e2e SOURCES test_voice_e2e.cpp LIBS nlohmann_json::nlohmann_json fw_erm_master
+         DEPENDS ermvoice erm_sim erm_robot TIMEOUT 600)
+target_compile_definitions(hil_voice_e2e PRIVATE VOICE_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}/scenarios")
 # ermctl joystick: a recorded stick stream (raw input_event records) -> ermctl --bus -> the
 # frames on vcan0, byte for byte those the replay computes.
 hil_test(hil_joystick_bus SOURCES test_joystick_bus.cpp LIBS ermctl_joystick fw_erm_master DEPENDS ermctl)

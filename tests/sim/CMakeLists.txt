@@ -1,6 +1,4 @@
 add_subdirectory(joint)
 foreach(module erm erm_plant pa10 giru faults)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
-    add_subdirectory(${module})
-  endif()
+  add_subdirectory(${module})
 endforeach()

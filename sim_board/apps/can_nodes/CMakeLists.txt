@@ -2,11 +2,6 @@
 # SocketCAN interface with a simulated plant, paced in real time (or free-running) by node_runtime.
 #   drive_node --bus IFACE --node N      CiA 402 joint drive (canopen::DriveNode)
 #   wrist_node --bus IFACE [--node 5]    passive-wrist encoder node (canopen::WristEncoderNode)
-if(NOT TARGET fw_canopen OR NOT TARGET node_runtime)
-  message(STATUS "can_nodes: fw_canopen not there yet; node executables skipped")
-  return()
-endif()
-
 add_executable(wrist_node wrist_node_main.cpp)
 target_link_libraries(wrist_node PRIVATE node_runtime fw_canopen)
 target_compile_options(wrist_node PRIVATE -Wall -Wextra -Werror)

@@ -1,7 +1,4 @@
 # erm_sim: ERM scenario runner (in-process lockstep, or master and robot processes over SocketCAN).
-if(NOT TARGET fw_erm_master OR NOT TARGET node_runtime)
-  return()
-endif()
 add_library(erm_sim_lib STATIC erm_scenario.cpp)
 target_include_directories(erm_sim_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(erm_sim_lib PUBLIC sim_erm_system sim_host_clock sim_scenario_reader nlohmann_json::nlohmann_json)

@@ -7,21 +7,24 @@ file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/giru_bad_scenario.json
 add_test(NAME sim_giru_bad_scenario_exit2
          COMMAND sh -c "$<TARGET_FILE:giru_sim> --scenario ${CMAKE_CURRENT_BINARY_DIR}/giru_bad_scenario.json --summary 2>err.txt; rc=$?; cat err.txt; grep -q 'cube.min_m' err.txt && test $rc -eq 2")
 set_tests_properties(sim_giru_bad_scenario_exit2 PROPERTIES LABELS sim)
+fw_test_needs(sim_giru_bad_scenario_exit2 giru_sim)
 add_test(NAME sim_giru_summary_test2
          COMMAND sh -c "$<TARGET_FILE:giru_sim> --scenario ${PROJECT_SOURCE_DIR}/sim_board/scenarios/giru_test2.json --summary | grep -q max_cartesian_error_constrained_m")
 set_tests_properties(sim_giru_summary_test2 PROPERTIES LABELS sim)
+fw_test_needs(sim_giru_summary_test2 giru_sim)
 
 # kin giru: the command-line contract other checks rely on.
-if(TARGET kin)
-  add_test(NAME sim_giru_kin_unreachable_exit3
-           COMMAND sh -c "$<TARGET_FILE:kin> giru ik 0.3 0.3 0; test $? -eq 3")
-  add_test(NAME sim_giru_kin_fk_ik
-           COMMAND sh -c "$<TARGET_FILE:kin> giru fk 0.5 0.1 1.8 0.3 | grep -q '\"rotation\"' && $<TARGET_FILE:kin> giru ik 0.115 0.175 0 | grep -q '1.83234571942'")
-  set_tests_properties(sim_giru_kin_unreachable_exit3 sim_giru_kin_fk_ik PROPERTIES LABELS sim)
-endif()
+add_test(NAME sim_giru_kin_unreachable_exit3
+         COMMAND sh -c "$<TARGET_FILE:kin> giru ik 0.3 0.3 0; test $? -eq 3")
+add_test(NAME sim_giru_kin_fk_ik
+         COMMAND sh -c "$<TARGET_FILE:kin> giru fk 0.5 0.1 1.8 0.3 | grep -q '\"rotation\"' && $<TARGET_FILE:kin> giru ik 0.115 0.175 0 | grep -q '1.83234571942'")
+set_tests_properties(sim_giru_kin_unreachable_exit3 sim_giru_kin_fk_ik PROPERTIES LABELS sim)
+fw_test_needs(sim_giru_kin_unreachable_exit3 kin)
+fw_test_needs(sim_giru_kin_fk_ik kin)
 
 # tools/plot_giru.py on a test-2 log.  Debian's python3 (with python3-matplotlib from
 # tools/deps), not whatever python3 is first on PATH; a missing matplotlib fails the test.
 add_test(NAME sim_giru_plots
          COMMAND sh -c "$<TARGET_FILE:giru_sim> --scenario ${PROJECT_SOURCE_DIR}/sim_board/scenarios/giru_test2.json --log giru_test2.csv && /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/plot_giru.py giru_plots giru_test2.csv --scenario ${PROJECT_SOURCE_DIR}/sim_board/scenarios/giru_test2.json && test -s giru_plots/giru_test2_fig12_error.png")
 set_tests_properties(sim_giru_plots PROPERTIES LABELS sim)
+fw_test_needs(sim_giru_plots giru_sim)

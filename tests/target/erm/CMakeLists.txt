@@ -1,8 +1,5 @@
 # The whole ERM system processor-in-the-loop: pil_erm_fig14 (board/mps2_an386) on QEMU against
 # the same harness run natively, and that harness against erm_sim's own runner on the same file.
-if(NOT TARGET erm_sim_lib)
-  return()
-endif()
 set(ERM_PIL_SCENARIO ${PROJECT_SOURCE_DIR}/sim_board/scenarios/fig14.json)
 set(ERM_PIL_GEN_DIR ${CMAKE_CURRENT_BINARY_DIR}/gen)
 set(ERM_PIL_HEADER ${ERM_PIL_GEN_DIR}/board/mps2_an386/erm_pil/erm_fig14_scenario.hpp)

@@ -3,7 +3,7 @@ fw_test(unit_giru LABEL unit
         LIBS fw_giru eigen)
 
 # Heap guard: the controller (and the plant it runs against) never allocate.
-if(TARGET alloc_counter)
+if(NOT FW_SANITIZE)
   fw_test(unit_giru_alloc LABEL unit SOURCES test_giru_no_heap.cpp $<TARGET_OBJECTS:alloc_counter>
           LIBS fw_giru sim_giru_plant)
 endif()
