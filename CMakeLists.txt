@@ -13,6 +13,7 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 set(FW_BOARD "host" CACHE STRING "host | stm32f4 | mps2_an386")
 option(FW_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(FW_SANITIZE_THREAD "Build with ThreadSanitizer (host-tsan: the tests labelled tsan)" OFF)
 
 include(cmake/Firmware.cmake)
 

@@ -9,9 +9,16 @@ set(FW_HOST_WARNINGS -Wall -Wextra -Werror)
 # so the host build and the Cortex-M4F build compute the same trajectories.
 add_compile_options(-ffp-contract=off)
 
+if(FW_SANITIZE AND FW_SANITIZE_THREAD)
+  message(FATAL_ERROR "FW_SANITIZE (ASan) and FW_SANITIZE_THREAD (TSan) cannot be combined")
+endif()
 if(FW_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+endif()
+if(FW_SANITIZE_THREAD)
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
 endif()
 
 # Eigen is header-only; we take it from the host's /usr/include/eigen3 for every build

@@ -38,7 +38,15 @@ function(fw_test name)
   add_executable(${name} ${T_SOURCES} $<TARGET_OBJECTS:test_main>)
   target_link_libraries(${name} PRIVATE cpputest ${T_LIBS})
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
-  add_test(NAME ${name} COMMAND ${name} -c -v)
+  if(FW_SANITIZE_THREAD)
+    # GCC 12's ThreadSanitizer aborts on kernels that randomise mmap with more bits than it
+    # expects (vm.mmap_rnd_bits 32 on some recent kernels); without address randomisation
+    # it runs everywhere.  A report fails the test at once.
+    add_test(NAME ${name} COMMAND setarch -R $<TARGET_FILE:${name}> -c -v)
+    set_tests_properties(${name} PROPERTIES ENVIRONMENT "TSAN_OPTIONS=halt_on_error=1")
+  else()
+    add_test(NAME ${name} COMMAND ${name} -c -v)
+  endif()
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 300)
   endif()
