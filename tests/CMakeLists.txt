@@ -26,6 +26,15 @@ function(fw_test_needs test)
     message(FATAL_ERROR "fw_test_needs(${test}): the test has no LABELS (set them first)")
   endif()
   set_property(GLOBAL APPEND PROPERTY FW_DECLARED_TESTS ${test})
+  # ctest -j starts the tests of highest COST first.  A fresh build directory (CI) has no
+  # measured costs, and the long tests (the whole-ERM sims, the campaign, the voice corpus,
+  # the PIL run) are those given long timeouts: starting them first keeps both cores busy
+  # to the end instead of leaving one long test alone at the tail.
+  get_test_property(${test} TIMEOUT timeout)
+  get_test_property(${test} COST cost)
+  if(timeout AND NOT cost)
+    set_tests_properties(${test} PROPERTIES COST ${timeout})
+  endif()
   foreach(label ${labels})
     set_property(GLOBAL APPEND PROPERTY FW_TEST_LABELS ${label})
     set_property(GLOBAL APPEND PROPERTY FW_TESTS_NEED_${label} ${ARGN})
