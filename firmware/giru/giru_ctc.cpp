@@ -35,6 +35,8 @@ void CtcInit(CtcState* s, const float q_rad[kDof]) {
   Position(q_rad, s->x_cmd_last);
   s->q4_cmd_last = q_rad[3];
   s->cube = CubeState{};
+  s->approach = ApproachState{};
+  ApproachReset(&s->approach, s->x_cmd_last);  // the filter starts at rest at the tool
   s->safe_hold = false;
   s->zero_torque = false;
   s->initialised = true;
@@ -51,6 +53,7 @@ void CtcStep(const CtcConfig& c, CtcState* s, const Dynamics<float>& model, cons
   out->command_rejected = false;
   out->setpoint_held = false;
   out->saturated = false;
+  out->braking = false;
   for (int k = 0; k < 3; ++k) out->force_n[k] = 0.0F;
 
   // A bad measurement makes every model output meaningless: no torque at all.
@@ -100,17 +103,24 @@ void CtcStep(const CtcConfig& c, CtcState* s, const Dynamics<float>& model, cons
   for (int j = 0; j < kDof; ++j) q_d_new[j] = s->q_d[j];
   CubeOutput cube;
   CubeStep(c.cube, &s->cube, x_cmd, &cube);
-  for (int k = 0; k < 3; ++k) out->x_d_m[k] = cube.x_d_m[k];
+  out->braking = ApproachStep(c.cube, &s->approach, cube.x_d_m, dt, out->x_d_m);
   if (!s->safe_hold) {
     for (int k = 0; k < 3; ++k) out->force_n[k] = cube.force_n[k];
-    IkSolutions<float> sol;
-    const IkStatus st = InverseGeometric(cube.x_d_m, &sol);
-    if (st != IkStatus::kOk) {
-      s->faults.Raise(fw::Fault::kGiruOutsideWorkspace);
-      out->setpoint_held = true;
-    } else if (NearestSolution(sol, s->q_d, true, q_d_new) < 0) {
-      s->faults.Raise(fw::Fault::kGiruJointLimit);
-      out->setpoint_held = true;
+    // The operator's target is the gate for bad input (unreachable, beyond the limits: held,
+    // no motion, as without the braking); the braked point, when it differs, is what is
+    // tracked, and it is checked the same way.
+    bool filtered = false;
+    for (int k = 0; k < 3; ++k) filtered = filtered || out->x_d_m[k] != cube.x_d_m[k];
+    for (int pass = 0; pass < (filtered ? 2 : 1) && !out->setpoint_held; ++pass) {
+      IkSolutions<float> sol;
+      const IkStatus st = InverseGeometric(pass == 0 ? cube.x_d_m : out->x_d_m, &sol);
+      if (st != IkStatus::kOk) {
+        s->faults.Raise(fw::Fault::kGiruOutsideWorkspace);
+        out->setpoint_held = true;
+      } else if (NearestSolution(sol, s->q_d, true, q_d_new) < 0) {
+        s->faults.Raise(fw::Fault::kGiruJointLimit);
+        out->setpoint_held = true;
+      }
     }
     if (q4_cmd < Tables<float>::joint_min[3] || q4_cmd > Tables<float>::joint_max[3]) {
       s->faults.Raise(fw::Fault::kGiruJointLimit);
@@ -126,6 +136,8 @@ void CtcStep(const CtcConfig& c, CtcState* s, const Dynamics<float>& model, cons
   if (out->setpoint_held || s->safe_hold) {
     // What the controller really tracks is the held setpoint, not the refused target.
     Position(q_d_new, out->x_d_m);
+    // ... and the braking continues from there, not from the refused point.
+    ApproachReset(&s->approach, out->x_d_m);
   }
 
   // Desired velocity and acceleration by backward differences of the setpoint.

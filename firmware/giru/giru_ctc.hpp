@@ -49,7 +49,7 @@ struct CtcInput {
 struct CtcOutput {
   float tau_nm[kDof];
   float q_d_rad[kDof];
-  float x_d_m[3];         // desired point after the rule base
+  float x_d_m[3];         // desired point after the rule base and the braking for the faces
   float x_m[3];           // measured end-effector point (FK of q)
   float force_n[3];       // force fed back to the operator
   float cart_error_m;     // |x_d - x|
@@ -57,6 +57,7 @@ struct CtcOutput {
   bool command_rejected;  // this period's command was not used
   bool setpoint_held;     // IK refused the target: q_d kept
   bool saturated;
+  bool braking;           // the desired point was braked for a face this period
   bool safe_hold;         // latched hold (hard limit / bad measurement)
 };
 
@@ -69,6 +70,7 @@ struct CtcState {
   float x_cmd_last[3] = {};
   float q4_cmd_last = 0.0F;
   CubeState cube;
+  ApproachState approach;  // the desired point braked for the faces (walls at speed)
   fw::FaultLatch faults;
   uint32_t periods = 0;
   uint32_t rejected_commands = 0;

@@ -9,6 +9,7 @@ bool CubeConfigValid(const CubeConfig& c) {
     if (!std::isfinite(c.min_m[k]) || !std::isfinite(c.max_m[k])) return false;
     if (!(c.max_m[k] - c.min_m[k] > 2.0F * c.exit_band_m)) return false;
   }
+  if (!(c.braking_m_s2 >= 0.0F) || !std::isfinite(c.braking_m_s2)) return false;
   return c.exit_band_m >= 0.0F && c.wall_stiffness_n_per_m >= 0.0F && c.max_force_n >= 0.0F &&
          std::isfinite(c.wall_stiffness_n_per_m) && std::isfinite(c.max_force_n);
 }
@@ -57,6 +58,75 @@ void CubeStep(const CubeConfig& c, CubeState* s, const float x_cmd_m[3], CubeOut
     out->force_limited = true;
   }
   for (int k = 0; k < 3; ++k) out->force_n[k] = scale * (out->x_d_m[k] - x_cmd_m[k]);
+}
+
+namespace {
+
+// Eq. W1 (docs/giru.md): the largest step from which braking at u per period stops within d.
+// It solves s (s + u) = 2 d u, so s(d - s(d)) = s(d) - u exactly: braking from it loses u per
+// period.  Below d = u it would exceed d (s -> 2 d): the last step is d itself.
+float BrakingStep(float d, float u) {
+  const float dd = d > 0.0F ? d : 0.0F;
+  return std::fmin(dd, std::sqrt(0.25F * u * u + 2.0F * dd * u) - 0.5F * u);
+}
+
+}  // namespace
+
+void ApproachReset(ApproachState* s, const float x_m[3]) {
+  for (int k = 0; k < 3; ++k) {
+    s->x_m[k] = x_m[k];
+    s->target_m[k] = x_m[k];
+    s->step_m[k] = 0.0F;
+  }
+  s->primed = true;
+}
+
+bool ApproachStep(const CubeConfig& c, ApproachState* s, const float x_target_m[3], float dt,
+                  float x_out_m[3]) {
+  if (!s->primed || !(c.braking_m_s2 > 0.0F)) {
+    ApproachReset(s, x_target_m);
+    for (int k = 0; k < 3; ++k) x_out_m[k] = x_target_m[k];
+    return false;
+  }
+  const float u = c.braking_m_s2 * dt * dt;
+  bool limited = false;
+  for (int k = 0; k < 3; ++k) {
+    const float p = s->x_m[k];
+    // W2: the target's step plus a catch-up that can be braked in time.
+    const float e = s->target_m[k] - p;
+    const float ae = std::fabs(e);
+    const float catch_up = BrakingStep(ae, u);
+    float step = (x_target_m[k] - s->target_m[k]) + (e >= 0.0F ? catch_up : -catch_up);
+    // W3: bounded acceleration.
+    const float prev = s->step_m[k];
+    if (step > prev + u) {
+      step = prev + u;
+      limited = true;
+    } else if (step < prev - u) {
+      step = prev - u;
+      limited = true;
+    }
+    // W4: toward a face, no faster than braking at a can stop at it.
+    if (step > 0.0F) {
+      const float s_max = BrakingStep(c.max_m[k] - p, u);
+      if (step > s_max) {
+        step = s_max;
+        limited = true;
+      }
+    } else {
+      const float s_max = BrakingStep(p - c.min_m[k], u);
+      if (step < -s_max) {
+        step = -s_max;
+        limited = true;
+      }
+    }
+    s->x_m[k] = p + step;
+    s->step_m[k] = step;
+    s->target_m[k] = x_target_m[k];
+    x_out_m[k] = s->x_m[k];
+  }
+  if (limited) ++s->braked_periods;
+  return limited;
 }
 
 }  // namespace giru

@@ -28,6 +28,12 @@ struct CubeConfig {
   uint16_t exit_periods = 20;        // N: consecutive periods inside the band to leave
   float wall_stiffness_n_per_m = 1000.0F;
   float max_force_n = 10.0F;
+  // Walls at speed (ApproachStep below): the deceleration the desired point may ask of the
+  // tool along each axis when it brakes for a face.  0 turns the anticipation off (the paper's
+  // bare rule base).  The default is feasible within the torque limits over the desk-top
+  // workspace at corner approaches (both axes braking) up to 0.3 m/s: tests/unit/giru checks
+  // it against an independent A(q), Jacobian and C model.
+  float braking_m_s2 = 8.0F;
 };
 
 enum class CubeMode : uint8_t { kFree = 0, kAutomatic = 1 };
@@ -45,6 +51,42 @@ struct CubeOutput {
   bool force_limited;    // |F| clipped at max_force_n
   CubeMode mode;
 };
+
+// Walls at speed (issue 16 item 5; docs/giru.md "Walls at speed").
+//
+// The projection alone turns an approach at speed v into a velocity step at the face (and
+// leaving a face, or turning a corner, into another one): the computed-torque loop then asks
+// for an impulse the 3 N m motors cannot give, and the tool overshoots the face by about
+// v^2 / (2 a_avail), 1.4 mm at 0.25 m/s.  So the point handed to the controller is the rule
+// base's point passed through a per-axis filter whose acceleration is bounded by a = braking_m_s2
+// (T the period, u = a T^2 the step change allowed per period):
+//   W1  s_max(d) = min(d, sqrt(u^2 / 4 + 2 d u) - u / 2): the largest step from which braking
+//       at a, one period at a time, stops within distance d (discrete braking distance:
+//       s (s + u) / (2 u) = d, the arithmetic series s + (s - u) + ... + u);
+//   W2  step = (x_t[k] - x_t[k-1]) + sign(e) s_max(|e|),  e = x_t[k-1] - p[k-1]:
+//       follow the target's own step, plus a catch-up that can always be braked in time
+//       (the sqrt law of time-optimal position control);
+//   W3  |step - step[k-1]| <= u: bounded acceleration;
+//   W4  toward a face at distance d: step <= s_max(d), which a reaches with zero normal speed.
+// With the target inside the box and accelerating less than a (a hand in free space), W2 is
+// the identity: p = x_t.  The output never leaves the box (W4 and W1: the steps toward a face
+// at braking add up to at most d) and its acceleration toward a face is at most a per axis,
+// so the tool follows it within its torque limits: nothing to overshoot.
+struct ApproachState {
+  bool primed = false;
+  float x_m[3] = {0.0F, 0.0F, 0.0F};       // p: last point handed to the controller
+  float step_m[3] = {0.0F, 0.0F, 0.0F};    // its last step (velocity times T)
+  float target_m[3] = {0.0F, 0.0F, 0.0F};  // last target x_t
+  uint32_t braked_periods = 0;             // periods in which W3 or W4 shortened a step
+};
+
+// x_target is the rule base's point (CubeOutput::x_d_m); dt > 0.  Writes the filtered point.
+// Returns true if W3 or W4 changed a step this period.
+bool ApproachStep(const CubeConfig& c, ApproachState* s, const float x_target_m[3], float dt,
+                  float x_out_m[3]);
+
+// Restarts the filter at rest at x (the tool's point, or a held setpoint).
+void ApproachReset(ApproachState* s, const float x_m[3]);
 
 // True if min < max on every axis (with room for the band) and the gains are sane.
 bool CubeConfigValid(const CubeConfig& c);

@@ -37,7 +37,8 @@ void ParsePlant(const Value& j, GiruScenario* s) {
 }
 
 void ParseCube(const Value& j, GiruScenario* s) {
-  j.Keys({"min_m", "max_m", "exit_band_m", "exit_periods", "wall_stiffness_n_per_m", "max_force_n"});
+  j.Keys({"min_m", "max_m", "exit_band_m", "exit_periods", "wall_stiffness_n_per_m", "max_force_n",
+          "braking_m_s2"});
   giru::CubeConfig& c = s->ctc.cube;
   double mn[3], mx[3];
   j["min_m"].Numbers(3, -10.0, 10.0, mn);
@@ -50,6 +51,7 @@ void ParseCube(const Value& j, GiruScenario* s) {
   c.exit_periods = static_cast<uint16_t>(j.Integer("exit_periods", 0, 60000, c.exit_periods));
   c.wall_stiffness_n_per_m = static_cast<float>(j.Number("wall_stiffness_n_per_m", 0.0, 1e6, c.wall_stiffness_n_per_m));
   c.max_force_n = static_cast<float>(j.Number("max_force_n", 0.0, 1e3, c.max_force_n));
+  c.braking_m_s2 = static_cast<float>(j.Number("braking_m_s2", 0.0, 1e3, c.braking_m_s2));
   if (!giru::CubeConfigValid(c)) j.Fail("min_m must be below max_m by more than 2 exit_band_m");
 }
 
@@ -213,6 +215,18 @@ GiruSummary RunGiruScenario(const GiruScenario& s, std::ostream* csv) {
     }
     giru::CtcOutput out;
     giru::CtcStep(s.ctc, &st, model, in, dt_f, &out);
+    double rule2 = 0;
+    {
+      // The rule base's own point for the command this period used (on a copy: no side effects).
+      giru::CubeState cs = st.cube;
+      giru::CubeOutput co;
+      giru::CubeStep(s.ctc.cube, &cs, st.x_cmd_last, &co);
+      for (int i = 0; i < 3; ++i) {
+        const double d = static_cast<double>(co.x_d_m[i]) - out.x_d_m[i];
+        rule2 += d * d;
+      }
+    }
+    if (!out.setpoint_held && !out.safe_hold) sum.max_lag_m = std::fmax(sum.max_lag_m, std::sqrt(rule2));
 
     // Truth: the plant's end-effector point in double, before this period's torque acts.
     double x[3];
@@ -267,10 +281,26 @@ GiruSummary RunGiruScenario(const GiruScenario& s, std::ostream* csv) {
     }
     plant.Step(tau, dt);
     ++sum.periods;
+    {
+      double x_after[3];
+      giru::Position(plant.q(), x_after);
+      double x_cmd_next[3];
+      GiruOperatorCommand(s, t + dt, x_cmd_next);
+      for (int i = 0; i < 3; ++i) {
+        const double f = out.force_n[i];
+        sum.wall_work_j += f * (x_after[i] - x[i]);
+        if (std::isfinite(x_cmd_next[i]) && std::isfinite(x_cmd[i])) {
+          sum.wall_work_operator_j += f * (x_cmd_next[i] - x_cmd[i]);
+        }
+      }
+      sum.wall_work_operator_max_j = std::fmax(sum.wall_work_operator_max_j, sum.wall_work_operator_j);
+    }
+    sum.wall_work_max_j = std::fmax(sum.wall_work_max_j, sum.wall_work_j);
   }
   sum.time_automatic_s = n_auto * dt;
   sum.rms_cart_error_constrained_m = n_auto > 0 ? std::sqrt(sum_e2 / n_auto) : 0.0;
   sum.mode_switches = st.cube.switches;
+  sum.braked_periods = st.approach.braked_periods;
   sum.rejected_commands = st.rejected_commands;
   sum.held_setpoints = st.held_setpoints;
   sum.saturated_periods = st.saturated_periods;
@@ -295,7 +325,13 @@ std::string GiruSummaryJson(const GiruSummary& s) {
   j["max_cartesian_error_free_m"] = s.max_cart_error_free_m;
   j["max_boundary_violation_m"] = s.max_boundary_violation_m;
   j["max_correction_m"] = s.max_correction_m;
+  j["max_lag_behind_rule_base_m"] = s.max_lag_m;
   j["time_automatic_s"] = s.time_automatic_s;
+  j["wall_work_j"] = s.wall_work_j;
+  j["wall_work_max_j"] = s.wall_work_max_j;
+  j["wall_work_operator_j"] = s.wall_work_operator_j;
+  j["wall_work_operator_max_j"] = s.wall_work_operator_max_j;
+  j["braked_periods"] = s.braked_periods;
   j["peak_feedback_force_n"] = s.peak_force_n;
   j["mode_switches"] = s.mode_switches;
   j["rejected_commands"] = s.rejected_commands;

@@ -52,7 +52,19 @@ struct GiruSummary {
   double max_cart_error_free_m = 0;         // tracking of the command in free mode
   double max_boundary_violation_m = 0;      // how far the end effector left the cube
   double max_correction_m = 0;              // |x_cmd - x_d|: the rule base's action
+  double max_lag_m = 0;                     // |x_d - rule base's point|: the braking's lag
   double time_automatic_s = 0;
+  // Energy the rendered wall puts in (J), summed over periods with the force held over each:
+  //   tool:     F[k] . (x[k+1] - x[k]), x the plant's end-effector point (ground truth), the
+  //             tool the operator's hand is on;
+  //   operator: F[k] . (x_cmd[k+1] - x_cmd[k]), the sampled-data virtual wall seen from the
+  //             command's side (Colgate's energy leak of a spring under zero-order hold).
+  // Passive: <= 0.  The _max_ fields are the largest value each running sum takes.
+  double wall_work_j = 0;
+  double wall_work_max_j = 0;
+  double wall_work_operator_j = 0;
+  double wall_work_operator_max_j = 0;
+  uint32_t braked_periods = 0;
   double peak_force_n = 0;
   uint32_t mode_switches = 0;
   uint32_t rejected_commands = 0;

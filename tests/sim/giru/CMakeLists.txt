@@ -1,4 +1,4 @@
-fw_test(sim_giru LABEL sim SOURCES test_giru_scenarios.cpp LIBS sim_giru_scenario)
+fw_test(sim_giru LABEL sim SOURCES test_giru_scenarios.cpp test_giru_walls.cpp LIBS sim_giru_scenario)
 target_compile_definitions(sim_giru PRIVATE GIRU_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim_board/scenarios")
 
 # The executable's contract: a bad scenario file is exit status 2 with the JSON path named.

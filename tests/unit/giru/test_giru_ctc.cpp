@@ -153,6 +153,7 @@ TEST(GiruCtc, JointLimitApproachHoldsSetpoint) {
 
 TEST(GiruCtc, MeasuredBeyondHardLimitLatchesSafeHold) {
   Fixture f;
+  f.cfg.cube.braking_m_s2 = 0.0F;  // one-period command jumps: the bare rule base
   f.Step();
   float frozen[4];
   for (int j = 0; j < 4; ++j) frozen[j] = f.out.q_d_rad[j];
@@ -198,6 +199,7 @@ TEST(GiruCtc, TorqueSaturationIsClippedAndCounted) {
 
 TEST(GiruCtc, CommandThroughFaceSwitchesToAutomaticAndReportsForce) {
   Fixture f;
+  f.cfg.cube.braking_m_s2 = 0.0F;  // the paper's rule base alone: on the face at once
   f.Step();
   f.in.x_cmd_m[0] = 0.155F;  // 5 mm beyond x = 0.15
   f.Step();
@@ -220,4 +222,32 @@ TEST(GiruCtc, ConfigValidation) {
   c = giru::CtcConfig{};
   c.torque_limit_nm[2] = NAN;
   CHECK_FALSE(giru::CtcConfigValid(c));
+}
+
+TEST(GiruCtc, WithBrakingTheSameJumpIsApproachedWithinTheDeceleration) {
+  // The command jumps to 5 mm beyond x = 0.15; the point handed to the IK moves by at
+  // most a T^2 more per period than the last (eq. W3), never past the face (W4), and reaches
+  // it at rest; the force felt is the rule base's at once.
+  Fixture f;
+  f.Step();
+  const float a = f.cfg.cube.braking_m_s2;
+  const float u = a * 1e-6F;
+  f.in.x_cmd_m[0] = 0.155F;
+  float last = f.out.x_d_m[0];
+  float last_step = 0.0F;
+  for (int k = 0; k < 400; ++k) {
+    f.in.q_rad[0] = f.out.q_d_rad[0];  // an ideal arm on its setpoint
+    f.in.q_rad[1] = f.out.q_d_rad[1];
+    f.in.q_rad[2] = f.out.q_d_rad[2];
+    f.Step();
+    const float step = f.out.x_d_m[0] - last;
+    CHECK(std::fabs(step - last_step) <= 1.125F * u + 5e-8F);
+    CHECK(f.out.x_d_m[0] <= 0.15F);
+    last = f.out.x_d_m[0];
+    last_step = step;
+  }
+  DOUBLES_EQUAL(0.15, f.out.x_d_m[0], 1e-6);
+  DOUBLES_EQUAL(0.0, last_step, 1e-7);
+  DOUBLES_EQUAL(-f.cfg.cube.wall_stiffness_n_per_m * 0.005, f.out.force_n[0], 1e-3);
+  CHECK(f.out.mode == giru::CubeMode::kAutomatic);
 }

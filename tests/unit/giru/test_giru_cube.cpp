@@ -130,3 +130,88 @@ TEST(GiruCube, ConfigValidation) {
   c.min_m[2] = NAN;
   CHECK_FALSE(giru::CubeConfigValid(c));
 }
+
+// Eq. W1 checked by brute force: at d = u n (n + 1) / 2 the braking step is n u, and the
+// steps n u, (n - 1) u, ..., u summed one by one (double, independent of the closed form)
+// cover exactly d; below d = u the step is d itself (never past the face).
+TEST(GiruCube, BrakingStepStopsAtTheFace) {
+  const giru::CubeConfig c = Test2Cube();
+  const double u = static_cast<double>(c.braking_m_s2) * 1e-6;  // a T^2 at 1 kHz
+  for (int n : {1, 3, 10, 40}) {
+    const double d = u * n * (n + 1) / 2.0;
+    double covered = 0;
+    for (int k = n; k >= 1; --k) covered += k * u;
+    DOUBLES_EQUAL(d, covered, 1e-15);
+    giru::ApproachState s;
+    const float start[3] = {static_cast<float>(0.15 - d), 0.2F, 0.0F};
+    giru::ApproachReset(&s, start);
+    s.step_m[0] = 1.0F;  // arriving fast: only W4 limits the step
+    const float target[3] = {0.15F, 0.2F, 0.0F};
+    float out[3];
+    giru::ApproachStep(c, &s, target, 1e-3F, out);
+    DOUBLES_EQUAL(n * u, static_cast<double>(out[0]) - start[0], 2e-8);
+  }
+  giru::ApproachState s;
+  const float start[3] = {0.15F - 2e-6F, 0.2F, 0.0F};
+  giru::ApproachReset(&s, start);
+  s.step_m[0] = 1.0F;
+  const float target[3] = {0.15F, 0.2F, 0.0F};
+  float out[3];
+  giru::ApproachStep(c, &s, target, 1e-3F, out);
+  DOUBLES_EQUAL(0.15, out[0], 1e-8);
+}
+
+TEST(GiruCube, ApproachIsTheIdentityForAHandInFreeSpace) {
+  // A circle well inside the box, its speed ramped up to 0.25 m/s over 0.5 s (0.5 m/s^2
+  // tangential, 1.25 m/s^2 centripetal, both < a): the filter returns the target.
+  giru::CubeConfig c;
+  giru::ApproachState s;
+  double worst = 0;
+  for (int k = 0; k < 3000; ++k) {
+    const double t = k * 1e-3;
+    const double a = t < 0.5 ? 5.0 * t * t : 1.25 + 5.0 * (t - 0.5);  // rad, r = 0.05 m
+    const float x[3] = {static_cast<float>(0.16 + 0.05 * std::cos(a)),
+                        static_cast<float>(0.27 + 0.05 * std::sin(a)), 0.0F};
+    float out[3];
+    CHECK_FALSE(giru::ApproachStep(c, &s, x, 1e-3F, out) && k > 0);
+    for (int i = 0; i < 3; ++i) worst = std::fmax(worst, std::fabs(out[i] - x[i]));
+  }
+  CHECK(worst < 1e-7);
+}
+
+// The step changes by at most u, except the last step onto a face, which W1's min(d, .)
+// shortens by up to u / 8 more (s in [u, 2u] leaves d' = s (s - u) / (2u) < s - u).  The
+// 5e-8 m is float round-off of positions near 0.2 m.
+constexpr float kStepChangeBound = 1.125F;
+
+TEST(GiruCube, ApproachNeverLeavesTheBoxAndBoundsTheAcceleration) {
+  // Random commands, jumps included, projected by the rule base and filtered: the output
+  // stays in the box and its step changes by at most a T^2 per axis and period.
+  const giru::CubeConfig c = Test2Cube();
+  giru::CubeState cs;
+  giru::ApproachState s;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u01(0.0F, 0.35F);
+  float x[3] = {0.12F, 0.2F, 0.0F};
+  float last[3], last_step[3] = {0, 0, 0};
+  const float u = c.braking_m_s2 * 1e-6F;
+  for (int k = 0; k < 20000; ++k) {
+    if (k % 400 == 0) {
+      x[0] = u01(rng);
+      x[1] = u01(rng);
+    }
+    giru::CubeOutput o;
+    giru::CubeStep(c, &cs, x, &o);
+    float out[3];
+    giru::ApproachStep(c, &s, o.x_d_m, 1e-3F, out);
+    for (int i = 0; i < 3; ++i) {
+      CHECK(out[i] >= c.min_m[i] - 1e-7F && out[i] <= c.max_m[i] + 1e-7F);
+      if (k > 0) {
+        const float step = out[i] - last[i];
+        CHECK(std::fabs(step - last_step[i]) <= kStepChangeBound * u + 5e-8F);
+        last_step[i] = step;
+      }
+      last[i] = out[i];
+    }
+  }
+}
