@@ -102,7 +102,7 @@ void CtcStep(const CtcConfig& c, CtcState* s, const Dynamics<float>& model, cons
   float q_d_new[kDof];
   for (int j = 0; j < kDof; ++j) q_d_new[j] = s->q_d[j];
   CubeOutput cube;
-  CubeStep(c.cube, &s->cube, x_cmd, &cube);
+  CubeStep(c.cube, &s->cube, x_cmd, dt, &cube);
   out->braking = ApproachStep(c.cube, &s->approach, cube.x_d_m, dt, out->x_d_m);
   if (!s->safe_hold) {
     for (int k = 0; k < 3; ++k) out->force_n[k] = cube.force_n[k];

@@ -10,11 +10,13 @@ bool CubeConfigValid(const CubeConfig& c) {
     if (!(c.max_m[k] - c.min_m[k] > 2.0F * c.exit_band_m)) return false;
   }
   if (!(c.braking_m_s2 >= 0.0F) || !std::isfinite(c.braking_m_s2)) return false;
+  if (!(c.wall_damping_n_s_per_m >= 0.0F) || !std::isfinite(c.wall_damping_n_s_per_m)) return false;
   return c.exit_band_m >= 0.0F && c.wall_stiffness_n_per_m >= 0.0F && c.max_force_n >= 0.0F &&
          std::isfinite(c.wall_stiffness_n_per_m) && std::isfinite(c.max_force_n);
 }
 
-void CubeStep(const CubeConfig& c, CubeState* s, const float x_cmd_m[3], CubeOutput* out) {
+void CubeStep(const CubeConfig& c, CubeState* s, const float x_cmd_m[3], float dt,
+              CubeOutput* out) {
   bool outside = false;
   bool deep_inside = true;
   float pen2 = 0.0F;
@@ -50,14 +52,24 @@ void CubeStep(const CubeConfig& c, CubeState* s, const float x_cmd_m[3], CubeOut
   out->mode = s->mode;
   out->penetration_m = std::sqrt(pen2);
   out->force_limited = false;
-  float scale = c.wall_stiffness_n_per_m;
-  if (s->mode == CubeMode::kFree) scale = 0.0F;
-  const float f = scale * out->penetration_m;
-  if (f > c.max_force_n && f > 0.0F) {
-    scale *= c.max_force_n / f;
+  // Eq. W5: spring and damper on the penetration, never pulling outward, then clipped.
+  const float b_over_t = s->in_contact ? c.wall_damping_n_s_per_m / dt : 0.0F;
+  float f2 = 0.0F;
+  for (int k = 0; k < 3; ++k) {
+    const float p = out->x_d_m[k] - x_cmd_m[k];
+    float f = c.wall_stiffness_n_per_m * p + b_over_t * (p - s->penetration_m[k]);
+    if (f * p <= 0.0F) f = 0.0F;
+    if (s->mode == CubeMode::kFree) f = 0.0F;
+    out->force_n[k] = f;
+    f2 += f * f;
+    s->penetration_m[k] = p;
+  }
+  s->in_contact = outside;
+  if (f2 > c.max_force_n * c.max_force_n) {
+    const float scale = c.max_force_n / std::sqrt(f2);
+    for (int k = 0; k < 3; ++k) out->force_n[k] *= scale;
     out->force_limited = true;
   }
-  for (int k = 0; k < 3; ++k) out->force_n[k] = scale * (out->x_d_m[k] - x_cmd_m[k]);
 }
 
 namespace {

@@ -7,9 +7,16 @@
 // clamp, which is the nearest box point; identity inside).
 //
 // Force felt by the operator (our model; the paper shows the correction but gives no law):
-// a virtual wall spring on the penetration of the command beyond the faces,
-//   F = K_wall (x_d - x_cmd),  |F| <= F_max,
-// pointing back into the box; zero in free mode and whenever the command is inside.
+// a virtual wall, spring and damper on the penetration p = x_d - x_cmd of the command beyond
+// the faces (eq. W5 in docs/giru.md),
+//   F = K_wall p + B_wall (p[k] - p[k-1]) / T,  per axis never pulling outward (F_i p_i >= 0),
+//   |F| <= F_max,
+// pointing back into the box; zero in free mode and whenever the command is inside.  The
+// damper is what keeps the sampled wall passive: a spring alone, its force held over each
+// period, gives back K T v p_max more than it took on each in-and-out (the force on the way
+// out is the deeper sample's), so B_wall >= K_wall T / 2 (Colgate & Schenkel's bound for a
+// sampled virtual wall); the default 1 N s/m covers K = 1000 N/m down to 500 Hz.  The damper
+// starts on the second period in contact (the first has no previous penetration).
 //
 // Hysteresis (no chatter of the flag when the command hovers at a face): enter automatic
 // as soon as the command is outside the box; return to free only after the command has
@@ -28,6 +35,7 @@ struct CubeConfig {
   uint16_t exit_periods = 20;        // N: consecutive periods inside the band to leave
   float wall_stiffness_n_per_m = 1000.0F;
   float max_force_n = 10.0F;
+  float wall_damping_n_s_per_m = 1.0F;  // B_wall, eq. W5
   // Walls at speed (ApproachStep below): the deceleration the desired point may ask of the
   // tool along each axis when it brakes for a face.  0 turns the anticipation off (the paper's
   // bare rule base).  The default is feasible within the torque limits over the desk-top
@@ -42,6 +50,8 @@ struct CubeState {
   CubeMode mode = CubeMode::kFree;
   uint16_t inside_periods = 0;  // consecutive periods deep inside, while automatic
   uint32_t switches = 0;        // free->automatic and automatic->free transitions
+  bool in_contact = false;      // the command was outside last period
+  float penetration_m[3] = {0.0F, 0.0F, 0.0F};  // p of last period (eq. W5's damper)
 };
 
 struct CubeOutput {
@@ -91,7 +101,8 @@ void ApproachReset(ApproachState* s, const float x_m[3]);
 // True if min < max on every axis (with room for the band) and the gains are sane.
 bool CubeConfigValid(const CubeConfig& c);
 
-// One period of the rule base.  x_cmd must be finite (the caller rejects NaN first).
-void CubeStep(const CubeConfig& c, CubeState* s, const float x_cmd_m[3], CubeOutput* out);
+// One period of the rule base.  x_cmd must be finite (the caller rejects NaN first); dt > 0.
+void CubeStep(const CubeConfig& c, CubeState* s, const float x_cmd_m[3], float dt,
+              CubeOutput* out);
 
 }  // namespace giru

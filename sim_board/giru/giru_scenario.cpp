@@ -38,7 +38,7 @@ void ParsePlant(const Value& j, GiruScenario* s) {
 
 void ParseCube(const Value& j, GiruScenario* s) {
   j.Keys({"min_m", "max_m", "exit_band_m", "exit_periods", "wall_stiffness_n_per_m", "max_force_n",
-          "braking_m_s2"});
+          "wall_damping_n_s_per_m", "braking_m_s2"});
   giru::CubeConfig& c = s->ctc.cube;
   double mn[3], mx[3];
   j["min_m"].Numbers(3, -10.0, 10.0, mn);
@@ -51,6 +51,7 @@ void ParseCube(const Value& j, GiruScenario* s) {
   c.exit_periods = static_cast<uint16_t>(j.Integer("exit_periods", 0, 60000, c.exit_periods));
   c.wall_stiffness_n_per_m = static_cast<float>(j.Number("wall_stiffness_n_per_m", 0.0, 1e6, c.wall_stiffness_n_per_m));
   c.max_force_n = static_cast<float>(j.Number("max_force_n", 0.0, 1e3, c.max_force_n));
+  c.wall_damping_n_s_per_m = static_cast<float>(j.Number("wall_damping_n_s_per_m", 0.0, 1e3, c.wall_damping_n_s_per_m));
   c.braking_m_s2 = static_cast<float>(j.Number("braking_m_s2", 0.0, 1e3, c.braking_m_s2));
   if (!giru::CubeConfigValid(c)) j.Fail("min_m must be below max_m by more than 2 exit_band_m");
 }
@@ -220,7 +221,7 @@ GiruSummary RunGiruScenario(const GiruScenario& s, std::ostream* csv) {
       // The rule base's own point for the command this period used (on a copy: no side effects).
       giru::CubeState cs = st.cube;
       giru::CubeOutput co;
-      giru::CubeStep(s.ctc.cube, &cs, st.x_cmd_last, &co);
+      giru::CubeStep(s.ctc.cube, &cs, st.x_cmd_last, dt_f, &co);
       for (int i = 0; i < 3; ++i) {
         const double d = static_cast<double>(co.x_d_m[i]) - out.x_d_m[i];
         rule2 += d * d;

@@ -173,3 +173,21 @@ TEST(GiruWalls, TheWallIsPassive) {
   }
   std::printf("\n");
 }
+
+TEST(GiruWalls, TheDamperKeepsTheSampledWallPassiveForTheOperator) {
+  // Test 2's hover (0.5 mm dither across x = 0.15 for 2 s): a spring alone, held over each
+  // period, gives the command back more than it took (K T v p per in-and-out); with
+  // B_wall >= K T / 2 (eq. W5) it does not.
+  sim::GiruScenario sc;
+  std::string err;
+  if (!sim::LoadGiruScenario(std::string(GIRU_SCENARIO_DIR) + "/giru_test2.json", &sc, &err)) FAIL(err.c_str());
+  const sim::GiruSummary damped = sim::RunGiruScenario(sc, nullptr);
+  sc.ctc.cube.wall_damping_n_s_per_m = 0.0F;
+  const sim::GiruSummary spring = sim::RunGiruScenario(sc, nullptr);
+  std::printf("\ntest 2, wall work into the operator's command: spring alone %.3e J, with "
+              "the damper %.3e J (into the tool %.2e J)\n",
+              spring.wall_work_operator_j, damped.wall_work_operator_j, damped.wall_work_j);
+  CHECK(spring.wall_work_operator_j > 1e-4);
+  CHECK(damped.wall_work_operator_j <= kWorkTolJ);
+  CHECK(damped.wall_work_j <= kWorkTolJ);
+}

@@ -42,7 +42,7 @@ TEST(GiruCube, InsideIsFreeWithNoForce) {
   giru::CubeState s;
   giru::CubeOutput o;
   const float x[3] = {0.12F, 0.2F, 0.0F};
-  giru::CubeStep(c, &s, x, &o);
+  giru::CubeStep(c, &s, x, 1e-3F, &o);
   CHECK(o.mode == giru::CubeMode::kFree);
   for (int k = 0; k < 3; ++k) {
     DOUBLES_EQUAL(x[k], o.x_d_m[k], 0.0);
@@ -59,7 +59,7 @@ TEST(GiruCube, OutsideProjectsToNearestBoxPointAndPushesBack) {
     giru::CubeState s;
     giru::CubeOutput o;
     const float x[3] = {u(rng), u(rng), 0.0F};
-    giru::CubeStep(c, &s, x, &o);
+    giru::CubeStep(c, &s, x, 1e-3F, &o);
     float ref[3];
     BruteNearest(c, x, ref);
     // Grid spacing 1-2 mm: the clamp must be at least as near as the best grid point.
@@ -88,7 +88,7 @@ TEST(GiruCube, NoChatterWhenHoveringAtAFace) {
   bool was_out = false;
   for (int k = 0; k < 2000; ++k) {
     const float x[3] = {0.15F + 3e-4F * std::sin(0.37F * static_cast<float>(k)), 0.2F, 0.0F};
-    giru::CubeStep(c, &s, x, &o);
+    giru::CubeStep(c, &s, x, 1e-3F, &o);
     const bool out = x[0] > 0.15F;
     if (out != was_out) ++raw_crossings;
     was_out = out;
@@ -99,14 +99,14 @@ TEST(GiruCube, NoChatterWhenHoveringAtAFace) {
   // Inside by less than the band: stays automatic.
   for (int k = 0; k < 100; ++k) {
     const float x[3] = {0.15F - 0.5F * c.exit_band_m, 0.2F, 0.0F};
-    giru::CubeStep(c, &s, x, &o);
+    giru::CubeStep(c, &s, x, 1e-3F, &o);
   }
   CHECK(o.mode == giru::CubeMode::kAutomatic);
   // Deeper than the band for N-1 periods: still automatic; the N-th releases.
   const float in[3] = {0.15F - 2.0F * c.exit_band_m, 0.2F, 0.0F};
-  for (int k = 0; k < c.exit_periods - 1; ++k) giru::CubeStep(c, &s, in, &o);
+  for (int k = 0; k < c.exit_periods - 1; ++k) giru::CubeStep(c, &s, in, 1e-3F, &o);
   CHECK(o.mode == giru::CubeMode::kAutomatic);
-  giru::CubeStep(c, &s, in, &o);
+  giru::CubeStep(c, &s, in, 1e-3F, &o);
   CHECK(o.mode == giru::CubeMode::kFree);
   LONGS_EQUAL(2, s.switches);
 }
@@ -116,7 +116,7 @@ TEST(GiruCube, ForceIsClipped) {
   giru::CubeState s;
   giru::CubeOutput o;
   const float x[3] = {0.30F, 0.2F, 0.0F};  // 150 mm through the wall
-  giru::CubeStep(c, &s, x, &o);
+  giru::CubeStep(c, &s, x, 1e-3F, &o);
   CHECK(o.force_limited);
   DOUBLES_EQUAL(-c.max_force_n, o.force_n[0], 1e-5);
 }
@@ -201,7 +201,7 @@ TEST(GiruCube, ApproachNeverLeavesTheBoxAndBoundsTheAcceleration) {
       x[1] = u01(rng);
     }
     giru::CubeOutput o;
-    giru::CubeStep(c, &cs, x, &o);
+    giru::CubeStep(c, &cs, x, 1e-3F, &o);
     float out[3];
     giru::ApproachStep(c, &s, o.x_d_m, 1e-3F, out);
     for (int i = 0; i < 3; ++i) {
