@@ -38,9 +38,10 @@ struct CubeConfig {
   float wall_damping_n_s_per_m = 1.0F;  // B_wall, eq. W5
   // Walls at speed (ApproachStep below): the deceleration the desired point may ask of the
   // tool along each axis when it brakes for a face.  0 turns the anticipation off (the paper's
-  // bare rule base).  The default is feasible within the torque limits over the desk-top
-  // workspace at corner approaches (both axes braking) up to 0.3 m/s: tests/unit/giru checks
-  // it against an independent A(q), Jacobian and C model.
+  // bare rule base).  The default needs at most 73 % of the torque limits at 0.3 m/s, two
+  // axes braking at once (a corner), wherever |p| <= 0.315 m; nearer the rim of the reach
+  // (towards the stretched singularity) it does not fit (tests/unit/giru/test_giru_braking.cpp,
+  // against an independent A(q), C and Q).
   float braking_m_s2 = 8.0F;
 };
 

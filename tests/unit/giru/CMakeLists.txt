@@ -1,5 +1,6 @@
 fw_test(unit_giru LABEL unit
         SOURCES test_giru_kinematics.cpp test_giru_dynamics.cpp test_giru_cube.cpp test_giru_ctc.cpp
+                test_giru_braking.cpp
         LIBS fw_giru eigen)
 
 # Heap guard: the controller (and the plant it runs against) never allocate.
