@@ -106,21 +106,22 @@ void CtcStep(const CtcConfig& c, CtcState* s, const Dynamics<float>& model, cons
   out->braking = ApproachStep(c.cube, &s->approach, cube.x_d_m, dt, out->x_d_m);
   if (!s->safe_hold) {
     for (int k = 0; k < 3; ++k) out->force_n[k] = cube.force_n[k];
-    // The operator's target is the gate for bad input (unreachable, beyond the limits: held,
-    // no motion, as without the braking); the braked point, when it differs, is what is
-    // tracked, and it is checked the same way.
-    bool filtered = false;
-    for (int k = 0; k < 3; ++k) filtered = filtered || out->x_d_m[k] != cube.x_d_m[k];
-    for (int pass = 0; pass < (filtered ? 2 : 1) && !out->setpoint_held; ++pass) {
-      IkSolutions<float> sol;
-      const IkStatus st = InverseGeometric(pass == 0 ? cube.x_d_m : out->x_d_m, &sol);
-      if (st != IkStatus::kOk) {
-        s->faults.Raise(fw::Fault::kGiruOutsideWorkspace);
-        out->setpoint_held = true;
-      } else if (NearestSolution(sol, s->q_d, true, q_d_new) < 0) {
-        s->faults.Raise(fw::Fault::kGiruJointLimit);
-        out->setpoint_held = true;
-      }
+    // The operator's target is the gate for bad input: unreachable, or an elbow beyond its
+    // limits, is held with no motion, as without the braking (the cheap half of the IK; q1
+    // and q2 limits are met on the braked point, where the motion then stops).  The braked
+    // point is what is tracked.
+    const IkStatus gate = ReachableWithinElbowLimits(cube.x_d_m);
+    IkSolutions<float> sol;
+    const IkStatus st = gate != IkStatus::kOk ? gate : InverseGeometric(out->x_d_m, &sol);
+    if (st == IkStatus::kJointLimits) {
+      s->faults.Raise(fw::Fault::kGiruJointLimit);
+      out->setpoint_held = true;
+    } else if (st != IkStatus::kOk) {
+      s->faults.Raise(fw::Fault::kGiruOutsideWorkspace);
+      out->setpoint_held = true;
+    } else if (NearestSolution(sol, s->q_d, true, q_d_new) < 0) {
+      s->faults.Raise(fw::Fault::kGiruJointLimit);
+      out->setpoint_held = true;
     }
     if (q4_cmd < Tables<float>::joint_min[3] || q4_cmd > Tables<float>::joint_max[3]) {
       s->faults.Raise(fw::Fault::kGiruJointLimit);

@@ -206,6 +206,29 @@ inline IkStatus InverseGeometric(const T p[3], IkSolutions<T>* out) {
   return IkStatus::kOk;
 }
 
+// The cheap half of InverseGeometric: whether p is reachable, and whether the elbow can take
+// it inside its soft limits, without the atan2s.  q3 is fixed by |p| alone (C3 = (w - R2)/R5,
+// from |p|^2 = R5^2 + R2^2 + 2 R2 R5 C3 above), so its limits are a range of C3; q1 and q2
+// depend on the direction and are left to the full model.  kOk, kUnreachable, kNotFinite or
+// kJointLimits, as InverseGeometric + NearestSolution would say for q3.
+template <typename T>
+inline IkStatus ReachableWithinElbowLimits(const T p[3]) {
+  if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2])) {
+    return IkStatus::kNotFinite;
+  }
+  const T R2 = static_cast<T>(kR2);
+  const T R5 = static_cast<T>(kR5);
+  const T norm2 = p[0] * p[0] + p[1] * p[1] + p[2] * p[2];
+  const T w = (norm2 + R2 * R2 - R5 * R5) / (T(2) * R2);
+  const T xy2 = p[0] * p[0] + p[1] * p[1];
+  const T tol = T(64) * std::numeric_limits<T>::epsilon() * (xy2 + w * w);
+  if (xy2 <= tol || xy2 - w * w < -tol) return IkStatus::kUnreachable;
+  const T c3 = (w - R2) / R5;
+  // q3 in [min, max] within (0, pi): C3 in [cos max, cos min] (cos decreasing there).
+  if (c3 > Tables<T>::elbow_cos_at_min || c3 < Tables<T>::elbow_cos_at_max) return IkStatus::kJointLimits;
+  return IkStatus::kOk;
+}
+
 // Wraps an angle difference into (-pi, pi], in bounded time for every input.  |a| <= 3 pi (every
 // difference of two joint angles the controller makes) takes one exact +-2 pi step (Sterbenz:
 // the operands are within a factor 2), as the loop this replaces did, so the 1 kHz path costs

@@ -71,6 +71,10 @@ constexpr double kDeg = kPi / 180.0;
 constexpr double kJointMin[kDof] = {-150.0 * kDeg, -100.0 * kDeg, 20.0 * kDeg, -180.0 * kDeg};
 constexpr double kJointMax[kDof] = {150.0 * kDeg, 100.0 * kDeg, 150.0 * kDeg, 180.0 * kDeg};
 constexpr double kHardLimitMargin = 5.0 * kDeg;
+// cos of the elbow's soft limits (20 and 150 deg): the elbow is fixed by |p| alone, so the
+// IK's cheap gate checks it as a range of C3 (a unit test compares them with std::cos).
+constexpr double kElbowCosAtMin = 0.93969262078590838;   // cos(20 deg)
+constexpr double kElbowCosAtMax = -0.86602540378443865;  // cos(150 deg)
 
 // The tables in the scalar type of the caller, converted at compile time (a double table
 // indexed at run time would cost a software double->float conversion on the Cortex-M4F).
@@ -85,6 +89,8 @@ struct Tables {
                                         T(kJointMin[3])};
   static constexpr T joint_max[kDof] = {T(kJointMax[0]), T(kJointMax[1]), T(kJointMax[2]),
                                         T(kJointMax[3])};
+  static constexpr T elbow_cos_at_min = T(kElbowCosAtMin);
+  static constexpr T elbow_cos_at_max = T(kElbowCosAtMax);
   static constexpr T hard_min[kDof] = {
       T(kJointMin[0] - kHardLimitMargin), T(kJointMin[1] - kHardLimitMargin),
       T(kJointMin[2] - kHardLimitMargin), T(kJointMin[3] - kHardLimitMargin)};

@@ -1,7 +1,9 @@
 // giru_ctc_period: one GIRU haptic period in float (operator command check, virtual-cube
 // rules, inverse geometric model with nearest-solution choice, one-pass RNE computed torque,
-// torque limits, FK of the measurement).  The command circles across the x = 0.15 m face of
-// the paper's test-2 cube, so free and automatic periods are both timed; the "arm" follows
+// torque limits, FK of the measurement) with the braking for the faces (eq. W1-W4) and its
+// cheap IK gate.  The command circles at 0.6 m/s across the x = 0.15 m face of the paper's
+// test-2 cube (12 m/s^2 centripetal, beyond the braking's 8: the filter is active in every
+// period, its worst case), so free and automatic periods are both timed; the "arm" follows
 // the setpoint exactly (untimed), which exercises the same code as a real plant would.
 #include <cmath>
 

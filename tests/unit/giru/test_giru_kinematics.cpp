@@ -235,3 +235,31 @@ TEST(GiruKinematics, WrapAngleIsConstantTimeAndTotal) {
   CHECK(std::isnan(giru::WrapAngle(-std::numeric_limits<float>::infinity())));
   CHECK(std::isnan(giru::WrapAngle(std::numeric_limits<double>::quiet_NaN())));
 }
+
+TEST(GiruKinematics, ElbowGateAgreesWithTheFullInverseModel) {
+  // The cheap gate (reachability and the elbow's range from |p| alone) against the full IK
+  // with the elbow-only limit check, on a grid through and beyond the workspace.
+  DOUBLES_EQUAL(std::cos(giru::kJointMin[2]), giru::kElbowCosAtMin, 1e-15);
+  DOUBLES_EQUAL(std::cos(giru::kJointMax[2]), giru::kElbowCosAtMax, 1e-15);
+  int ok = 0, limits = 0, out = 0;
+  for (double x = -0.36; x <= 0.36; x += 0.018)
+    for (double y = -0.36; y <= 0.36; y += 0.018)
+      for (double z = -0.3; z <= 0.3; z += 0.05) {
+        const double p[3] = {x, y, z};
+        giru::IkSolutions<double> sol;
+        const giru::IkStatus full = giru::InverseGeometric(p, &sol);
+        const giru::IkStatus gate = giru::ReachableWithinElbowLimits(p);
+        if (full != giru::IkStatus::kOk) {
+          CHECK(gate == full);
+          ++out;
+          continue;
+        }
+        bool elbow_ok = false;
+        for (int i = 0; i < sol.count; ++i) {
+          elbow_ok = elbow_ok || (sol.q[i][2] >= giru::kJointMin[2] && sol.q[i][2] <= giru::kJointMax[2]);
+        }
+        CHECK(gate == (elbow_ok ? giru::IkStatus::kOk : giru::IkStatus::kJointLimits));
+        (elbow_ok ? ok : limits) += 1;
+      }
+  CHECK(ok > 100 && limits > 100 && out > 100);
+}
