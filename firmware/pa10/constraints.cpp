@@ -58,6 +58,8 @@ float SignedDistance(const ConstraintConfig& c, const V3& p) {
       const float lateral = rho * std::cos(c.half_angle) - h * std::sin(c.half_angle);
       return Max3(lateral, -h, h - c.length);
     }
+    case ConstraintType::kPlane:
+      return c.axis.dot(p - c.point);
     default:
       return -1.0F;
   }
@@ -104,6 +106,12 @@ bool ApplyConstraint(const ConstraintConfig& c, const V3& p, const V3& tool_z, f
         // Only spin about the axis, plus a pull aligning the tool z with the axis.
         *w = w->dot(c.axis) * c.axis + c.pull_gain * tool_z.cross(c.axis);
       }
+      break;
+    }
+    case ConstraintType::kPlane: {
+      // In-plane motion kept, the normal component removed, and a drift back onto the plane.
+      const float d = c.axis.dot(p - c.point);
+      *v = *v - v->dot(c.axis) * c.axis - c.pull_gain * d * c.axis;
       break;
     }
     case ConstraintType::kCurve: {

@@ -10,14 +10,16 @@
 
 namespace pa10 {
 
-enum class ConstraintType : uint8_t { kNone = 0, kLine, kCurve, kSphere, kCylinder, kBox, kCone };
+// kPlane: the tool moves in the plane through `point` with unit normal `axis` (a planar
+// fixture, the 2-D sibling of kLine: a cut along a plane); appended, so the numbers stay.
+enum class ConstraintType : uint8_t { kNone = 0, kLine, kCurve, kSphere, kCylinder, kBox, kCone, kPlane };
 
 constexpr int kMaxCurvePoints = 8;
 
 struct ConstraintConfig {
   ConstraintType type = ConstraintType::kNone;
   Vec3<float> point = Vec3<float>::Zero();    // line point, sphere centre, cylinder base, box centre, cone apex (m)
-  Vec3<float> axis = Vec3<float>::UnitZ();    // unit: line direction, cylinder/cone axis (into the cone)
+  Vec3<float> axis = Vec3<float>::UnitZ();    // unit: line direction, cylinder/cone axis (into the cone), plane normal
   float radius = 0.0F;                        // m (sphere, cylinder)
   float length = 0.0F;                        // m: cylinder/cone height
   float s_min = -1e3F;                        // m: line travel limits along the axis (depth stop)
@@ -31,7 +33,8 @@ struct ConstraintConfig {
   bool lock_orientation = false;              // line: tool z kept on the axis, only spin about it
 };
 
-// Signed distance of p to the primitive boundary (m, negative inside).
+// Signed distance of p to the primitive boundary (m, negative inside); for a plane, the
+// distance along its normal (negative behind it).
 float SignedDistance(const ConstraintConfig& c, const Vec3<float>& p);
 
 // Constrains the flange twist (v, w) at tool position p and tool z axis; dt is the period (s).

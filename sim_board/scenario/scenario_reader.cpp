@@ -199,6 +199,23 @@ void Value::Numbers(size_t n, double lo, double hi, double* out) const {
   for (size_t i = 0; i < n; ++i) out[i] = (*this)[i].Number(lo, hi);
 }
 
+void Value::Rotation(double* R) const {
+  if (!j_->is_array() || j_->size() != 3) Fail("must be a 3x3 rotation matrix (array of 3 rows)");
+  for (size_t r = 0; r < 3; ++r) (*this)[r].Numbers(3, -1.0 - 1e-6, 1.0 + 1e-6, R + 3 * r);
+  double worst = 0.0;
+  for (int a = 0; a < 3; ++a) {
+    for (int b = 0; b < 3; ++b) {
+      double dot = 0.0;  // rows a and b: R R' = I
+      for (int k = 0; k < 3; ++k) dot += R[3 * a + k] * R[3 * b + k];
+      worst = std::fmax(worst, std::fabs(dot - (a == b ? 1.0 : 0.0)));
+    }
+  }
+  const double det = R[0] * (R[4] * R[8] - R[5] * R[7]) - R[1] * (R[3] * R[8] - R[5] * R[6]) +
+                     R[2] * (R[3] * R[7] - R[4] * R[6]);
+  if (worst > 1e-6) Fail("rows are not orthonormal (R R' differs from I by " + std::to_string(worst) + ")");
+  if (det < 0.0) Fail("determinant -1: a reflection, not a rotation");
+}
+
 double Value::Number(const char* key, double lo, double hi, double def) const {
   return Has(key) ? (*this)[key].Number(lo, hi) : def;
 }

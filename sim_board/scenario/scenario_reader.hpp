@@ -64,6 +64,9 @@ class Value {
   size_t OneOf(std::initializer_list<const char*> names) const;
   // An array of exactly n numbers in [lo, hi] into out[0..n).
   void Numbers(size_t n, double lo, double hi, double* out) const;
+  // A rotation matrix as 3 rows of 3 numbers, row-major into R[0..9): refused unless
+  // orthonormal with determinant +1 to 1e-6 (a frame, not a reflection or a scaling).
+  void Rotation(double* R) const;
 
   // Optional members: the default when the key is absent, else as above.
   double Number(const char* key, double lo, double hi, double def) const;

@@ -58,12 +58,12 @@ void ParseIk(const Value& j, pa10::ControllerConfig* c) {
 
 void ParseConstraint(const Value& j, pa10::ConstraintConfig* c) {
   j.Keys({"type", "point", "axis", "radius", "length", "s_min", "s_max", "half_angle", "pull_gain", "half_extents",
-          "lock_orientation", "curve"});
+          "rotation", "lock_orientation", "curve"});
   static const pa10::ConstraintType kTypes[] = {pa10::ConstraintType::kNone,     pa10::ConstraintType::kLine,
                                                 pa10::ConstraintType::kCurve,    pa10::ConstraintType::kSphere,
                                                 pa10::ConstraintType::kCylinder, pa10::ConstraintType::kBox,
-                                                pa10::ConstraintType::kCone};
-  c->type = kTypes[j["type"].OneOf({"none", "line", "curve", "sphere", "cylinder", "box", "cone"})];
+                                                pa10::ConstraintType::kCone,     pa10::ConstraintType::kPlane};
+  c->type = kTypes[j["type"].OneOf({"none", "line", "curve", "sphere", "cylinder", "box", "cone", "plane"})];
   if (j.Has("point")) c->point = Vec<3>(j["point"]).cast<float>();
   if (j.Has("axis")) {
     const Eigen::Vector3d a = Vec<3>(j["axis"]);
@@ -77,6 +77,14 @@ void ParseConstraint(const Value& j, pa10::ConstraintConfig* c) {
   OptionalPos(j, "half_angle", &c->half_angle);
   OptionalPos(j, "pull_gain", &c->pull_gain);
   if (j.Has("half_extents")) c->half_extents = Vec<3>(j["half_extents"]).cast<float>();
+  if (j.Has("rotation")) {
+    // The box's frame in the base frame (its columns are the box axes).
+    if (c->type != pa10::ConstraintType::kBox) j["rotation"].Fail("only a box has an orientation");
+    double R[9];
+    j["rotation"].Rotation(R);
+    for (int r = 0; r < 3; ++r)
+      for (int k = 0; k < 3; ++k) c->box_R(r, k) = static_cast<float>(R[3 * r + k]);
+  }
   c->lock_orientation = j.Bool("lock_orientation", c->lock_orientation);
   if (j.Has("curve")) {
     const Value p = j["curve"];

@@ -2,6 +2,8 @@
 #include <random>
 
 #include "CppUTest/TestHarness.h"
+#include <Eigen/Geometry>
+
 #include "firmware/pa10/constraints.hpp"
 
 using V3 = pa10::Vec3<float>;
@@ -117,4 +119,54 @@ TEST(Pa10Constraints, PrimitiveNeverLetsTheToolOut) {
   }
   CHECK_TRUE(worst < 1e-4F);
   CHECK_TRUE(p.norm() > 0.099F);  // it slid along to the wall, not stopped short
+}
+
+// Plane: the in-plane velocity is kept, the normal one removed, and a point off the plane
+// drifts back along the normal at pull_gain times its distance.
+TEST(Pa10Constraints, PlaneKeepsTheInPlaneMotionAndPullsBackOn) {
+  c.type = pa10::ConstraintType::kPlane;
+  c.point = V3(0.4F, 0.1F, 0.5F);
+  c.axis = V3(1.0F, 1.0F, 1.0F).normalized();
+  const V3 v_in(0.03F, -0.02F, 0.05F);
+  const V3 n = c.axis;
+  // Expected from components computed independently: a tangent basis of the plane.
+  const V3 t1 = V3(1.0F, -1.0F, 0.0F).normalized();
+  const V3 t2 = n.cross(t1);
+  const V3 expect = v_in.dot(t1) * t1 + v_in.dot(t2) * t2;
+  V3 v = v_in, w = V3::Zero();
+  CHECK_TRUE(pa10::ApplyConstraint(c, c.point, V3::UnitZ(), 0.002F, &v, &w));
+  for (int i = 0; i < 3; ++i) DOUBLES_EQUAL(expect(i), v(i), 1e-6);
+  const V3 off = c.point + t1 * 0.02F + n * 0.003F;  // 3 mm in front of the plane
+  DOUBLES_EQUAL(0.003, pa10::SignedDistance(c, off), 1e-6);
+  v = v_in;
+  pa10::ApplyConstraint(c, off, V3::UnitZ(), 0.002F, &v, &w);
+  DOUBLES_EQUAL(-c.pull_gain * 0.003, v.dot(n), 1e-6);
+}
+
+// A box with an orientation: its signed distance against membership tested in the box's own
+// frame, the point rotated by an independently built rotation (Rz Ry Rx by angle-axis).
+TEST(Pa10Constraints, OrientedBoxSignedDistanceAgreesWithMembership) {
+  std::uniform_real_distribution<float> u(-0.3F, 0.3F);
+  c.type = pa10::ConstraintType::kBox;
+  c.point = V3(0.5F, -0.1F, 0.6F);
+  c.half_extents = V3(0.12F, 0.05F, 0.2F);
+  const Eigen::Matrix3f R = (Eigen::AngleAxisf(0.6F, V3::UnitZ()) * Eigen::AngleAxisf(-0.4F, V3::UnitY()) *
+                             Eigen::AngleAxisf(0.9F, V3::UnitX())).toRotationMatrix();
+  c.box_R = R;
+  int inside_count = 0;
+  for (int n = 0; n < 4000; ++n) {
+    const V3 local(u(rng), u(rng), u(rng));
+    const V3 p = c.point + R * local;
+    const bool inside = std::fabs(local(0)) < 0.12F && std::fabs(local(1)) < 0.05F && std::fabs(local(2)) < 0.2F;
+    inside_count += inside ? 1 : 0;
+    const float d = pa10::SignedDistance(c, p);
+    if (std::fabs(d) > 1e-5F) CHECK_EQUAL(inside, d < 0.0F);
+  }
+  CHECK(inside_count > 100);
+  // The same box unrotated gives a different answer somewhere: the orientation is used.
+  const V3 p = c.point + R * V3(0.11F, 0.0F, 0.0F);  // inside, near the rotated x face
+  CHECK(pa10::SignedDistance(c, p) < 0.0F);
+  pa10::ConstraintConfig flat = c;
+  flat.box_R = Eigen::Matrix3f::Identity();
+  CHECK(pa10::SignedDistance(flat, p) != pa10::SignedDistance(c, p));
 }
