@@ -512,6 +512,7 @@ void ErmController::PiSample(const ErmInputs& in) {
   const FulcrumMotion motion = s.mode == ErmMode::kHold      ? FulcrumMotion::kHolding
                                : s.mode == ErmMode::kAcquire ? FulcrumMotion::kAcquiring
                                                              : FulcrumMotion::kCommanded;
+  const float since_pi_s = s.since_pi_s;
   const FulcrumResult fr = FulcrumObserve(config_.fulcrum, &s.fulcrum, w, n, n_desired, s.since_pi_s, motion);
   s.since_pi_s = 0.0F;
   if (fr == FulcrumResult::kNotFinite) {
@@ -532,7 +533,14 @@ void ErmController::PiSample(const ErmInputs& in) {
   // The acquisition: after a hold long enough to know how the patient moves, while the depth
   // is uncertain and a wiggle promises to halve the uncertainty (the RMS turn of the Hann-
   // enveloped sinusoid is 0.43 of its amplitude).
-  if (config_.acquire_at_start && s.mode == ErmMode::kHold && s.hold_time_s >= config_.acquire_delay_s &&
+  float view_err = std::fabs(s.axis[kAlpha].desired - s.alpha_measured);
+  if (view_err > kPi) view_err = 2.0F * kPi - view_err;
+  view_err *= std::sqrt(n.x * n.x + n.y * n.y);  // an alpha error turns the optic by |sin beta| of it
+  const float beta_err = std::fabs(s.axis[kBeta].desired - s.beta_measured);
+  if (beta_err > view_err) view_err = beta_err;
+  s.view_settled_s = s.mode == ErmMode::kHold && view_err < config_.acquire_settle_band_rad ? s.view_settled_s + since_pi_s : 0.0F;
+  const bool quiet = s.view_settled_s >= config_.acquire_settled_s || s.hold_time_s >= config_.acquire_unsettled_s;
+  if (config_.acquire_at_start && s.mode == ErmMode::kHold && s.hold_time_s >= config_.acquire_delay_s && quiet &&
       s.fulcrum.sigma_along_mm > config_.acquire_sigma_mm &&
       FulcrumLockInSigma(config_.fulcrum, s.fulcrum, 0.43F * config_.acquire_turn_rad, config_.acquire_sigma_floor_mm) <
           0.5F * s.fulcrum.sigma_along_mm) {

@@ -90,12 +90,18 @@ struct ErmControllerConfig {
   // uncertainty (a breathing patient leaks into it); any command ends it at once.
   bool acquire_at_start = true;        // (at start, and after anything that widened the uncertainty)
   float acquire_sigma_mm = 10.0F;      // wiggle when sigma_along is above this
-  float acquire_turn_rad = 0.6F * kDegToRad;  // optic turn amplitude (<= 2 deg in alpha)
-  float acquire_period_s = 1.0F;
-  uint8_t acquire_cycles = 6;
-  float acquire_speed_fraction = 0.5F; // of v_max: the wiggle's peak wrist speed at most
+  float acquire_turn_rad = 1.5F * kDegToRad;  // optic turn amplitude (<= 2 deg in alpha)
+  float acquire_period_s = 0.5F;
+  uint8_t acquire_cycles = 12;
+  float acquire_speed_fraction = 0.7F; // of v_max: the wiggle's peak wrist speed at most
   float acquire_sigma_floor_mm = 1.0F;
   float acquire_delay_s = 2.0F;        // hold this long first: the patient's motion level is learnt
+  // ... and let a move settle first: the view inside this band for acquire_settled_s (so a
+  // move's own settling is never stretched by a wiggle), or, if it never settles (a wrong depth
+  // on a breathing patient slows the correction), a hold of acquire_unsettled_s.
+  float acquire_settle_band_rad = 0.3F * kDegToRad;
+  float acquire_settled_s = 0.5F;
+  float acquire_unsettled_s = 6.0F;
   uint16_t psi_grid_theta2 = 37;       // workspace sweep at Init (5 deg steps)
   uint16_t psi_grid_theta3 = 166;      // |theta3| 5..170 deg, 1 deg steps
 };
@@ -173,6 +179,7 @@ struct ErmControllerState {
   FulcrumLockIn lockin;           // acquisition in progress
   float acquire_time_s = 0.0F;
   float hold_time_s = 0.0F;       // since the controller started holding (the acquisition's delay)
+  float view_settled_s = 0.0F;    // holding with the view inside acquire_settle_band_rad, this long
   float acquire_alpha0 = 0.0F;    // rad
   float acquire_amp_rad = 0.0F;   // alpha amplitude
   uint32_t acquisitions = 0;      // wiggles started

@@ -199,8 +199,11 @@ void FulcrumLockInSample(FulcrumLockIn* l, const Vec3<float>& w, const Vec3<floa
 bool FulcrumLockInEnd(const FulcrumConfig& c, FulcrumLockIn* l, FulcrumState* s, float sigma_floor_mm) {
   const bool was_active = l->active;
   l->active = false;
-  // The turn must have followed the instrument (not a stalled arm, not noise).
-  if (!was_active || l->samples < 8 || !(l->den > 0.7F * l->den_abs) || !(l->den > 0.0F) || !(l->weights > 0.0F)) {
+  // The turn must have followed the instrument (not a stalled arm, not noise): D / sum|z||x| is
+  // about cos(lag) for a turn that lags its instrument, and the planner's first-order lag at the
+  // wiggle's 2 Hz is 40-60 deg (atan(2 pi f tau) for tau 0.05-0.14 s); 0.3 admits up to ~70 deg,
+  // a stalled arm or noise gives about 0.  The instrumental-variable ratio is unbiased at any lag.
+  if (!was_active || l->samples < 8 || !(l->den > 0.3F * l->den_abs) || !(l->den > 0.0F) || !(l->weights > 0.0F)) {
     return false;
   }
   const float rho = l->num / l->den + l->rho_since_start_mm;

@@ -69,7 +69,7 @@ struct FulcrumConfig {
   float sigma_along_max_mm = 80.0F;  // cap on the along-axis standard deviation
   float excursion_time_constant_s = 10.0F;  // decay of the observed excursion envelope
   float margin_sigmas = 2.0F;        // depth margin = margin_sigmas * sigma_along + excursion
-  float lockin_leakage = 0.03F;      // share of the breath the acquisition's window lets through
+  float lockin_leakage = 0.005F;     // share of a breath the 2 Hz, 6 s Hann lock-in lets through (< 1e-3 computed)
   float rho_min_mm = 40.0F;          // plausible outer distances; outside: clamped
   float rho_max_mm = 450.0F;
 };

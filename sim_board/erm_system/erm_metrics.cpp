@@ -39,11 +39,14 @@ void ErmMetrics::Add(const ErmMetricsSample& s) {
   const double ea = std::fabs(s.alpha_rad - s.target_alpha_rad);
   const double eb = std::fabs(s.beta_rad - s.target_beta_rad);
   const bool in_band = ea <= band_rad_ && eb <= band_rad_;
-  last_in_band_ = in_band;
+  // The acquisition wiggle after a move has settled turns the view on purpose (and back): it
+  // does not unsettle the move.  A wiggle that starts before the move settled counts.
+  const bool deliberate = s.acquiring && in_window_ && !in_move_;
+  if (!deliberate) last_in_band_ = in_band;
 
   if (in_window_) {
     ErmMoveResult& m = moves_[move_count_ - 1];
-    if (!in_band) last_violation_s_ = s.t_s;
+    if (!in_band && !deliberate) last_violation_s_ = s.t_s;
     if (!classified_) {
       // The wire carries 0.01 deg: a coordinate "kept" by the host may move by one LSB.
       constexpr double kChanged = 0.05 * kDegToRad;
@@ -115,10 +118,15 @@ void ErmMetrics::Add(const ErmMetricsSample& s) {
     ErmMoveResult& m = moves_[move_count_ - 1];
     if (s.tau_s > m.tau_s) m.tau_s = s.tau_s;
   }
+  if (!s.holding) optic_moved_ = true;
   if (s.breathing && s.holding && !in_move_ && conv >= 0.0 && s.t_s >= conv) {
     const double e = s.rho_estimate_mm - s.rho_mean_true_mm;
     breath_e2_ += e * e;
     ++breath_n_;
+    if (optic_moved_) {
+      moved_breath_e2_ += e * e;
+      ++moved_breath_n_;
+    }
   }
 }
 

@@ -43,6 +43,7 @@ struct ErmMetricsSample {
   double desired_rho_mm = 0.0;    // controller's desired rho (planning fulcrum)
   uint32_t replans = 0;           // controller re-plan counter
   bool holding = false;           // controller in hold
+  bool acquiring = false;         // controller running its acquisition wiggle (a deliberate turn)
   // Depth and the estimate (true values from the plant).
   double desired_rho_physical_mm = 0.0;  // desired rho minus the re-plans' relabels
   double fulcrum_x = 0.0, fulcrum_y = 0.0, fulcrum_z = 0.0;  // true fulcrum (mm)
@@ -99,8 +100,16 @@ class ErmMetrics {
   double deepest_tip_margin_mm() const { return min_tip_margin_mm_; }  // < 0: past the limit
   // |rho_hat - rho_true| at the end of moves on a still patient: the worst one (-1: none).
   double worst_rho_error_after_move_mm() const;
-  double rms_rho_error_breathing_mm() const { return breath_n_ == 0 ? 0.0 : std::sqrt(breath_e2_ / breath_n_); }
-  uint32_t breathing_hold_samples() const { return breath_n_; }
+  // |rho_hat - rho about the breath's mean fulcrum|, RMS over the holds while breathing that
+  // follow the first motion of the optic (a move or the acquisition wiggle): before any motion
+  // the estimate is the placement's first guess, not yet learnt (rho is not observable while
+  // the line only breathes).  A run with no motion at all is judged over every hold.
+  double rms_rho_error_breathing_mm() const {
+    const double e2 = moved_breath_n_ > 0 ? moved_breath_e2_ : breath_e2_;
+    const uint32_t n = moved_breath_n_ > 0 ? moved_breath_n_ : breath_n_;
+    return n == 0 ? 0.0 : std::sqrt(e2 / n);
+  }
+  uint32_t breathing_hold_samples() const { return moved_breath_n_ > 0 ? moved_breath_n_ : breath_n_; }
   double converged_from_s() const { return converged_s_; }
 
   static constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
@@ -141,6 +150,9 @@ class ErmMetrics {
   bool last_breathing_ = false;
   double breath_e2_ = 0.0;
   uint32_t breath_n_ = 0;
+  bool optic_moved_ = false;  // a sample not holding (a move, the acquisition) has been seen
+  double moved_breath_e2_ = 0.0;
+  uint32_t moved_breath_n_ = 0;
 };
 
 }  // namespace sim

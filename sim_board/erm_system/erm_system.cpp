@@ -177,6 +177,7 @@ ErmMetricsSample ErmSystem::MetricsSample() const {
   m.desired_rho_mm = static_cast<double>(st.axis[erm::kRho].desired);
   m.replans = st.replans;
   m.holding = st.mode == erm::ErmMode::kHold;
+  m.acquiring = st.mode == erm::ErmMode::kAcquire;
   m.desired_rho_physical_mm = static_cast<double>(st.axis[erm::kRho].desired - st.rho_relabel_total_mm);
   const ErmVec3 f = plant_.Fulcrum();
   const ErmVec3 n = plant_.OpticDirection();

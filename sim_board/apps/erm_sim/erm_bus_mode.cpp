@@ -94,6 +94,7 @@ struct MasterSample {
   double target_alpha, target_beta, desired_rho;
   uint32_t replans;
   bool holding;
+  bool acquiring;
 };
 
 // The same frame the in-process host sends for a command (see ToHost in erm_scenario.cpp).
@@ -236,7 +237,8 @@ bool RunScenarioOnBus(const Scenario& s, const std::string& bus, const char* arg
     if (running && t_after % s.log_period_us == 0) {
       const erm::ErmControllerState& st = master->controller().state();
       samples.push_back({static_cast<double>(t_after) * 1e-6, st.axis[erm::kAlpha].target, st.axis[erm::kBeta].target,
-                         st.axis[erm::kRho].desired, st.replans, st.mode == erm::ErmMode::kHold});
+                         st.axis[erm::kRho].desired, st.replans, st.mode == erm::ErmMode::kHold,
+                         st.mode == erm::ErmMode::kAcquire});
     }
     return true;
   };
@@ -319,6 +321,7 @@ bool RunScenarioOnBus(const Scenario& s, const std::string& bus, const char* arg
     x.desired_rho_mm = m.desired_rho;
     x.replans = m.replans;
     x.holding = m.holding;
+    x.acquiring = m.acquiring;
     r->metrics.Add(x);
   }
   r->metrics.Finish();

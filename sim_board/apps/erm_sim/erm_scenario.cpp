@@ -481,6 +481,7 @@ RunResult RunScenario(const Scenario& s, const RunOptions& o) {
   j["deepest_tip_margin_mm"] = r.metrics.deepest_tip_margin_mm();
   j["worst_rho_error_after_move_mm"] = r.metrics.worst_rho_error_after_move_mm();
   j["rms_rho_error_breathing_mm"] = r.metrics.rms_rho_error_breathing_mm();
+  j["breathing_hold_samples"] = r.metrics.breathing_hold_samples();
   j["fulcrum_estimate"] = {{"rho_mm", st.fulcrum.rho_mm},
                            {"sigma_along_mm", st.fulcrum.sigma_along_mm},
                            {"depth_margin_mm", erm::FulcrumDepthMargin(sys->master().controller().config().fulcrum, st.fulcrum)},

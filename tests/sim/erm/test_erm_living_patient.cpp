@@ -103,7 +103,9 @@ TEST(ErmLivingPatient, KnockedTrocar) {
     double mm, rise_s;
   };
   for (const Knock k : {Knock{3.0, 0.0}, Knock{8.0, 0.0}, Knock{15.0, 0.0}, Knock{15.0, 0.05}}) {
-    json s = Base(12.0, 0.0);
+    // 18 s: the knock widens sigma, so after the hold settles the acquisition wiggle (6 s)
+    // relearns the depth; the final pose is judged after it.
+    json s = Base(18.0, 0.0);
     s["commands"].push_back(Target(1.0, "beta_deg", -43.1));
     s["bumps"] = json::array({json{{"time_s", 6.0}, {"displacement_mm", {0.0, k.mm, 0.0}}, {"rise_time_s", k.rise_s}}});
     s["metrics"]["hold_after_s"] = 8.5;  // from 2.5 s after the knock
@@ -157,5 +159,34 @@ TEST(ErmLivingPatient, FirstEstimate90mmOff) {
     CheckSafe(j, "first estimate 90 mm off");
     DOUBLES_EQUAL(Num(j, "rho_true_mm"), Num(j, "rho_estimate_mm"), 2.0);
     CHECK_TRUE(Num(j["host"], "accepted") == 2.0);
+  }
+}
+
+// The acquisition wiggle on a breathing patient, no command at all: the 2 Hz lock-in
+// separates the depth from breaths of 2.5-8 s up to 10 mm (vertical and lateral), from a first
+// estimate 40 mm off either way.  Judged on the plant: rho against the breath's mean fulcrum in
+// the holds after the wiggle, the true view held.
+TEST(ErmLivingPatient, AcquisitionLearnsTheDepthOnABreathingPatient) {
+  struct Breath {
+    double amp_mm, period_s;
+    double dir[3];
+  };
+  const Breath breaths[] = {{5.0, 4.0, {0.0, 0.0, 1.0}}, {10.0, 2.5, {0.0, 0.0, 1.0}}, {8.0, 8.0, {0.0, 1.0, 0.3}}};
+  for (const Breath& b : breaths) {
+    for (double err : {40.0, -40.0}) {
+      json s = Base(20.0, err);
+      json br = Breathing(b.amp_mm, b.period_s);
+      br["direction"] = {b.dir[0], b.dir[1], b.dir[2]};
+      s["breathing"] = br;
+      s["metrics"]["settle_band_deg"] = 0.3;
+      const json j = Run(s);
+      CheckSafe(j, "acquisition while breathing");
+      std::printf(" | breath %.1f mm %.1f s, first error %+.0f mm: rho rms %.2f mm over %d samples",
+                  b.amp_mm, b.period_s, err, Num(j, "rms_rho_error_breathing_mm"),
+                  j["breathing_hold_samples"].get<int>());
+      CHECK_TRUE(j["breathing_hold_samples"].get<int>() > 0);
+      CHECK_TRUE(Num(j, "rms_rho_error_breathing_mm") <= 3.0);
+      CHECK_TRUE(Num(j, "rms_alpha_dev_deg") <= 0.3 && Num(j, "rms_beta_dev_deg") <= 0.3);
+    }
   }
 }
