@@ -207,3 +207,19 @@ TEST(VoiceRecognizer, AMissingGrammarIsAClearError) {
   CHECK(voice::Recognizer::Create(rc, &err) == nullptr);
   CHECK(err.find("grammar") != std::string::npos);
 }
+
+TEST(VoiceRecognizer, AnUnknownOrBadDecoderOptionIsAClearError) {
+  voice::RecognizerConfig rc;
+  rc.dict = std::string(ERMVOICE_DATA_DIR) + "/ermvoice.dict";
+  rc.grammar = std::string(ERMVOICE_DATA_DIR) + "/ermvoice.gram";
+  std::string err;
+  rc.decoder_args = {"-no_such_option", "1"};
+  CHECK(voice::Recognizer::Create(rc, &err) == nullptr);
+  CHECK(err.find("decoder options") != std::string::npos);
+  rc.decoder_args = {"-beam"};  // a name without its value
+  err.clear();
+  CHECK(voice::Recognizer::Create(rc, &err) == nullptr);
+  CHECK(err.find("decoder options") != std::string::npos);
+  rc.decoder_args = {"-beam", "1e-60"};  // a real one loads
+  CHECK_TEXT(voice::Recognizer::Create(rc, &err) != nullptr, err.c_str());
+}

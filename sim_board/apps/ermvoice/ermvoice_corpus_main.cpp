@@ -102,6 +102,11 @@ int main(int argc, char** argv) {
     else if (a == "--dump" && i + 1 < argc) dump_path = argv[++i];
     else if (a == "--conditions" && i + 1 < argc) only = argv[++i];
     else if (a == "--threshold" && i + 1 < argc) rc.threshold = std::strtof(argv[++i], nullptr);
+    else if (a == "--scale" && i + 1 < argc) rc.score_scale = std::strtof(argv[++i], nullptr);
+    else if (a == "--ps" && i + 2 < argc) {
+      rc.decoder_args.push_back(argv[++i]);
+      rc.decoder_args.push_back(argv[++i]);
+    }
     else if (a == "--jobs" && i + 1 < argc) jobs = std::max(1, std::atoi(argv[++i]));
     else {
       std::fprintf(stderr, "usage: ermvoice_corpus --corpus DIR [--json] [--conditions clean,white20,...] [--threshold C] [--jobs N]\n");

@@ -2,6 +2,7 @@
 //
 //   ermvoice [--device NAME | --wav FILE | --stdin] [--bus IFACE | --dry-run]
 //            [--threshold C] [--dict FILE] [--grammar FILE] [--hmm DIR] [--master-id N]
+//            [--ps -NAME VALUE ...]
 //
 // Audio: an ALSA capture device (default "default"), a WAV file (16 kHz mono 16-bit PCM) or
 // raw 16 kHz mono signed 16-bit little-endian samples on stdin.  Each phrase heard gives one
@@ -43,7 +44,8 @@ int Usage(const std::string& msg) {
 void Help() {
   std::printf(
       "usage: ermvoice [--device NAME | --wav FILE | --stdin] [--bus IFACE | --dry-run]\n"
-      "                [--threshold C (0.5)] [--dict FILE] [--grammar FILE] [--hmm DIR] [--master-id N (1)]\n"
+      "                [--threshold C (0.35)] [--dict FILE] [--grammar FILE] [--hmm DIR] [--master-id N (1)]\n"
+      "                [--ps -NAME VALUE (a pocketsphinx option, repeatable)]\n"
       "  --device NAME   ALSA capture device (default \"default\"), 16 kHz mono\n"
       "  --wav FILE      16 kHz mono 16-bit PCM WAV\n"
       "  --stdin         raw 16 kHz mono signed 16-bit little-endian samples on stdin\n"
@@ -174,6 +176,10 @@ int main(int argc, char** argv) {
       rc.grammar = v;
     } else if (a == "--hmm" && value(&v)) {
       rc.hmm = v;
+    } else if (a == "--ps" && i + 2 < argc) {
+      // A pocketsphinx option on top of ermvoice's (e.g. --ps -beam 1e-60); checked at load.
+      rc.decoder_args.push_back(argv[++i]);
+      rc.decoder_args.push_back(argv[++i]);
     } else if (a == "--master-id" && value(&v)) {
       char* end = nullptr;
       master_id = std::strtol(v, &end, 0);

@@ -191,10 +191,17 @@ std::unique_ptr<Recognizer> Recognizer::Create(const RecognizerConfig& c, std::s
   auto impl = std::make_unique<Impl>(c);
   // The segment is decoded whole, silence included (-remove_silence no), so frame numbers are
   // audio frames from the segment's start.  The fsg search is set up below, not from -jsgf.
-  impl->config = cmd_ln_init(nullptr, ps_args(), TRUE, "-hmm", c.hmm.c_str(), "-dict", c.dict.c_str(),
-                             "-remove_silence", "no", "-logfn", "/dev/null", nullptr);
+  // Decoder options after ours (--ps -lw 8 ...) override them: for tuning and for other models.
+  std::vector<const char*> argv = {"ermvoice", "-hmm", c.hmm.c_str(), "-dict", c.dict.c_str(),
+                                   "-remove_silence", "no", "-logfn", "/dev/null"};
+  if (c.decoder_args.size() % 2 != 0) {
+    *error = "pocketsphinx: bad decoder options (name value pairs)";
+    return nullptr;
+  }
+  for (const auto& a : c.decoder_args) argv.push_back(a.c_str());
+  impl->config = cmd_ln_parse_r(nullptr, ps_args(), static_cast<int32>(argv.size()), const_cast<char**>(argv.data()), TRUE);
   if (impl->config == nullptr) {
-    *error = "pocketsphinx: bad configuration";
+    *error = "pocketsphinx: bad decoder options";
     return nullptr;
   }
   impl->ps = ps_init(impl->config);
@@ -234,7 +241,10 @@ Decision Recognizer::Decide(const std::vector<int16_t>& audio, const Segment& se
   const int covered = std::max(0, std::min(speech_last, g.last_word_end) - std::max(speech_first, g.first_word_start) + 1);
   d.coverage = std::min(1.0f, static_cast<float>(covered) / static_cast<float>(span));
   // pocketsphinx's acoustic scores are relative to the best senone of each frame (0 = the best
-  // any sound could do), so the words' mean score per frame says how well they fit.
+  // any sound could do), so the words' mean score per frame says how well they fit.  (A
+  // likelihood ratio against a free phone loop was tried: on espeak-ng's speech the loop fits
+  // commands and talk alike about 20 per frame better than any grammar path, and it did not
+  // separate them; it also cost 4 times the decoding.)
   d.score_per_frame = g.word_frames > 0 ? static_cast<float>(g.word_ascr) / static_cast<float>(g.word_frames) : -1e9f;
   d.confidence = d.coverage * std::exp(d.score_per_frame / impl_->c.score_scale);
   if (d.confidence < impl_->c.threshold) {

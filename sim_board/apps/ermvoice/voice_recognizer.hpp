@@ -89,6 +89,7 @@ struct RecognizerConfig {
   std::string hmm = "/usr/share/pocketsphinx/model/en-us/en-us";
   std::string dict;     // ermvoice.dict
   std::string grammar;  // ermvoice.gram
+  std::vector<std::string> decoder_args;  // extra pocketsphinx options, "-name value" pairs
   float threshold = 0.35f;    // confidence needed to send (clean corpus: 0.4 % false accepts)
   float score_scale = 40.0f;  // acoustic score per frame -> confidence: exp(score / scale)
   float max_phrase_s = 2.5f;  // speech longer than this is talk, not a command
