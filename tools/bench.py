@@ -264,6 +264,15 @@ def voice_figures():
                     "--target", "ermvoice_corpus"], cwd=ROOT, check=True, stdout=subprocess.DEVNULL)
     corpus = os.path.join(ROOT, "build/host/voice_corpus")
     subprocess.run([os.path.join(ROOT, "tools/voice_corpus"), corpus], check=True, stdout=subprocess.DEVNULL)
+    # The voice_corpus test leaves the same figures in build/host/voice_figures.json: reuse them
+    # when they are newer than everything that makes them (2 CPU-minutes saved), else count again.
+    cached = os.path.join(ROOT, "build/host/voice_figures.json")
+    inputs = [os.path.join(ROOT, "build/host/bin/ermvoice_corpus"), os.path.join(corpus, "stamp"),
+              os.path.join(ROOT, "sim_board/apps/ermvoice/ermvoice.dict"),
+              os.path.join(ROOT, "sim_board/apps/ermvoice/ermvoice.gram")]
+    if os.path.exists(cached) and all(os.path.getmtime(cached) > os.path.getmtime(p) for p in inputs):
+        f = json.load(open(cached))["figures"]
+        return {"voice": {k: round(v, 4) for k, v in f.items()}}
     out = subprocess.run([os.path.join(ROOT, "build/host/bin/ermvoice_corpus"), "--corpus", corpus,
                           "--jobs", "2", "--json"], capture_output=True, text=True, timeout=1800, check=True)
     f = json.loads(out.stdout)["figures"]

@@ -3,9 +3,11 @@
 # build directory), runs ermvoice's recognizer over it in the five conditions (ermvoice_corpus),
 # leaves the figures in BUILD/voice_figures.json (tools/bench reads them) and checks them.
 # Checked against the issue's targets where they are met today: false accepts on the clean
-# distractors <= 0.5 % and the latency p95 <= 300 ms of audio.  Not met yet (README, "ermvoice"):
-# accuracy >= 97 % clean and at 20 dB, >= 90 % at 10 dB, false accepts <= 0.5 % in noise; those
-# are held to floors a little under the figures measured, so that a regression fails.
+# distractors <= 0.5 % and the latency p95 <= 300 ms of audio.  Not met (README, "Spoken
+# commands"): accuracy >= 97 % clean and at 20 dB, >= 90 % at 10 dB, false accepts <= 0.5 % in
+# noise.  Those are REGRESSION GUARDS, not the targets: floors a little under the figures
+# measured on this corpus (clean 0.411, 20 dB 0.454, 10 dB 0.202, false accepts 0.031), so that
+# a change that makes recognition worse fails.
 set -euo pipefail
 root=$1 build=$2 eval=$3
 "$root/tools/voice_corpus" "$build/voice_corpus"
@@ -23,10 +25,10 @@ clean = d["conditions"]["clean"]
 checks = [
     ("clean false accepts <= 0.5 % (target)", clean["false_accepts"] <= 0.005 * clean["distractors"]),
     ("latency_ms_p95 <= 300 (target)", f["latency_ms_p95"] <= 300),
-    ("false_accept_rate <= 0.06 (floor; target 0.005)", f["false_accept_rate"] <= 0.06),
-    ("accuracy_clean >= 0.38 (floor; target 0.97)", f["accuracy_clean"] >= 0.38),
-    ("accuracy_20db >= 0.33 (floor; target 0.97)", f["accuracy_20db"] >= 0.33),
-    ("accuracy_10db >= 0.12 (floor; target 0.90)", f["accuracy_10db"] >= 0.12),
+    ("false_accept_rate <= 0.04 (regression guard; target 0.005 not met)", f["false_accept_rate"] <= 0.04),
+    ("accuracy_clean >= 0.39 (regression guard; target 0.97 not met)", f["accuracy_clean"] >= 0.39),
+    ("accuracy_20db >= 0.42 (regression guard; target 0.97 not met)", f["accuracy_20db"] >= 0.42),
+    ("accuracy_10db >= 0.18 (regression guard; target 0.90 not met)", f["accuracy_10db"] >= 0.18),
 ]
 bad = [n for n, ok in checks if not ok]
 for n, ok in checks:
