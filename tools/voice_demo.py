@@ -40,15 +40,16 @@ def main():
     for i, (voice, text) in enumerate(SAID):
         raw, part = f"{out}/said_{i}_raw.wav", f"{out}/said_{i}.wav"
         run(["espeak-ng", "-v", voice, "-s", "150", "-w", raw, text])
-        # 16 kHz mono 16-bit (ermvoice's input), each phrase 0.5 s into its SPACING_S slot.
-        run(["sox", raw, "-r", "16000", "-c", "1", "-b", "16", part, "pad", "0.5", "0"])
+        # 16 kHz mono 16-bit (ermvoice's input), each phrase 0.5 s into its SPACING_S slot; -R
+        # seeds sox's dither, so the session is the same WAV on every run.
+        run(["sox", "-R", raw, "-r", "16000", "-c", "1", "-b", "16", part, "pad", "0.5", "0"])
         dur = float(subprocess.run(["soxi", "-D", part], check=True, capture_output=True, text=True).stdout)
         if dur < SPACING_S:
-            run(["sox", part, f"{part}.tmp.wav", "pad", "0", f"{SPACING_S - dur:.4f}"])
+            run(["sox", "-R", part, f"{part}.tmp.wav", "pad", "0", f"{SPACING_S - dur:.4f}"])
             os.replace(f"{part}.tmp.wav", part)
         parts.append(part)
     wav = f"{out}/spoken_session.wav"
-    run(["sox", *parts, wav])
+    run(["sox", "-R", *parts, wav])
 
     got = subprocess.run([f"{bin_dir}/ermvoice", "--wav", wav, "--dry-run"], check=True, capture_output=True, text=True)
     decisions = [json.loads(l) for l in got.stdout.splitlines() if l.startswith("{") and "phrase" in l]
