@@ -90,8 +90,8 @@ def erm_sim_figures():
     }
 
 
-# ---- STM32F4 node images and the whole-ERM PIL (issue 6) ----
-# Targets from issue 6: image sizes (RAM counts the stack reservation), the master's control
+# ---- STM32F4 node images and the whole-ERM PIL ----
+# Targets (README, "Flashing an STM32F4 board" and the bench table): image sizes (RAM counts the stack reservation), the master's control
 # period and the joint PID tick in instructions, and the sum at the default rates as a
 # fraction of a 168 MHz core.
 NODE_IMAGES = {
@@ -179,7 +179,7 @@ def stm32f4_nodes(instr, m4f_dir=None, mps2_dir=None):
 
 
 def print_stm32f4_nodes(n):
-    print("\nSTM32F4 node images (issue 6 targets; RAM includes the stack reservation)")
+    print("\nSTM32F4 node images (targets; RAM includes the stack reservation)")
     print(f"  {'image':22s} {'flash B':>8s} {'limit':>7s} {'RAM B':>7s} {'limit':>7s} {'stack B':>8s} {'reserved':>9s}")
     for name, r in sorted(n["images"].items()):
         if r.get("missing"):

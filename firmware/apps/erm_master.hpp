@@ -303,7 +303,7 @@ class ErmMasterNode : private canopen::OdHooks {
   // The step on which a SYNC falls due runs the control period on what was received before
   // it; frames that arrived meanwhile wait one tick in the receive queue.  The control
   // period's work then never includes the reception of a burst of frames, which bounds it
-  // (issue 6); the drives' TPDOs, sent on the SYNC, arrive in the ticks after it anyway.
+  // (the 6,000-instruction period budget, tools/bench); the drives' TPDOs, sent on the SYNC, arrive in the ticks after it anyway.
   void Step(uint64_t now_us) {
     if (!sync_.Due(now_us)) PollCan(now_us);
     Tick(now_us);

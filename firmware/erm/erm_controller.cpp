@@ -210,7 +210,7 @@ void ErmController::Replan(const ErmInputs& in) {
   ErmControllerState& s = state_;
   // A re-planning command's Step (re-plan, target and reachability checks) is the costliest,
   // so it never also runs the PI update (RLS, three PIs): a sample due in this Step moves to
-  // the next.  This bounds the worst period (issue 6: <= 6,000 instructions on the M4F); a
+  // the next.  This bounds the worst period (<= 6,000 instructions on the M4F, tools/bench); a
   // caller that hands commands only when ReadyForCommand() keeps the PI loop on its schedule.
   if (s.ticks_to_pi == 0) s.ticks_to_pi = 1;
   ReplanAbout(WristCentre(config_.robot, in.joints), OpticDirection(s.alpha_measured, s.beta_measured));

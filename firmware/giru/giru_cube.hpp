@@ -63,7 +63,7 @@ struct CubeOutput {
   CubeMode mode;
 };
 
-// Walls at speed (issue 16 item 5; docs/giru.md "Walls at speed").
+// Walls at speed (docs/giru.md, "Walls at speed").
 //
 // The projection alone turns an approach at speed v into a velocity step at the face (and
 // leaving a face, or turning a corner, into another one): the computed-torque loop then asks

@@ -44,7 +44,7 @@ TEST(ErmSimBus, Fig14MatchesTheInProcessRun) {
   DOUBLES_EQUAL(a["max_alpha_dev_deg"].get<double>(), b["max_alpha_dev_deg"].get<double>(), 0.05);
   DOUBLES_EQUAL(a["settle_time_s"].get<double>(), b["settle_time_s"].get<double>(), 0.05);
   DOUBLES_EQUAL(a["rho_estimate_mm"].get<double>(), b["rho_estimate_mm"].get<double>(), 0.5);
-  // And the must-shows hold in this mode too.
+  // And the fig14 figures hold in this mode too.
   CHECK_TRUE(b["settle_time_s"].get<double>() <= 3.5);
   CHECK_TRUE(b["max_alpha_dev_deg"].get<double>() <= 0.6);
   CHECK_FALSE(b["saturated"].get<bool>());

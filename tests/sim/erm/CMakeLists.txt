@@ -1,5 +1,5 @@
 # The whole ERM closed loop (master, drives, wrist node, plant) on the in-process bus: the
-# issue's must-shows on the shipped scenarios, the scenario-file checks, and the heap guard.
+# paper's figures and the README's claims on the shipped scenarios, the scenario-file checks, and the heap guard.
 set(ERM_SCENARIO_DIR ${PROJECT_SOURCE_DIR}/sim_board/scenarios)
 fw_test(sim_erm_scenarios LABEL sim TIMEOUT 1200
         SOURCES test_erm_scenarios.cpp test_scenario_files.cpp test_erm_metrics.cpp

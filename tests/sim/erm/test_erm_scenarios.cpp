@@ -1,4 +1,4 @@
-// The must-shows on the shipped scenarios (sim_board/scenarios), run in-process in
+// The paper's figures and the README's claims on the shipped scenarios (sim_board/scenarios), run in-process in
 // lockstep exactly as `erm_sim --scenario FILE --summary` runs them.  Simulated time only.
 #include <cmath>
 #include <cstdio>

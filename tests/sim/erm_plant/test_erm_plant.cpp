@@ -1,4 +1,4 @@
-// The ERM robot and patient plant (issue 5, items 1-2): wrist geometry, patient motion,
+// The ERM robot and patient plant: wrist geometry, patient motion,
 // motor physics against the stated speed limit, gravity on d1, wrist encoder quantisation.
 #include <chrono>
 #include <cmath>

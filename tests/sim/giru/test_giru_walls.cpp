@@ -1,4 +1,4 @@
-// GIRU walls at speed (issue 16 item 5): the firmware controller (float) on the arm plant
+// GIRU walls at speed (docs/giru.md): the firmware controller (float) on the arm plant
 // (double); penetration, error and energy are measured on the plant's end-effector point.
 #include <cmath>
 #include <cstdio>

@@ -7,7 +7,7 @@
 
 TEST_GROUP(JointStep) { sim::SimCycleCounter cycles; };
 
-// Issue 2: a 1 rad step of the output shaft, closed loop on the DC motor plant, must settle
+// A 1 rad step of the output shaft, closed loop on the DC motor plant, must settle
 // within one encoder count with overshoot under 5 %.
 TEST(JointStep, OneRadianStepSettlesWithinOneCountAndLowOvershoot) {
   sim::JointStepExperiment e(&cycles, 1.0F);

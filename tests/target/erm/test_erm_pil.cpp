@@ -1,4 +1,4 @@
-// The whole ERM system processor-in-the-loop (issue 6 must-show): pil_erm_fig14 runs the fig14
+// The whole ERM system processor-in-the-loop: pil_erm_fig14 runs the fig14
 // scenario on the emulated Cortex-M4F; the same harness (erm_pil::Run on sim::ErmSystem) runs
 // here natively.  Float firmware and double plant on both.  Three checks:
 //   1. the configuration built for the target from the generated header is the one erm_sim

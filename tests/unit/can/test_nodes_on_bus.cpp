@@ -168,7 +168,7 @@ TEST(ErmBusLoad, CountedLoadAt500HzMatchesTheWorstCaseArithmetic) {
   UNSIGNED_LONGS_EQUAL(expected_bits, bus.stats().bits);
   const double load = static_cast<double>(bus.Load(1000000));
   DOUBLES_EQUAL(0.4426, load, 1e-6);
-  CHECK(load <= 0.5);  // issue 4: at most 50 % of 1 Mbit/s at the default 500 Hz
+  CHECK(load <= 0.5);  // the README's bus budget: at most 50 % of 1 Mbit/s at the default 500 Hz
   const uint8_t dlcs[] = {0, 6, 6, 6, 6, 6, 6, 8};
   DOUBLES_EQUAL(500.0 * per_period / 1e6,
                 static_cast<double>(sim::CanPeriodicLoad(dlcs, 8, 500.0F, 1000000)), 1e-6);

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""`kin erm` interface check: each verb of issue 3 prints one JSON object with the paper's
+"""`kin erm` interface check: each verb prints one JSON object with the paper's
 figures; bad arguments print a usage and exit 2.  usage: kin_erm_cli_test.py PATH_TO_KIN"""
 import json
 import math

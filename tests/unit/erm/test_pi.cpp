@@ -47,8 +47,7 @@ TEST(ErmPi, StateGeneratorIsExactFirstOrderSolution) {  // ERM eq. 6
 TEST(ErmPi, DeadbeatGainsPutBothPolesAtTheOrigin) {  // ERM eq. 7
   for (float tau : {0.6F, 1.0F, 3.0F}) {
     for (float ratio : {0.6F, 0.8F, 1.0F, 1.25F, 1.4F}) {
-      const float a = std::exp(-0.1F);  // T = tau / 10
-      (void)tau;
+      const float a = std::exp(-0.06F / tau);  // a = e^(-T/tau) at the PI period T = 60 ms
       const erm::PiGains k = erm::DeadbeatPiGains(a, ratio);
       const erm::CharPoly2 p = erm::ClosedLoopCharPoly(a, ratio, k);
       DOUBLES_EQUAL(0.0, p.c1, 1e-5);
