@@ -649,10 +649,10 @@ ErmOutputs ErmController::PlannerTick() {
   }
   // Path generator: wrist centre on the sphere about F' and its velocity.
   const float al = s.axis[kAlpha].planned, be = s.axis[kBeta].planned, r = s.axis[kRho].planned;
-  const float sa = std::sin(al), ca = std::cos(al), sb = std::sin(be), cb = std::cos(be);
-  const Vec3<float> n{sb * ca, sb * sa, cb};
-  const Vec3<float> n_a{-sb * sa, sb * ca, 0.0F};
-  const Vec3<float> n_b{cb * ca, cb * sa, -sb};
+  const OpticFrame<float> frame = OpticDirectionWithDerivatives(al, be);
+  const Vec3<float>& n = frame.n;
+  const Vec3<float>& n_a = frame.d_alpha;
+  const Vec3<float>& n_b = frame.d_beta;
   const Vec3<float> w = Add(s.fulcrum_plan, Scale(n, r));
   const float ad = s.axis[kAlpha].planned_rate, bd = s.axis[kBeta].planned_rate,
               rd = s.axis[kRho].planned_rate;

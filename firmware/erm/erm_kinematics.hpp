@@ -171,16 +171,16 @@ inline Vec3<T> OpticDirection(T alpha, T beta) {
   const T sb = std::sin(beta);
   return {sb * std::cos(alpha), sb * std::sin(alpha), std::cos(beta)};
 }
-// Partial derivatives of OpticDirection, for the path generator's velocities.
+// OpticDirection and its partial derivatives d/d alpha, d/d beta from one sine and cosine of
+// each angle: the path generator's wrist velocity (ERM eqs. 8-9 differentiated).
 template <typename T>
-inline Vec3<T> OpticDirectionDAlpha(T alpha, T beta) {
-  const T sb = std::sin(beta);
-  return {-sb * std::sin(alpha), sb * std::cos(alpha), T(0)};
-}
+struct OpticFrame {
+  Vec3<T> n, d_alpha, d_beta;
+};
 template <typename T>
-inline Vec3<T> OpticDirectionDBeta(T alpha, T beta) {
-  const T cb = std::cos(beta);
-  return {cb * std::cos(alpha), cb * std::sin(alpha), -std::sin(beta)};
+inline OpticFrame<T> OpticDirectionWithDerivatives(T alpha, T beta) {
+  const T sa = std::sin(alpha), ca = std::cos(alpha), sb = std::sin(beta), cb = std::cos(beta);
+  return {{sb * ca, sb * sa, cb}, {-sb * sa, sb * ca, T(0)}, {cb * ca, cb * sa, -sb}};
 }
 
 // Fulcrum estimated from the wrist centre, the optic direction and an outer distance.

@@ -162,7 +162,12 @@ TEST(ErmKinematics, WristFromFulcrumIsReadBackByEq14) {
 
 TEST(ErmKinematics, OpticDirectionDerivativesAreNumeric) {
   const double a = 0.4, b = -0.7, h = 1e-6;
-  const Vec3<double> da = erm::OpticDirectionDAlpha(a, b), db = erm::OpticDirectionDBeta(a, b);
+  const erm::OpticFrame<double> fr = erm::OpticDirectionWithDerivatives(a, b);
+  const Vec3<double> n = erm::OpticDirection(a, b);
+  DOUBLES_EQUAL(n.x, fr.n.x, 1e-15);
+  DOUBLES_EQUAL(n.y, fr.n.y, 1e-15);
+  DOUBLES_EQUAL(n.z, fr.n.z, 1e-15);
+  const Vec3<double> da = fr.d_alpha, db = fr.d_beta;
   const Vec3<double> na = erm::Scale(erm::Sub(erm::OpticDirection(a + h, b), erm::OpticDirection(a - h, b)), 1 / (2 * h));
   const Vec3<double> nb = erm::Scale(erm::Sub(erm::OpticDirection(a, b + h), erm::OpticDirection(a, b - h)), 1 / (2 * h));
   DOUBLES_EQUAL(na.x, da.x, 1e-8);
