@@ -53,7 +53,8 @@ bool ErmController::Init() {
        f.excursion_time_constant_s > 0.0F && f.margin_sigmas >= 0.0F && c.correction_speed_fraction > 0.0F &&
        c.correction_speed_fraction <= 1.0F && c.max_tracking_error_rad > 0.0F && c.max_following_error_mm > 0.0F &&
        c.acquire_turn_rad > 0.0F && c.acquire_period_s > 0.0F && c.acquire_cycles >= 1 &&
-       c.acquire_speed_fraction > 0.0F && c.acquire_sigma_floor_mm > 0.0F &&
+       c.acquire_speed_fraction > 0.0F && c.acquire_sigma_floor_mm > 0.0F && c.acquire_after_knock_s >= 0.0F &&
+       c.acquire_knock_sigma_mm > c.acquire_sigma_floor_mm && c.acquire_knock_sigma_mm <= c.acquire_sigma_mm &&
        // a move's trapezoid (peak v_max / (duration_tau (1 - accel))) and the wiggle within v_max
        c.profile_duration_tau * (1.0F - c.profile_accel_fraction) > 1.0F &&
        c.acquire_speed_fraction <= 1.0F - 1.0F / (c.profile_duration_tau * (1.0F - c.profile_accel_fraction));
@@ -206,6 +207,7 @@ void ErmController::StartAcquisition(const Vec3<float>& w, const Vec3<float>& n)
   s.acquire_time_s = 0.0F;
   if (s.mode == ErmMode::kHold) s.mode = ErmMode::kAcquire;
   ++s.acquisitions;
+  s.knock_pending = false;
   FulcrumLockInBegin(&s.lockin, w, n);
 }
 
@@ -543,8 +545,14 @@ void ErmController::PiSample(const ErmInputs& in) {
     Latch(fw::Fault::kRhoEstimateOutOfRange);
     return;
   }
+  if (fr == FulcrumResult::kJump) {
+    s.knock_pending = true;
+    s.since_knock_s = 0.0F;
+  } else if (s.knock_pending) {
+    s.since_knock_s += since_pi_s;
+  }
   if (s.lockin.active && fr == FulcrumResult::kJump) {
-    EndAcquisition(false);  // knocked: the window spans the knock; a new one once the view settles
+    EndAcquisition(false);  // knocked: the window spans the knock; a new one once it is over
   } else if (s.lockin.active) {
     const float duration = config_.acquire_period_s * static_cast<float>(config_.acquire_cycles);
     // The instrument: the turn the wiggle alone adds to the desired optic direction.
@@ -561,9 +569,13 @@ void ErmController::PiSample(const ErmInputs& in) {
   const float beta_err = std::fabs(s.axis[kBeta].desired - s.beta_measured);
   if (beta_err > view_err) view_err = beta_err;
   s.view_settled_s = s.mode == ErmMode::kHold && view_err < config_.acquire_settle_band_rad ? s.view_settled_s + since_pi_s : 0.0F;
-  const bool quiet = s.view_settled_s >= config_.acquire_settled_s || s.hold_time_s >= config_.acquire_unsettled_s;
+  const bool knock_over = s.knock_pending && s.since_knock_s >= config_.acquire_after_knock_s;
+  const bool quiet = s.view_settled_s >= config_.acquire_settled_s || s.hold_time_s >= config_.acquire_unsettled_s ||
+                     knock_over;
+  if (s.fulcrum.sigma_along_mm <= config_.acquire_knock_sigma_mm) s.knock_pending = false;  // nothing to learn again
+  const float sigma_to_acquire = knock_over ? config_.acquire_knock_sigma_mm : config_.acquire_sigma_mm;
   if (config_.acquire_at_start && s.mode == ErmMode::kHold && s.hold_time_s >= config_.acquire_delay_s && quiet &&
-      s.fulcrum.sigma_along_mm > config_.acquire_sigma_mm &&
+      s.fulcrum.sigma_along_mm > sigma_to_acquire &&
       FulcrumLockInSigma(config_.fulcrum.lockin_leakage, s.fulcrum.excursion_mm,
                          0.43F * AcquireAmplitudeRad() * std::sqrt(n.x * n.x + n.y * n.y),
                          config_.acquire_sigma_floor_mm) <

@@ -105,6 +105,14 @@ struct ErmControllerConfig {
   float acquire_settle_band_rad = 0.3F * kDegToRad;
   float acquire_settled_s = 0.5F;
   float acquire_unsettled_s = 6.0F;
+  // After a knock (a jump of the fulcrum, which widens sigma_along by its size) the wiggle
+  // starts once no jump has been seen for acquire_after_knock_s, without waiting for the view
+  // to settle: the wiggle is added to the PI's correction of the view as it is to a move, and
+  // the depth the knock made uncertain is learnt again at once.
+  // It runs while sigma_along is above acquire_knock_sigma_mm (a knock too small to reach
+  // acquire_sigma_mm still moved the fulcrum along the optic by about its size).
+  float acquire_after_knock_s = 0.5F;
+  float acquire_knock_sigma_mm = 3.0F;
   uint16_t psi_grid_theta2 = 37;       // workspace sweep at Init (5 deg steps)
   uint16_t psi_grid_theta3 = 166;      // |theta3| 5..170 deg, 1 deg steps
 };
@@ -188,6 +196,8 @@ struct ErmControllerState {
   float acquire_offset_rad = 0.0F;  // the wiggle's alpha, added to axis[kAlpha].desired for the PI
   float acquire_envelope_rad = 0.0F;  // its present amplitude (|offset| <= this; 0: no wiggle)
   uint32_t acquisitions = 0;      // wiggles started
+  bool knock_pending = false;     // a knock widened sigma_along and no wiggle has started since
+  float since_knock_s = 0.0F;     // time since the last jump of the fulcrum (while pending)
   bool acquired = false;          // the last wiggle's lock-in was taken
   float alpha_measured = 0.0F;    // eq. 14, this Step
   float beta_measured = 0.0F;

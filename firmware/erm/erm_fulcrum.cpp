@@ -147,7 +147,11 @@ FulcrumResult FulcrumObserve(const FulcrumConfig& c, FulcrumState* s, const Vec3
   // Speed level and excursion of the patient's fulcrum, while the robot holds (then the line
   // moves because the fulcrum does).
   const Vec3<float> f_new = FulcrumFromRho(w, n, s->rho_mm);
-  if (robot_holding) {
+  if (result == FulcrumResult::kJump) {
+    // A knock moves where the fulcrum rests; it is not the patient's motion level (which would
+    // make every later window and lock-in expect a breath of the knock's size).
+    s->f_hold_mean = Add(s->f_hold_mean, step);
+  } else if (robot_holding) {
     const float k_m = dt_s / (c.motion_time_constant_s + dt_s);
     s->speed_var_mm2_s2 += k_m * (step2 / (dt_s * dt_s) - s->speed_var_mm2_s2);
     s->f_hold_mean = Add(s->f_hold_mean, Scale(Sub(f_new, s->f_hold_mean), k_m));

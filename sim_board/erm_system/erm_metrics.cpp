@@ -89,8 +89,19 @@ void ErmMetrics::Add(const ErmMetricsSample& s) {
     }
   }
 
+  // The depth's recovery from a knock: from its start to the end of an acquisition begun after it.
+  if (s.acquiring && !last_acquiring_) acquisition_start_s_ = s.t_s;
+  if (rho_recovering_ && !s.acquiring && last_acquiring_ && acquisition_start_s_ >= rho_recovery_from_s_) {
+    rho_recovering_ = false;
+  }
+  while (next_knock_ < knock_count_ && s.t_s >= knocks_[next_knock_][0]) {
+    rho_recovering_ = true;
+    rho_recovery_from_s_ = knock_end_s_[next_knock_];
+    ++next_knock_;
+  }
   last_acquiring_ = s.acquiring;
-  if (rho_error_pending_ >= 0 && !s.acquiring && (s.sigma_along_mm <= kClaimSigmaMm || pending_window_closed_)) {
+  if (rho_error_pending_ >= 0 && !rho_recovering_ && !s.acquiring &&
+      (s.sigma_along_mm <= kClaimSigmaMm || pending_window_closed_)) {
     JudgePendingDepth(std::fabs(s.rho_estimate_mm - s.rho_mm));
   }
   const double conv = hold_after_s_ >= 0.0 ? hold_after_s_ : converged_s_;
@@ -128,7 +139,7 @@ void ErmMetrics::Add(const ErmMetricsSample& s) {
     if (s.tau_s > m.tau_s) m.tau_s = s.tau_s;
   }
   if (!s.holding || s.acquiring) optic_moved_ = true;
-  if (s.breathing && s.holding && !s.acquiring && !in_move_ && conv >= 0.0 && s.t_s >= conv) {
+  if (s.breathing && s.holding && !s.acquiring && !in_move_ && !rho_recovering_ && conv >= 0.0 && s.t_s >= conv) {
     const double e = s.rho_estimate_mm - s.rho_mean_true_mm;
     breath_e2_ += e * e;
     ++breath_n_;
@@ -157,8 +168,8 @@ void ErmMetrics::CloseMove() {
   if (!in_window_) return;
   ErmMoveResult& m = moves_[move_count_ - 1];
   if (rho_error_pending_ >= 0) {
-    if (last_acquiring_) {
-      pending_window_closed_ = true;  // judged when the acquisition ends
+    if (last_acquiring_ || rho_recovering_) {
+      pending_window_closed_ = true;  // judged when the acquisition or the knock's recovery ends
     } else {  // never claimed within its window: judged as it is
       JudgePendingDepth(last_rho_error_mm_);
     }

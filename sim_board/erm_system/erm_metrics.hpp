@@ -36,6 +36,10 @@
 //               while breathing, RMS over the holding samples of |rho_hat - rho_mean|, rho_mean
 //               the true outer distance about the fulcrum a breath oscillates about (the part
 //               of the breath along the optic is unobservable from the lines).
+//               A knock moves the fulcrum along the optic too, which no line shows until the
+//               optic turns: from a knock's start until the end of the first acquisition that
+//               starts after the knock is over (the depth learnt again), the estimate is not
+//               judged (a move's judgement falls due after it; none if the run ends first).
 #include <cmath>
 #include <cstdint>
 
@@ -111,10 +115,13 @@ class ErmMetrics {
   uint32_t hold_samples() const { return hold_n_; }
   uint32_t knock_recovery_samples() const { return knock_recovery_n_; }  // holding samples left out
   // A knock of the trocar from start_s to end_s (a step: the same); beyond kMaxKnocks ignored.
+  // Knocks in time order (a knock before the last one added is ignored).
   void AddKnock(double start_s, double end_s) {
     if (knock_count_ >= kMaxKnocks) return;
+    if (knock_count_ > 0 && start_s < knocks_[knock_count_ - 1][0]) return;
     knocks_[knock_count_][0] = start_s;
     knocks_[knock_count_][1] = end_s + kKnockRecoveryS;
+    knock_end_s_[knock_count_] = end_s;
     ++knock_count_;
   }
   double max_insertion_error_mm() const { return max_insertion_mm_; }
@@ -127,13 +134,14 @@ class ErmMetrics {
   // |rho_hat - rho about the breath's mean fulcrum|, RMS over the holds while breathing that
   // follow the first motion of the optic (a move or the acquisition wiggle): before any motion
   // the estimate is the placement's first guess, not yet learnt (rho is not observable while
-  // the line only breathes).  A run with no motion at all is judged over every hold.
+  // the line only breathes).  A run with no motion at all is judged over every hold; one whose
+  // holds after the first motion all fall in a knock's recovery has none judged (0).
   double rms_rho_error_breathing_mm() const {
-    const double e2 = moved_breath_n_ > 0 ? moved_breath_e2_ : breath_e2_;
-    const uint32_t n = moved_breath_n_ > 0 ? moved_breath_n_ : breath_n_;
+    const double e2 = optic_moved_ ? moved_breath_e2_ : breath_e2_;
+    const uint32_t n = breathing_hold_samples();
     return n == 0 ? 0.0 : std::sqrt(e2 / n);
   }
-  uint32_t breathing_hold_samples() const { return moved_breath_n_ > 0 ? moved_breath_n_ : breath_n_; }
+  uint32_t breathing_hold_samples() const { return optic_moved_ ? moved_breath_n_ : breath_n_; }
   double converged_from_s() const { return converged_s_; }
 
   static constexpr double kDegToRad = fw::kDegToRad;
@@ -164,9 +172,15 @@ class ErmMetrics {
   double converged_s_ = -1.0;
   double sum_a2_ = 0.0, sum_b2_ = 0.0;
   uint32_t hold_n_ = 0;
-  double knocks_[kMaxKnocks][2] = {};
+  double knocks_[kMaxKnocks][2] = {};  // the view's recovery: [start, end + kKnockRecoveryS]
+  double knock_end_s_[kMaxKnocks] = {};
   int knock_count_ = 0;
   uint32_t knock_recovery_n_ = 0;
+  // The depth's recovery from a knock (see "estimate" above).
+  bool rho_recovering_ = false;
+  double rho_recovery_from_s_ = 0.0;  // the knock's end: an acquisition started after it ends it
+  double acquisition_start_s_ = -1.0;
+  int next_knock_ = 0;                // knocks are added in time order
   bool InKnockRecovery(double t_s) const {
     for (int i = 0; i < knock_count_; ++i) {
       if (t_s >= knocks_[i][0] && t_s <= knocks_[i][1]) return true;

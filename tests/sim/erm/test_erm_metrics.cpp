@@ -1,4 +1,6 @@
 // The scenario metrics on hand-made samples (no simulation): what counts as the end of a move.
+#include <cmath>
+
 #include "CppUTest/TestHarness.h"
 #include "sim_board/erm_system/erm_metrics.hpp"
 
@@ -49,4 +51,38 @@ TEST(ErmMetrics, ACommandNeverTakenIsNotReached) {
   m.Finish();
   CHECK_FALSE(m.move(0).reached);
   DOUBLES_EQUAL(-1.0, m.move(0).settle_time_s, 0.0);
+}
+
+// A knock moves the fulcrum along the optic, which no line shows: the depth is not judged from
+// the knock's start until an acquisition begun after it has ended; then it is judged again.
+TEST(ErmMetrics, TheDepthIsNotJudgedFromAKnockUntilAnAcquisitionAfterItEnds) {
+  sim::ErmMetrics m(0.1, 0.0);
+  m.AddKnock(1.0, 1.0);
+  auto breathing = [](double t, double rho_error_mm, bool acquiring) {
+    sim::ErmMetricsSample s = Sample(t, -48.0, -48.0, 0, true);
+    s.breathing = true;
+    s.acquiring = acquiring;
+    s.rho_mm = s.rho_mean_true_mm = 200.0;
+    s.rho_estimate_mm = 200.0 + rho_error_mm;
+    return s;
+  };
+  m.Add(breathing(0.0, 1.0, true));   // the first acquisition: the optic has moved
+  m.Add(breathing(0.5, 1.0, false));  // judged: 1 mm
+  m.Add(breathing(1.0, 9.0, false));  // knocked: 9 mm along the optic, not judged
+  m.Add(breathing(1.4, 9.0, true));   // an acquisition that started after the knock
+  m.Add(breathing(1.6, 9.0, false));  // ... ended: the recovery is over, this is judged
+  m.Finish();
+  LONGS_EQUAL(2, m.breathing_hold_samples());
+  DOUBLES_EQUAL(std::sqrt((1.0 + 81.0) / 2.0), m.rms_rho_error_breathing_mm(), 1e-9);
+
+  // An acquisition running through the knock (started before it) does not end the recovery.
+  sim::ErmMetrics n(0.1, 0.0);
+  n.AddKnock(1.0, 1.2);
+  n.Add(breathing(0.0, 1.0, true));
+  n.Add(breathing(0.5, 1.0, false));
+  n.Add(breathing(0.9, 1.0, true));
+  n.Add(breathing(1.3, 9.0, false));
+  n.Finish();
+  LONGS_EQUAL(1, n.breathing_hold_samples());
+  DOUBLES_EQUAL(1.0, n.rms_rho_error_breathing_mm(), 1e-9);
 }

@@ -645,3 +645,40 @@ TEST(ErmController, AStopEndsTheAcquisition) {
   CHECK(rig.ctl->state().acquire_offset_rad == 0.0F);
   CHECK(!rig.ctl->state().acquired);
 }
+
+TEST(ErmController, AKnockStartsAnotherAcquisitionAtOnceAndTheNewDepthIsLearnt) {
+  // A trocar knocked 11 mm (along the optic too, which no line shows), during the start-up
+  // wiggle and during a hold after it: the wiggle starts again acquire_after_knock_s after the
+  // jump, without waiting for the view to settle, and finds the depth the knock changed.
+  for (bool during_first : {true, false}) {
+    Rig r;
+    r.Setup(200.0, 230.0F, true);
+    int k = 0;
+    if (during_first) {
+      r.Run(2500);
+      CHECK(r.ctl->state().lockin.active);
+    } else {
+      for (; k < 20000 && !r.ctl->state().acquired; ++k) r.Run(1);
+      CHECK(r.ctl->state().acquired);
+      r.Run(1000);
+      CHECK(r.ctl->state().fulcrum.sigma_along_mm < r.config.acquire_sigma_mm);
+    }
+    const uint32_t acquisitions = r.ctl->state().acquisitions;
+    const uint32_t jumps = r.ctl->state().fulcrum.jumps;
+    r.plant.fulcrum = erm::Add(r.plant.fulcrum, Vec3<double>{6.0, -4.0, -8.0});
+    int restart_ms = -1;
+    for (k = 0; k < 3000 && restart_ms < 0; ++k) {
+      r.Run(1);
+      if (r.ctl->state().acquisitions > acquisitions) restart_ms = k;
+    }
+    CHECK(r.ctl->state().fulcrum.jumps > jumps);
+    // The jump is seen at the first PI sample (60 ms), the wiggle starts 0.5 s later.
+    CHECK(restart_ms >= 500);
+    CHECK(restart_ms <= 700);
+    for (k = 0; k < 20000 && r.ctl->state().lockin.active; ++k) r.Run(1);
+    CHECK(r.ctl->state().acquired);
+    r.Run(1000);
+    DOUBLES_EQUAL(r.plant.TrueRho(), r.ctl->state().fulcrum.rho_mm, 2.0);
+    CHECK(!r.faults.Any());
+  }
+}
