@@ -216,20 +216,25 @@ void AddToSums(FulcrumLockInSums* s, float weight, const Vec3<float>& z, const V
 // cos^2(lag) (the lag at the wiggle's 2 Hz is 30-60 deg: atan(2 pi f tau), tau 0.05-0.14 s),
 // at least 0.25 of sum w |z|^2; a stalled arm or noise gives about 0.  The ratio is unbiased at
 // any lag.
-// sigma_leak is the breath's part of its standard deviation (above); the encoders' part is
-// added in quadrature.
-bool RatioOf(const FulcrumConfig& c, const FulcrumLockInSums& s, float leakage, float excursion_mm,
-             float sigma_floor_mm, float* rho_bar, float* sigma_mm) {
+bool RhoBarOf(const FulcrumLockInSums& s, float* rho_bar) {
   if (!(s.zz > 0.0F) || !(s.weights > 0.0F)) return false;
   const float inv_w = 1.0F / s.weights;
   const float num = s.zy - Dot(s.y, s.z) * inv_w;
   const float den = s.zm - Dot(s.m, s.z) * inv_w;
   if (!(den > 0.15F * s.zz)) return false;
   *rho_bar = num / den;
+  return std::isfinite(*rho_bar);
+}
+
+// The standard deviation of a rhobar from RhoBarOf(s): the breath's part (FulcrumLockInSigma)
+// and the encoders' part in quadrature.
+float SigmaOf(const FulcrumConfig& c, const FulcrumLockInSums& s, float rho_bar, float leakage, float excursion_mm,
+              float sigma_floor_mm) {
+  const float inv_w = 1.0F / s.weights;
+  const float den = s.zm - Dot(s.m, s.z) * inv_w;
   const float breath = FulcrumLockInSigma(leakage, excursion_mm, std::sqrt(s.zz * inv_w), sigma_floor_mm);
-  const float noise = (std::fabs(*rho_bar) * c.angle_noise_rad + c.position_noise_mm) * std::sqrt(s.zz_w2) / den;
-  *sigma_mm = std::sqrt(breath * breath + noise * noise);
-  return std::isfinite(*rho_bar) && std::isfinite(*sigma_mm);
+  const float noise = (std::fabs(rho_bar) * c.angle_noise_rad + c.position_noise_mm) * std::sqrt(s.zz_w2) / den;
+  return std::sqrt(breath * breath + noise * noise);
 }
 
 }  // namespace
@@ -266,13 +271,7 @@ bool FulcrumLockInEnd(const FulcrumConfig& c, FulcrumLockIn* l, FulcrumState* s,
   // The depth now: rhobar plus the last wrist centre against the mean one, along the last optic.
   const Vec3<float> w_bar = Add(l->w0, Scale(l->whole.y, inv_w));
   float rho_bar = 0.0F;
-  {
-    // A first rhobar for the residual (the breath's part of sigma needs the residual first).
-    const float num = l->whole.zy - Dot(l->whole.y, l->whole.z) * inv_w;
-    const float den = l->whole.zm - Dot(l->whole.m, l->whole.z) * inv_w;
-    if (!(den > 0.15F * l->whole.zz)) return false;
-    rho_bar = num / den;
-  }
+  if (!RhoBarOf(l->whole, &rho_bar)) return false;
   // The residual across the optic, about its mean: the fulcrum's own motion (and the encoders').
   const float var_u = l->uu * inv_w - Dot(l->u, l->u) * inv_w * inv_w;
   const float cov_uv = l->uv * inv_w - Dot(l->u, l->v) * inv_w * inv_w;
@@ -281,8 +280,8 @@ bool FulcrumLockInEnd(const FulcrumConfig& c, FulcrumLockIn* l, FulcrumState* s,
   if (resid2 < 0.0F) resid2 = 0.0F;
   const float seen = 2.0F * std::sqrt(resid2);
   const float excursion = seen > s->excursion_mm ? seen : s->excursion_mm;
-  float sigma = 0.0F;
-  if (!RatioOf(c, l->whole, c.lockin_leakage, excursion, sigma_floor_mm, &rho_bar, &sigma)) return false;
+  const float sigma = SigmaOf(c, l->whole, rho_bar, c.lockin_leakage, excursion, sigma_floor_mm);
+  if (!std::isfinite(sigma)) return false;
   const float rho = rho_bar + Dot(Sub(l->w_last, w_bar), l->n_last);
   if (!std::isfinite(rho) || rho < c.rho_min_mm || rho > c.rho_max_mm) return false;
   // The halves must agree (both estimate the depth about their own mean fulcrum; a still
@@ -292,8 +291,8 @@ bool FulcrumLockInEnd(const FulcrumConfig& c, FulcrumLockIn* l, FulcrumState* s,
   float sig2 = 0.0F;
   for (int i = 0; i < 2; ++i) {
     const FulcrumLockInSums& h = l->half[i];
-    float sh = 0.0F;
-    if (!RatioOf(c, h, c.lockin_half_leakage, excursion, sigma_floor_mm, &rho_half[i], &sh)) return false;
+    if (!RhoBarOf(h, &rho_half[i])) return false;
+    const float sh = SigmaOf(c, h, rho_half[i], c.lockin_half_leakage, excursion, sigma_floor_mm);
     const Vec3<float> wh = Add(l->w0, Scale(h.y, 1.0F / h.weights));
     rho_half[i] += Dot(Sub(l->w_last, wh), l->n_last);  // both as the depth at the end
     sig2 += sh * sh;
