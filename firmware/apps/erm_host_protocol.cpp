@@ -173,39 +173,43 @@ hal::CanFrame EncodeHostCommand(uint8_t master_id, const HostCommand& c) {
   return f;
 }
 
-fw::Fault ToErmCommand(const HostCommand& c, erm::ErmCommand* out) {
+erm::Refusal ToErmCommand(const HostCommand& c, erm::ErmCommand* out) {
   constexpr float kDegToRad = erm::kDegToRad;
   switch (c.type) {
     case HostCommandType::kVoice: {
       if (c.voice_code == 0 || c.voice_code > static_cast<uint8_t>(erm::VoiceWord::kOut)) {
-        return fw::Fault::kErmUnknownWord;
+        return erm::Refusal::kUnknownWord;
       }
       // The controller takes text (its interpreter is the one place words are known).
       *out = erm::ErmCommand::Voice(erm::VoiceWordName(static_cast<erm::VoiceWord>(c.voice_code)));
-      return fw::Fault::kNone;
+      return erm::Refusal::kNone;
     }
     case HostCommandType::kJoystick:
-      if (c.deadman > 1) return fw::Fault::kHostCommandInvalid;
+      if (c.deadman > 1) return erm::Refusal::kMalformedCommand;
       *out = erm::ErmCommand::Joystick(JoyToUnit(c.joy_alpha), JoyToUnit(c.joy_beta), JoyToUnit(c.joy_rho),
                                        c.deadman == 1);
-      return fw::Fault::kNone;
+      return erm::Refusal::kNone;
     case HostCommandType::kTarget:
-      // NaN stays NaN: the controller refuses it with kSetpointNotFinite.
+      // NaN stays NaN: the controller refuses it with Refusal::kNotFinite.
       *out = erm::ErmCommand::Absolute(CdegToDeg(c.alpha_cdeg) * kDegToRad, CdegToDeg(c.beta_cdeg) * kDegToRad,
                                        CmmToMm(c.rho_cmm));
-      return fw::Fault::kNone;
+      return erm::Refusal::kNone;
     case HostCommandType::kPresetSave:
       *out = erm::ErmCommand::PresetSave(c.slot);
-      return fw::Fault::kNone;
+      return erm::Refusal::kNone;
     case HostCommandType::kPresetRecall:
       *out = erm::ErmCommand::PresetRecall(c.slot);
-      return fw::Fault::kNone;
+      return erm::Refusal::kNone;
     case HostCommandType::kStop:
       *out = erm::ErmCommand::Stop();
-      return fw::Fault::kNone;
-    default:
-      return fw::Fault::kHostCommandInvalid;
+      return erm::Refusal::kNone;
+    case HostCommandType::kNone:
+    case HostCommandType::kFaultReset:  // master-level: no controller command
+    case HostCommandType::kEnable:
+    case HostCommandType::kDisable:
+      break;
   }
+  return erm::Refusal::kMalformedCommand;
 }
 
 hal::CanFrame EncodeTelemetryPose(uint8_t master_id, const TelemetryPose& t) {

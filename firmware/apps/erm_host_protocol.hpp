@@ -10,30 +10,35 @@
 //   byte 2..7  payload by type (unused bytes: send 0; they are ignored):
 //     1 voice        b2 voice word code = erm::VoiceWord (1 up, 2 down, 3 left, 4 right,
 //                    5 in, 6 out).  Text is parsed on the host (erm::ParseVoiceWord: English or
-//                    Spanish); the master refuses code 0 and codes > 6 (erm kErmUnknownWord).
+//                    Spanish); the master refuses code 0 and codes > 6 (unknown_word).
 //     2 joystick     b2 alpha, b3 beta, b4 rho: INTEGER8 deflections, full scale +-127 (+1 =
 //                    left / up / in, as erm::ErmCommand); -128 decodes as beyond full scale
-//                    and the controller refuses it (kSetpointOutOfRange).  b5 dead-man: 0
-//                    released, 1 held, anything else refused (kHostCommandInvalid).  A held
+//                    and the controller refuses it (out_of_range).  b5 dead-man: 0
+//                    released, 1 held, anything else refused (malformed_command).  A held
 //                    dead-man must be repeated faster than the controller's joystick timeout
 //                    (150 ms) or motion stops: hosts repeat it every kJoystickRepeatUs (50 ms).
 //                    The joystick stop is this frame with the dead-man released and zero
 //                    deflections (HostCommand::JoystickStop).
 //     3 target       b2..3 alpha, b4..5 beta: INTEGER16 in 0.01 deg; b6..7 rho: UNSIGNED16 in
 //                    0.01 mm.  alpha/beta 0x8000 and rho 0xFFFF mean "not a number": decoded as
-//                    NaN, refused by the controller (kSetpointNotFinite).  Out-of-range values
-//                    are refused by the controller with its reason (kSetpointOutOfRange,
-//                    kInsertionLimit, kIkUnreachable).
-//     4 preset save  b2 slot 0..9 (erm::kPresetSlots); the controller refuses others.
+//                    NaN, refused by the controller (not_finite).  Out-of-range values
+//                    are refused by the controller with its reason (out_of_range,
+//                    insertion_limit, ik_unreachable).
+//     4 preset save  b2 slot 0..9 (erm::kPresetSlots); the controller refuses others
+//                    (preset_invalid, also a recall of an empty slot).
 //     5 preset recall b2 slot.
 //     6 stop         freeze the desired trajectory where it is.
 //     7 fault reset  clear the master's latched faults, reset faulted drives (controlword bit
-//                    7 edge) and re-enable them; refused while the e-stop input is active.
+//                    7 edge) and re-enable them; refused while the e-stop input is active
+//                    (estop_open).
 //     8 enable       re-enable the drives after a disable (controlword sequence again).
 //     9 disable      drives to Ready to switch on (controlword 0x06): power stage off, brakes
 //                    on; the controller is re-initialised at the next enable.
-// A frame with DLC != 8 or RTR, or an unknown type, is counted and dropped; it is not
-// acknowledged (its sequence number cannot be trusted).
+// A frame with DLC != 8 or RTR, or an unknown type, is counted and dropped (malformed_command);
+// it is not acknowledged (its sequence number cannot be trusted).  Motion commands while the
+// drives are not enabled, and enable / disable where they mean nothing, are refused
+// (not_running); a command beyond the master's queue is refused (queue_full); every command
+// while a fault is latched is refused (fault_latched: the fault itself is in TPDO2 b0).
 //
 // Telemetry (master -> host), sent every `telemetry_divider`-th SYNC (default every 10th: 50 Hz
 // at a 500 Hz SYNC), TPDO1 right after TPDO2 in the same period:
@@ -50,14 +55,20 @@
 //     b1 number of active (latched) faults
 //     b2..3 refused host commands, UNSIGNED16, wrapping (decode errors + master refusals +
 //        controller refusals)
-//     b4 reason of the last refusal (fw::Fault number, 0 = none yet)
+//     b4 reason of the last refusal (erm::Refusal number, erm_refusal.hpp; 0 = none yet)
 //     b5 sequence number of the last host command handled (accepted or refused)
-//     b6 result of that command (0 = accepted, else the fw::Fault reason)
+//     b6 result of that command (0 = accepted, else its erm::Refusal number)
+//   Refusal numbers and their names (erm::RefusalName, as ermctl and the frame decoder print
+//   them): 1 not_finite, 2 out_of_range, 3 insertion_limit (deeper than the estimate's
+//   margin allows; not the latched fault of that name in b0), 4 ik_unreachable,
+//   5 unknown_word, 6 preset_invalid, 7 deadman_timeout, 8 not_running,
+//   9 malformed_command, 10 queue_full, 11 estop_open, 12 fault_latched, 13 not_configured.
 //     b7 bad host frames (wrong DLC / RTR / unknown type), UNSIGNED8, wrapping
 #include <cstdint>
 
 #include "firmware/core/fault.hpp"
 #include "firmware/erm/erm_commands.hpp"
+#include "firmware/erm/erm_refusal.hpp"
 #include "firmware/canopen/od_index.hpp"
 #include "hal/can_port.hpp"
 
@@ -168,10 +179,10 @@ HostDecode DecodeHostCommand(const hal::CanFrame& f, uint8_t master_id, HostComm
 hal::CanFrame EncodeHostCommand(uint8_t master_id, const HostCommand& c);
 
 // The controller command a host command stands for (voice, joystick, target, presets, stop).
-// Returns kNone and fills *out, or the refusal reason: kErmUnknownWord (voice code 0 or > 6),
-// kHostCommandInvalid (dead-man byte not 0/1; a master-level type such as fault reset, which
+// Returns kNone and fills *out, or the refusal reason: kUnknownWord (voice code 0 or > 6),
+// kMalformedCommand (dead-man byte not 0/1; a master-level type such as fault reset, which
 // has no controller command).  Values the controller must judge (NaN, ranges) pass through.
-fw::Fault ToErmCommand(const HostCommand& c, erm::ErmCommand* out);
+erm::Refusal ToErmCommand(const HostCommand& c, erm::ErmCommand* out);
 
 // Unit conversions (saturating; NaN -> the not-a-number code).
 int16_t DegToCdeg(float deg);
@@ -199,9 +210,9 @@ struct TelemetryStatus {
   uint8_t first_fault = 0;       // fw::Fault
   uint8_t active_faults = 0;
   uint16_t rejections = 0;
-  uint8_t last_rejection = 0;    // fw::Fault
+  uint8_t last_rejection = 0;    // erm::Refusal
   uint8_t last_seq = 0;
-  uint8_t last_result = 0;       // fw::Fault, 0 = accepted
+  uint8_t last_result = 0;       // erm::Refusal, 0 = accepted
   uint8_t bad_frames = 0;
 };
 

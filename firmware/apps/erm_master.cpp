@@ -174,7 +174,7 @@ bool ErmMasterNode::Boot(uint64_t now_us, fw::ResetReason reason) {
   }
   pending_.Clear();
   last_seq_ = 0;
-  last_result_ = last_rejection_ = fw::Fault::kNone;
+  last_result_ = last_rejection_ = erm::Refusal::kNone;
   rejections_wire_ = 0;
   period_count_ = 0;
   outputs_ = erm::ErmOutputs{};
@@ -405,7 +405,7 @@ void ErmMasterNode::OnHostFrame(const hal::CanFrame& f) {
     ++counters_.host_bad_frames;
     ++counters_.host_rejected;
     ++rejections_wire_;
-    last_rejection_ = fw::Fault::kHostCommandInvalid;
+    last_rejection_ = erm::Refusal::kMalformedCommand;
     return;
   }
   // 0x2200 mirrors the last well-formed command as received.
@@ -420,17 +420,23 @@ void ErmMasterNode::SubmitHostCommand(const HostCommand& c) { QueueHost(c); }
 void ErmMasterNode::QueueHost(const HostCommand& c) {
   if (!pending_.Push(c)) {
     ++counters_.host_overflow;
-    RejectHost(c.seq, fw::Fault::kCanRxOverrun);
+    RejectHost(c.seq, erm::Refusal::kQueueFull);
   }
 }
 
 void ErmMasterNode::AcceptHost(uint8_t seq) {
   ++counters_.host_accepted;
   last_seq_ = seq;
-  last_result_ = fw::Fault::kNone;
+  last_result_ = erm::Refusal::kNone;
 }
 
-void ErmMasterNode::RejectHost(uint8_t seq, fw::Fault reason) {
+erm::Refusal ErmMasterNode::NotRunningReason() const {
+  // A latched fault is what keeps the drives from running (a host fault reset first); the
+  // fault itself is in the telemetry's first fault, not in the refusal.
+  return faults_.Any() ? erm::Refusal::kFaultLatched : erm::Refusal::kNotRunning;
+}
+
+void ErmMasterNode::RejectHost(uint8_t seq, erm::Refusal reason) {
   ++counters_.host_rejected;
   ++rejections_wire_;
   last_rejection_ = reason;
@@ -564,7 +570,7 @@ void ErmMasterNode::HandleMasterCommands(uint64_t now_us) {
       case HostCommandType::kFaultReset:
         if (EstopOpen()) {
           ++counters_.fault_resets_refused;
-          RejectHost(c.seq, fw::Fault::kEmergencyStop);
+          RejectHost(c.seq, erm::Refusal::kEstopOpen);
           break;
         }
         AcceptHost(c.seq);
@@ -579,14 +585,14 @@ void ErmMasterNode::HandleMasterCommands(uint64_t now_us) {
         if (state_ == MasterState::kDisabled) {
           EnterState(MasterState::kEnable, now_us);
         } else if (state_ != MasterState::kRun && state_ != MasterState::kEnable) {
-          RejectHost(c.seq, fw::Fault::kErmNotRunning);
+          RejectHost(c.seq, NotRunningReason());
           break;
         }
         AcceptHost(c.seq);
         break;
       case HostCommandType::kDisable:
         if (state_ != MasterState::kRun && state_ != MasterState::kEnable && state_ != MasterState::kDisabled) {
-          RejectHost(c.seq, fw::Fault::kErmNotRunning);
+          RejectHost(c.seq, NotRunningReason());
           break;
         }
         EnterState(MasterState::kDisabled, now_us);
@@ -600,11 +606,11 @@ void ErmMasterNode::HandleMasterCommands(uint64_t now_us) {
       case HostCommandType::kPresetRecall:
       case HostCommandType::kStop: {
         if (state_ != MasterState::kRun) {
-          RejectHost(c.seq, fw::Fault::kErmNotRunning);
+          RejectHost(c.seq, NotRunningReason());
           break;
         }
-        const fw::Fault why = ToErmCommand(c, &commands_[n]);
-        if (why != fw::Fault::kNone) {
+        const erm::Refusal why = ToErmCommand(c, &commands_[n]);
+        if (why != erm::Refusal::kNone) {
           RejectHost(c.seq, why);
           break;
         }
@@ -678,9 +684,9 @@ void ErmMasterNode::Period(uint64_t now_us) {
   CheckDriveStates();
   if (state_ == MasterState::kRun && !faults_.Any()) RunController();
   // A command handed over in a period whose controller did not run (a fault latched in this
-  // period) is refused, with the fault, rather than lost.
+  // period) is refused, as fault_latched, rather than lost.
   for (uint8_t k = 0; k < command_count_; ++k) {
-    RejectHost(command_seq_[k], faults_.Any() ? faults_.First() : fw::Fault::kErmNotRunning);
+    RejectHost(command_seq_[k], NotRunningReason());
   }
   command_count_ = 0;
   EnterFaultIfLatched(now_us);

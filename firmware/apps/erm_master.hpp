@@ -82,7 +82,8 @@
 //                                         estimate's rho) beyond max_insertion_mm +
 //                                         insertion_margin_mm, once the estimate is confident
 //                                         (targets beyond the limit on the deepest plausible
-//                                         depth are already refused by the controller)
+//                                         depth are already refused by the controller, with
+//                                         another reason: erm::Refusal::kInsertionLimit)
 //   kTrackingErrorAlpha/Beta/Rho,         latched by the controller itself (|desired -
 //   kRhoEstimateOutOfRange,               measured| at each PI sample; RLS estimate outside
 //   kRhoCovarianceBlowUp, kIkUnreachable, its range or numerically broken): not duplicated
@@ -92,7 +93,8 @@
 //                                         while running (the drive's data is too old to close
 //                                         the loop on)
 // Bad input, counted and never acted on (MasterCounters): host frames with DLC != 8 / RTR /
-// unknown type; host commands the master or the controller refuses (reason in telemetry);
+// unknown type; host commands the master or the controller refuses (an erm::Refusal,
+// erm_refusal.hpp, in telemetry: never a fw::Fault, which is what latches);
 // drive or wrist PDOs of the wrong length; frames with unknown COB-IDs.
 #include <cstdint>
 #include <cstring>
@@ -133,7 +135,7 @@ const char* MasterStateName(MasterState s);
 enum DriveIndex : uint8_t { kDriveD1 = 0, kDriveTheta2 = 1, kDriveTheta3 = 2, kDriveCount = 3 };
 
 constexpr int kMaxExtraSdo = 8;
-// Host commands wait in a queue of this depth; a command beyond it is refused (kCanRxOverrun).
+// Host commands wait in a queue of this depth; a command beyond it is refused (Refusal::kQueueFull).
 constexpr int kHostQueueDepth = 8;
 // Motion commands (words, targets, presets, joystick, stop) handed to the controller per SYNC
 // period.  One: a command makes its period the costliest (re-plan, target and reachability
@@ -308,8 +310,8 @@ class ErmMasterNode : private canopen::OdHooks, private canopen::BringupHooks {
   TelemetryPose PoseTelemetry() const;
   TelemetryStatus StatusTelemetry() const;
   uint8_t last_host_seq() const { return last_seq_; }
-  fw::Fault last_host_result() const { return last_result_; }
-  fw::Fault last_rejection() const { return last_rejection_; }
+  erm::Refusal last_host_result() const { return last_result_; }
+  erm::Refusal last_rejection() const { return last_rejection_; }
 
  private:
   static constexpr int kNodes = kDriveCount + 1;  // drives, then the wrist
@@ -328,7 +330,9 @@ class ErmMasterNode : private canopen::OdHooks, private canopen::BringupHooks {
   void OnHeartbeat(const hal::CanFrame& f, uint64_t now_us);
   void OnHostFrame(const hal::CanFrame& f);
   void QueueHost(const HostCommand& c);
-  void RejectHost(uint8_t seq, fw::Fault reason);
+  void RejectHost(uint8_t seq, erm::Refusal reason);
+  // Why a command that needs the drives running is refused now: kFaultLatched or kNotRunning.
+  erm::Refusal NotRunningReason() const;
   // Whatever latched (an SDO abort just received, a drive fault found in this period): hold
   // the drives where they are and enter kFault.
   void EnterFaultIfLatched(uint64_t now_us);
@@ -371,8 +375,8 @@ class ErmMasterNode : private canopen::OdHooks, private canopen::BringupHooks {
   uint8_t command_seq_[kMotionCommandsPerPeriod] = {};
   uint8_t command_count_ = 0;
   uint8_t last_seq_ = 0;
-  fw::Fault last_result_ = fw::Fault::kNone;
-  fw::Fault last_rejection_ = fw::Fault::kNone;
+  erm::Refusal last_result_ = erm::Refusal::kNone;
+  erm::Refusal last_rejection_ = erm::Refusal::kNone;
   uint16_t rejections_wire_ = 0;
 
   erm::ArmJoints<float> measured_;

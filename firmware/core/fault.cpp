@@ -35,13 +35,8 @@ const char* FaultName(Fault f) {
     case Fault::kInsertionLimit: return "insertion_limit";
     case Fault::kRhoEstimateOutOfRange: return "rho_estimate_out_of_range";
     case Fault::kRhoCovarianceBlowUp: return "rho_covariance_blow_up";
-    case Fault::kJoystickDeadman: return "joystick_deadman";
     case Fault::kIkUnreachable: return "ik_unreachable";
     case Fault::kActuatorSaturation: return "actuator_saturation";
-    case Fault::kErmUnknownWord: return "erm_unknown_word";
-    case Fault::kErmPresetInvalid: return "erm_preset_invalid";
-    case Fault::kHostCommandInvalid: return "host_command_invalid";
-    case Fault::kErmNotRunning: return "erm_not_running";
     case Fault::kPa10WrenchInvalid: return "pa10_wrench_invalid";
     case Fault::kPa10WrenchSaturated: return "pa10_wrench_saturated";
     case Fault::kPa10PoseUnreachable: return "pa10_pose_unreachable";

@@ -4,8 +4,9 @@
 namespace fw {
 
 // Every fault the firmware can raise, with a fixed number that appears in EMCY frames,
-// telemetry and logs.  Numbers never change meaning; new faults take a free number in their
-// group.  Groups: 1-15 core, 16-39 joint/drive, 40-55 CAN/CANopen, 56-79 ERM master,
+// telemetry and logs.  Numbers never change meaning (a retired one is never reused); new
+// faults take a free number in their group.  A fault is latched; a command that is merely
+// refused has a reason of its own kind (erm::Refusal), not a Fault.  Groups: 1-15 core, 16-39 joint/drive, 40-55 CAN/CANopen, 56-79 ERM master,
 // 80-95 PA10, 96-111 GIRU, 112-127 reserved.
 enum class Fault : uint8_t {
   kNone = 0,
@@ -43,13 +44,12 @@ enum class Fault : uint8_t {
   kInsertionLimit = 59,
   kRhoEstimateOutOfRange = 60,
   kRhoCovarianceBlowUp = 61,
-  kJoystickDeadman = 62,
+  // 62 retired (was kJoystickDeadman): never reused.
   kIkUnreachable = 63,
   kActuatorSaturation = 64,
-  kErmUnknownWord = 65,        // a voice word the interpreter does not know
-  kErmPresetInvalid = 66,      // preset slot out of range, or recalled while empty
-  kHostCommandInvalid = 67,    // master: malformed host command (bad DLC, type or field)
-  kErmNotRunning = 68,         // master: motion command while the drives are not enabled
+  // 65..68 retired (were kErmUnknownWord, kErmPresetInvalid, kHostCommandInvalid,
+  // kErmNotRunning): never reused.  They were refusals of one command, not faults; a refused
+  // command's reason is an erm::Refusal (firmware/erm/erm_refusal.hpp), which latches nothing.
   // PA10
   kPa10WrenchInvalid = 80,
   kPa10WrenchSaturated = 81,

@@ -73,9 +73,10 @@ void ErmController::Latch(fw::Fault f) {
   if (state_.mode != ErmMode::kUninitialised) state_.mode = ErmMode::kFaulted;
 }
 
-void ErmController::Reject(fw::Fault reason) {
+void ErmController::Reject(Refusal reason) {
   ErmRejections& r = state_.rejections;
-  ++r.by_reason[static_cast<uint8_t>(reason) & fw::kMaxFaultNumber];
+  const auto n = static_cast<uint8_t>(reason);
+  if (n < kRefusalCount) ++r.by_reason[n];
   ++r.total;
   r.last = reason;
   state_.last_command_result = reason;
@@ -266,8 +267,8 @@ void ErmController::ReplanAbout(const Vec3<float>& w, const Vec3<float>& n) {
   s.rho_plan_mm = p.rho_mm;
 }
 
-fw::Fault ErmController::CheckTarget(float alpha, float beta, float rho) const {
-  if (!(Finite(alpha) && Finite(beta) && Finite(rho))) return fw::Fault::kSetpointNotFinite;
+Refusal ErmController::CheckTarget(float alpha, float beta, float rho) const {
+  if (!(Finite(alpha) && Finite(beta) && Finite(rho))) return Refusal::kNotFinite;
   const ErmRobot& r = config_.robot;
   const ErmControllerState& s = state_;
   // Depth on the truth: the tip may be as deep as the estimate's depth plus its margin.  A
@@ -279,11 +280,11 @@ fw::Fault ErmController::CheckTarget(float alpha, float beta, float rho) const {
   const bool deeper = rho < present - kSameDepthMm;
   const bool shallower = rho > present + kSameDepthMm;
   const float margin = FulcrumDepthMargin(config_.fulcrum, s.fulcrum);
-  if (deeper && r.optic_length_mm - (rho - margin) > r.max_insertion_mm) return fw::Fault::kInsertionLimit;
+  if (deeper && r.optic_length_mm - (rho - margin) > r.max_insertion_mm) return Refusal::kInsertionLimit;
   const ErmTaskLimits& l = config_.limits;
   if (alpha < l.alpha_min_rad || alpha > l.alpha_max_rad || beta < l.beta_min_rad ||
       beta > l.beta_max_rad || (rho < l.rho_min_mm && deeper) || (rho > l.rho_max_mm && shallower)) {
-    return fw::Fault::kSetpointOutOfRange;
+    return Refusal::kOutOfRange;
   }
   // Reachability of the end point and the midpoint on the planning sphere; the planning
   // coordinates differ from the measured ones by the present offset (rho' != rho).
@@ -301,15 +302,15 @@ fw::Fault ErmController::CheckTarget(float alpha, float beta, float rho) const {
     sp.rho_mm = v[kRho];
     ArmJoints<float> q;
     if (ArmIk(r, WristOnSphere(s.fulcrum_plan, sp), s.elbow_sign, &q) != IkStatus::kOk) {
-      return fw::Fault::kIkUnreachable;
+      return Refusal::kIkUnreachable;
     }
   }
-  return fw::Fault::kNone;
+  return Refusal::kNone;
 }
 
 bool ErmController::TryMove(float alpha, float beta, float rho, float dt) {
-  const fw::Fault why = CheckTarget(alpha, beta, rho);
-  if (why != fw::Fault::kNone) {
+  const Refusal why = CheckTarget(alpha, beta, rho);
+  if (why != Refusal::kNone) {
     Reject(why);
     return false;
   }
@@ -338,7 +339,7 @@ bool ErmController::TryMove(float alpha, float beta, float rho, float dt) {
   s.profile_time_s = 0.0F;
   s.profile_duration_s = config_.profile_duration_tau * tau;
   s.mode = ErmMode::kProfile;
-  s.last_command_result = fw::Fault::kNone;
+  s.last_command_result = Refusal::kNone;
   return true;
 }
 
@@ -363,12 +364,12 @@ void ErmController::HandleCommand(const ErmCommand& c, const ErmInputs& in, floa
       return;
     case CommandType::kStop:
       StopMotion();
-      s.last_command_result = fw::Fault::kNone;
+      s.last_command_result = Refusal::kNone;
       return;
     case CommandType::kVoice: {
       const VoiceWord w = ParseVoiceWord(c.word);
       if (w == VoiceWord::kUnknown) {
-        Reject(fw::Fault::kErmUnknownWord);
+        Reject(Refusal::kUnknownWord);
         return;
       }
       Replan(in);
@@ -394,7 +395,7 @@ void ErmController::HandleCommand(const ErmCommand& c, const ErmInputs& in, floa
     }
     case CommandType::kAbsolute:
       if (!(Finite(c.alpha_rad) && Finite(c.beta_rad) && Finite(c.rho_mm))) {
-        Reject(fw::Fault::kSetpointNotFinite);
+        Reject(Refusal::kNotFinite);
         return;
       }
       Replan(in);
@@ -402,7 +403,7 @@ void ErmController::HandleCommand(const ErmCommand& c, const ErmInputs& in, floa
       return;
     case CommandType::kPresetSave: {
       if (c.slot >= kPresetSlots) {
-        Reject(fw::Fault::kErmPresetInvalid);
+        Reject(Refusal::kPresetInvalid);
         return;
       }
       ErmPreset& p = s.presets[c.slot];
@@ -410,12 +411,12 @@ void ErmController::HandleCommand(const ErmCommand& c, const ErmInputs& in, floa
       p.alpha_rad = s.alpha_measured;
       p.beta_rad = s.beta_measured;
       p.rho_mm = RhoMeasured(WristCentre(config_.robot, in.joints));
-      s.last_command_result = fw::Fault::kNone;
+      s.last_command_result = Refusal::kNone;
       return;
     }
     case CommandType::kPresetRecall: {
       if (c.slot >= kPresetSlots || !s.presets[c.slot].valid) {
-        Reject(fw::Fault::kErmPresetInvalid);
+        Reject(Refusal::kPresetInvalid);
         return;
       }
       Replan(in);
@@ -425,14 +426,14 @@ void ErmController::HandleCommand(const ErmCommand& c, const ErmInputs& in, floa
     }
     case CommandType::kJoystick: {
       if (!(Finite(c.joy_alpha) && Finite(c.joy_beta) && Finite(c.joy_rho))) {
-        Reject(fw::Fault::kSetpointNotFinite);
+        Reject(Refusal::kNotFinite);
         return;
       }
       if (std::fabs(c.joy_alpha) > 1.0F || std::fabs(c.joy_beta) > 1.0F || std::fabs(c.joy_rho) > 1.0F) {
-        Reject(fw::Fault::kSetpointOutOfRange);
+        Reject(Refusal::kOutOfRange);
         return;
       }
-      s.last_command_result = fw::Fault::kNone;
+      s.last_command_result = Refusal::kNone;
       if (!c.deadman) {  // switch released: an ordinary stop
         if (s.mode == ErmMode::kJoystick) StopMotion();
         return;
@@ -495,7 +496,7 @@ void ErmController::AdvanceDesired(float dt) {
     s.joystick_idle_s += dt;
     if (s.joystick_idle_s > config_.joystick_timeout_s) {
       // The stream stopped: dead-man.  Stop where the reference is, count the reason.
-      Reject(fw::Fault::kJoystickDeadman);
+      Reject(Refusal::kDeadmanTimeout);
       if (s.lockin.active) EndAcquisition(false);
       StopMotion();
       return;
@@ -514,7 +515,7 @@ void ErmController::AdvanceDesired(float dt) {
       const float held = Clamp(next, lo[i], hi[i]);
       if (held != next && !a.clamped) {
         const bool insertion = i == kRho && next < lo[i] && rho_lo > l.rho_min_mm;
-        Reject(insertion ? fw::Fault::kInsertionLimit : fw::Fault::kSetpointOutOfRange);
+        Reject(insertion ? Refusal::kInsertionLimit : Refusal::kOutOfRange);
       }
       a.clamped = held != next;
       a.desired = a.target = a.profile_start = held;
@@ -723,10 +724,9 @@ ErmOutputs ErmController::Step(const ErmInputs& in, float dt) {
   if (!config_ok_ || faulted || s.mode == ErmMode::kFaulted) {
     for (uint8_t i = 0; i < in.command_count && in.commands != nullptr; ++i) {
       if (in.commands[i].type == CommandType::kNone) continue;
-      ++s.rejections.while_faulted;
-      ++s.rejections.total;
-      // The reason is what is latched (what must be reset before anything moves).
-      s.last_command_result = faults_ != nullptr && faults_->Any() ? faults_->First() : fw::Fault::kConfigInvalid;
+      // What is latched is in the fault latch (the master's telemetry: first fault); a
+      // configuration that failed Init stays refused after its latch is reset.
+      Reject(config_ok_ || faulted ? Refusal::kFaultLatched : Refusal::kNotConfigured);
     }
     if (s.mode != ErmMode::kUninitialised) s.mode = ErmMode::kFaulted;
     return HoldOutputs();

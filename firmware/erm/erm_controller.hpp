@@ -40,8 +40,8 @@
 // Faults (fw::FaultLatch, latched until ResetFaults()): non-finite measurement, bad dt,
 // tracking error beyond limits, IK of the planned point unreachable, fulcrum estimate
 // numerically broken, or confidently outside its plausible range.  While latched: no motion (hold, zero velocity), commands
-// refused.  Bad commands are never faults: each is refused with a reason (a fw::Fault value)
-// and counted per reason; nothing moves.
+// refused (Refusal::kFaultLatched).  Bad commands are never faults: each is refused with a
+// reason (an erm::Refusal, erm_refusal.hpp) and counted per reason; nothing moves.
 //
 // Units: mm, rad, s; joint setpoints d1 in mm, theta2/theta3 in rad; velocities per second.
 #include <cstdint>
@@ -53,6 +53,7 @@
 #include "firmware/erm/erm_pi.hpp"
 #include "firmware/erm/erm_fulcrum.hpp"
 #include "firmware/erm/erm_robot.hpp"
+#include "firmware/erm/erm_refusal.hpp"
 
 namespace erm {
 
@@ -160,13 +161,16 @@ struct ErmPreset {
   float alpha_rad = 0.0F, beta_rad = 0.0F, rho_mm = 0.0F;
 };
 
-// Refused commands, per reason (indexed by fw::Fault number).
+// Refused commands, per reason (indexed by Refusal number; those refused because a fault is
+// latched are Of(Refusal::kFaultLatched)).
 struct ErmRejections {
-  uint32_t by_reason[fw::kMaxFaultNumber + 1] = {};
+  uint32_t by_reason[kRefusalCount] = {};
   uint32_t total = 0;
-  uint32_t while_faulted = 0;  // refused because a fault is latched (also in total)
-  fw::Fault last = fw::Fault::kNone;
-  uint32_t Of(fw::Fault f) const { return by_reason[static_cast<uint8_t>(f) & fw::kMaxFaultNumber]; }
+  Refusal last = Refusal::kNone;
+  uint32_t Of(Refusal r) const {
+    const auto n = static_cast<uint8_t>(r);
+    return n < kRefusalCount ? by_reason[n] : 0;
+  }
 };
 
 struct ErmControllerState {
@@ -206,7 +210,7 @@ struct ErmControllerState {
   ArmJoints<float> setpoint_rate;
   ErmPreset presets[kPresetSlots];
   ErmRejections rejections;
-  fw::Fault last_command_result = fw::Fault::kNone;  // kNone = accepted
+  Refusal last_command_result = Refusal::kNone;  // kNone = accepted
   uint32_t steps = 0;
   uint32_t pi_samples = 0;
   uint32_t replans = 0;
@@ -247,14 +251,14 @@ class ErmController {
 
  private:
   void Latch(fw::Fault f);
-  void Reject(fw::Fault reason);
+  void Reject(Refusal reason);
   void InitialiseFrom(const ErmInputs& in);
   void SetTau(float tau, float dt, bool new_move);
   void Replan(const ErmInputs& in);
   void ReplanAbout(const Vec3<float>& w, const Vec3<float>& n);
   void HandleCommand(const ErmCommand& c, const ErmInputs& in, float dt);
   bool TryMove(float alpha, float beta, float rho, float dt);
-  fw::Fault CheckTarget(float alpha, float beta, float rho) const;
+  Refusal CheckTarget(float alpha, float beta, float rho) const;
   void StopMotion();
   // The wrist speed the joystick's rates are capped by: v_max, less the wiggle's share while an
   // acquisition runs, so the two together stay within v_max.

@@ -11,6 +11,7 @@
 #include "firmware/canopen/pdo.hpp"
 #include "firmware/canopen/sync.hpp"
 #include "firmware/core/fault.hpp"
+#include "firmware/erm/erm_refusal.hpp"
 
 namespace sim {
 
@@ -39,9 +40,9 @@ json PoseJson(const erm_master::TelemetryPose& p) {
 json StatusJson(const erm_master::TelemetryStatus& s) {
   return {{"first_fault", s.first_fault},       {"first_fault_name", FaultName(s.first_fault)},
           {"active_faults", s.active_faults},   {"rejections", s.rejections},
-          {"last_rejection", s.last_rejection}, {"last_rejection_name", FaultName(s.last_rejection)},
+          {"last_rejection", s.last_rejection}, {"last_rejection_name", erm::RefusalName(s.last_rejection)},
           {"last_seq", s.last_seq},             {"last_result", s.last_result},
-          {"last_result_name", FaultName(s.last_result)}, {"bad_frames", s.bad_frames}};
+          {"last_result_name", erm::ResultName(s.last_result)}, {"bad_frames", s.bad_frames}};
 }
 
 json DecodeErmFrame(const hal::CanFrame& f) {

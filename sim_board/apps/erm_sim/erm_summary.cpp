@@ -123,7 +123,7 @@ json BuildSummary(const SummaryInput& in) {
   j["host"] = {{"commands_sent", in.commands_sent},
                {"accepted", mcn.host_accepted},
                {"rejected", mcn.host_rejected},
-               {"last_rejection", fw::FaultName(master.last_rejection())},
+               {"last_rejection", erm::RefusalName(master.last_rejection())},
                {"telemetry_frames", in.telemetry->pose_frames + in.telemetry->status_frames}};
   j["master_state"] = erm_master::MasterStateName(master.state());
   j["run_start_s"] = in.run_start_s;

@@ -49,6 +49,7 @@
 #include "firmware/canopen/pdo.hpp"
 #include "firmware/canopen/sdo_server.hpp"
 #include "firmware/canopen/sync.hpp"
+#include "firmware/erm/erm_refusal.hpp"
 #include "sim_board/apps/cli/cli.hpp"
 #include "sim_board/apps/ermctl/joystick_input.hpp"
 #include "sim_board/can/can_bits.hpp"
@@ -158,8 +159,6 @@ bool RunLength(const std::vector<std::string>& a, bool count_allowed, bool count
 using sim::Hex;
 using sim::PoseJson;
 using sim::StatusJson;
-
-std::string FaultText(uint8_t f) { return fw::FaultName(static_cast<fw::Fault>(f)); }
 
 int CmdMonitor(Ctx& c) {
   double duration = 0.0;
@@ -386,7 +385,7 @@ int SendHost(Ctx& c, const erm_master::HostCommand& cmd) {
     if (erm_master::DecodeTelemetryStatus(f, kMasterNode, &s) != erm_master::TelemetryDecode::kOk) continue;
     if (s.last_seq != cmd.seq) continue;
     j["result"] = s.last_result;
-    j["result_name"] = s.last_result == 0 ? std::string("accepted") : FaultText(s.last_result);
+    j["result_name"] = erm::ResultName(s.last_result);
     j["status"] = StatusJson(s);
     Print(j);
     return s.last_result == 0 ? 0 : 1;

@@ -53,3 +53,23 @@ TEST(ErmFrameJson, MasterTelemetryPose) {
   DOUBLES_EQUAL(-45.0, j["beta_deg"].get<double>(), 1e-5);
   DOUBLES_EQUAL(200.0, j["rho_estimate_mm"].get<double>(), 1e-4);
 }
+
+TEST(ErmFrameJson, MasterTelemetryStatusNamesFaultsAndRefusalsApart) {
+  // b0 first fault 4 (emergency_stop), b1 one active, b2..3 refused 0x0102, b4 last refusal
+  // 12 (fault_latched), b5 sequence 7, b6 result 12, b7 bad frames 3.
+  nlohmann::json j = sim::DecodeErmFrame(Frame(0x281, {4, 1, 0x02, 0x01, 12, 7, 12, 3}));
+  STRCMP_EQUAL("master_status", j["type"].get<std::string>().c_str());
+  STRCMP_EQUAL("emergency_stop", j["first_fault_name"].get<std::string>().c_str());
+  LONGS_EQUAL(0x0102, j["rejections"].get<int>());
+  STRCMP_EQUAL("fault_latched", j["last_rejection_name"].get<std::string>().c_str());
+  STRCMP_EQUAL("fault_latched", j["last_result_name"].get<std::string>().c_str());
+  // No fault; the last refusal 6 (preset_invalid), and the last command (9) accepted.
+  j = sim::DecodeErmFrame(Frame(0x281, {0, 0, 1, 0, 6, 9, 0, 0}));
+  STRCMP_EQUAL("none", j["first_fault_name"].get<std::string>().c_str());
+  STRCMP_EQUAL("preset_invalid", j["last_rejection_name"].get<std::string>().c_str());
+  STRCMP_EQUAL("accepted", j["last_result_name"].get<std::string>().c_str());
+  // A number no refusal has is named, not guessed.
+  j = sim::DecodeErmFrame(Frame(0x281, {0, 0, 1, 0, 200, 9, 200, 0}));
+  STRCMP_EQUAL("unknown", j["last_rejection_name"].get<std::string>().c_str());
+  STRCMP_EQUAL("unknown", j["last_result_name"].get<std::string>().c_str());
+}

@@ -81,7 +81,7 @@ struct Rig {
   float Alpha() const { return ctl->state().alpha_measured; }
   float Beta() const { return ctl->state().beta_measured; }
   const erm::AxisState& Axis(int i) const { return ctl->state().axis[i]; }
-  uint32_t Rejected(fw::Fault f) const { return ctl->state().rejections.Of(f); }
+  uint32_t Rejected(erm::Refusal f) const { return ctl->state().rejections.Of(f); }
 };
 
 // Asserts that `steps` more periods move no joint setpoint.
@@ -190,7 +190,7 @@ TEST(ErmController, EachVoiceWordMovesItsVariableOnly) {
       // teaches the depth first.
       if (c.axis == erm::kRho && c.sign < 0) {
         r.Send(ErmCommand::Voice(word));
-        CHECK(r.ctl->state().last_command_result == fw::Fault::kInsertionLimit);
+        CHECK(r.ctl->state().last_command_result == erm::Refusal::kInsertionLimit);
       }
       r.Send(ErmCommand::Absolute(r.Alpha(), r.Beta() + 2.0F * kDegF, r.Axis(erm::kRho).target));
       r.Run(4000);
@@ -200,7 +200,7 @@ TEST(ErmController, EachVoiceWordMovesItsVariableOnly) {
       const float lever = 400.0F - v0[2];  // tip past the fulcrum, estimated
       const float expect[3] = {10.0F / (lever * std::fabs(std::sin(v0[1]))), 10.0F / lever, 10.0F};
       r.Send(ErmCommand::Voice(word));
-      CHECK(r.ctl->state().last_command_result == fw::Fault::kNone);
+      CHECK(r.ctl->state().last_command_result == erm::Refusal::kNone);
       r.Run(4000);
       const float v1[3] = {r.Alpha(), r.Beta(), r.Axis(erm::kRho).measured};
       for (int i = 0; i < 3; ++i) {
@@ -234,23 +234,23 @@ TEST(ErmController, BadCommandsAreRefusedCountedAndDoNotMove) {
   const float a = rig.Alpha(), b = rig.Beta();
   struct Bad {
     ErmCommand cmd;
-    fw::Fault reason;
+    erm::Refusal reason;
   };
   const Bad bad[] = {
-      {ErmCommand::Voice("zoom"), fw::Fault::kErmUnknownWord},
-      {ErmCommand::Voice(""), fw::Fault::kErmUnknownWord},
-      {ErmCommand::Absolute(NAN, b, 200.0F), fw::Fault::kSetpointNotFinite},
-      {ErmCommand::Absolute(a, INFINITY, 200.0F), fw::Fault::kSetpointNotFinite},
-      {ErmCommand::Absolute(a, -80.0F * kDegF, 200.0F), fw::Fault::kSetpointOutOfRange},
-      {ErmCommand::Absolute(a, b, 290.0F), fw::Fault::kSetpointOutOfRange},
-      {ErmCommand::Absolute(2.5F, b, 200.0F), fw::Fault::kSetpointOutOfRange},
-      {ErmCommand::Absolute(a, b, 132.0F), fw::Fault::kInsertionLimit},  // tip 268 mm deep > 265
-      {ErmCommand::Absolute(-120.0F * kDegF, -75.0F * kDegF, 280.0F), fw::Fault::kIkUnreachable},
-      {ErmCommand::PresetRecall(3), fw::Fault::kErmPresetInvalid},  // empty
-      {ErmCommand::PresetRecall(200), fw::Fault::kErmPresetInvalid},
-      {ErmCommand::PresetSave(erm::kPresetSlots), fw::Fault::kErmPresetInvalid},
-      {ErmCommand::Joystick(NAN, 0, 0, true), fw::Fault::kSetpointNotFinite},
-      {ErmCommand::Joystick(0, 1.5F, 0, true), fw::Fault::kSetpointOutOfRange},
+      {ErmCommand::Voice("zoom"), erm::Refusal::kUnknownWord},
+      {ErmCommand::Voice(""), erm::Refusal::kUnknownWord},
+      {ErmCommand::Absolute(NAN, b, 200.0F), erm::Refusal::kNotFinite},
+      {ErmCommand::Absolute(a, INFINITY, 200.0F), erm::Refusal::kNotFinite},
+      {ErmCommand::Absolute(a, -80.0F * kDegF, 200.0F), erm::Refusal::kOutOfRange},
+      {ErmCommand::Absolute(a, b, 290.0F), erm::Refusal::kOutOfRange},
+      {ErmCommand::Absolute(2.5F, b, 200.0F), erm::Refusal::kOutOfRange},
+      {ErmCommand::Absolute(a, b, 132.0F), erm::Refusal::kInsertionLimit},  // tip 268 mm deep > 265
+      {ErmCommand::Absolute(-120.0F * kDegF, -75.0F * kDegF, 280.0F), erm::Refusal::kIkUnreachable},
+      {ErmCommand::PresetRecall(3), erm::Refusal::kPresetInvalid},  // empty
+      {ErmCommand::PresetRecall(200), erm::Refusal::kPresetInvalid},
+      {ErmCommand::PresetSave(erm::kPresetSlots), erm::Refusal::kPresetInvalid},
+      {ErmCommand::Joystick(NAN, 0, 0, true), erm::Refusal::kNotFinite},
+      {ErmCommand::Joystick(0, 1.5F, 0, true), erm::Refusal::kOutOfRange},
   };
   uint32_t total = 0;
   for (const Bad& x : bad) {
@@ -267,7 +267,7 @@ TEST(ErmController, BadCommandsAreRefusedCountedAndDoNotMove) {
     rig.Send(ErmCommand::Voice("dentro"));
     rig.Run(3500);
   }
-  CHECK(rig.Rejected(fw::Fault::kInsertionLimit) >= 2);
+  CHECK(rig.Rejected(erm::Refusal::kInsertionLimit) >= 2);
   CHECK(400.0F - rig.Axis(erm::kRho).measured <= 265.0F + 0.1F);
   CheckNoMotion(rig, 200);
 }
@@ -283,9 +283,9 @@ TEST(ErmController, JoystickMovesContinuouslyAndDeadmanStops) {
   CHECK(moved > 0.035F && moved < 0.05F);
   // The stream stops: dead-man after 150 ms, stop, counted.
   rig.Run(120);  // 139 ms since the last event
-  LONGS_EQUAL(0, rig.Rejected(fw::Fault::kJoystickDeadman));
+  LONGS_EQUAL(0, rig.Rejected(erm::Refusal::kDeadmanTimeout));
   rig.Run(40);
-  LONGS_EQUAL(1, rig.Rejected(fw::Fault::kJoystickDeadman));
+  LONGS_EQUAL(1, rig.Rejected(erm::Refusal::kDeadmanTimeout));
   CHECK(rig.ctl->state().mode == erm::ErmMode::kHold);
   rig.Run(1000);  // the loop settles on the frozen reference
   CheckNoMotion(rig, 500);
@@ -295,7 +295,7 @@ TEST(ErmController, JoystickMovesContinuouslyAndDeadmanStops) {
   const ErmCommand release = ErmCommand::Joystick(0.0F, 1.0F, 0.0F, false);
   rig.Send(release);
   CHECK(rig.ctl->state().mode == erm::ErmMode::kHold);
-  LONGS_EQUAL(1, rig.Rejected(fw::Fault::kJoystickDeadman));
+  LONGS_EQUAL(1, rig.Rejected(erm::Refusal::kDeadmanTimeout));
   CHECK(!rig.faults.Any());
 }
 
@@ -304,7 +304,7 @@ TEST(ErmController, JoystickHeldAtTheInsertionLimit) {
   const ErmCommand in = ErmCommand::Joystick(0.0F, 0.0F, 1.0F, true);
   for (int k = 0; k < 400; ++k) rig.Run(20, &in);  // 8 s at 10 mm/s would go 80 mm deeper
   CHECK(400.0F - rig.Axis(erm::kRho).desired <= 265.0F + 1e-3F);
-  LONGS_EQUAL(1, rig.Rejected(fw::Fault::kInsertionLimit));
+  LONGS_EQUAL(1, rig.Rejected(erm::Refusal::kInsertionLimit));
   CHECK(!rig.faults.Any());
 }
 
@@ -315,14 +315,14 @@ TEST(ErmController, PresetsSaveAndRecallAtLeastEight) {
   float beta_at[erm::kPresetSlots];
   for (uint8_t slot = 0; slot < erm::kPresetSlots; ++slot) {
     rig.Send(ErmCommand::PresetSave(slot));
-    CHECK(rig.ctl->state().last_command_result == fw::Fault::kNone);
+    CHECK(rig.ctl->state().last_command_result == erm::Refusal::kNone);
     beta_at[slot] = rig.Beta();
     rig.Send(ErmCommand::Voice(slot % 2 == 0 ? "down" : "left"));
     rig.Run(3500);
   }
   for (uint8_t slot : {uint8_t{0}, uint8_t{5}, uint8_t{9}}) {
     rig.Send(ErmCommand::PresetRecall(slot));
-    CHECK(rig.ctl->state().last_command_result == fw::Fault::kNone);
+    CHECK(rig.ctl->state().last_command_result == erm::Refusal::kNone);
     rig.RunUntilHold();
     DOUBLES_EQUAL(rig.ctl->state().presets[slot].alpha_rad, rig.Alpha(), 0.02F * kDegF);
     DOUBLES_EQUAL(beta_at[slot], rig.Beta(), 0.02F * kDegF);
@@ -353,7 +353,10 @@ TEST(ErmController, NonFiniteMeasurementLatchesAndHoldsUntilReset) {
   CHECK(rig.faults.Active(fw::Fault::kMeasurementNotFinite));
   CheckNoMotion(rig, 500);  // still holding on good data: the fault is latched
   rig.Send(ErmCommand::Voice("down"));
-  LONGS_EQUAL(1, rig.ctl->state().rejections.while_faulted);
+  // Refused for the latch (the latched fault itself is the latch's, not the refusal's).
+  LONGS_EQUAL(1, rig.Rejected(erm::Refusal::kFaultLatched));
+  CHECK(rig.ctl->state().last_command_result == erm::Refusal::kFaultLatched);
+  CHECK(rig.ctl->state().rejections.last == erm::Refusal::kFaultLatched);
   CheckNoMotion(rig, 100);
   rig.ctl->ResetFaults();
   CHECK(!rig.faults.Any());
@@ -379,6 +382,19 @@ TEST(ErmController, InvalidConfigIsRefusedAtInit) {
   CHECK(!bad.Init());
   CHECK(f.Active(fw::Fault::kConfigInvalid));
   CHECK(bad.Step(erm::ErmInputs{}, kDt).hold);
+  // A command: refused for the latch; once the latch is reset (the configuration still bad),
+  // refused as not configured.
+  const ErmCommand stop = ErmCommand::Stop();
+  erm::ErmInputs in;
+  in.commands = &stop;
+  in.command_count = 1;
+  CHECK(bad.Step(in, kDt).hold);
+  CHECK(bad.state().last_command_result == erm::Refusal::kFaultLatched);
+  f.Reset();
+  CHECK(bad.Step(in, kDt).hold);
+  CHECK(bad.state().last_command_result == erm::Refusal::kNotConfigured);
+  LONGS_EQUAL(1, bad.state().rejections.Of(erm::Refusal::kNotConfigured));
+  LONGS_EQUAL(2, bad.state().rejections.total);
   erm::ErmControllerConfig c2;
   c2.control_period_s = 0.1F;  // slower than tau_floor / 10
   erm::ErmController bad2(c2, &f);

@@ -40,6 +40,13 @@ TEST(ErmNoHeap, TenThousandPeriods) {
   alloc_counter::Disarm();
   LONGS_EQUAL(0, alloc_counter::Allocations());
   CHECK(!faults.Any());
-  CHECK(ctl.state().rejections.total >= 2);
+  // The bad ones, each for its own reason: "nonsense", the NaN target, the target 268 mm deep,
+  // and the joystick stream that stops (the stop behind it comes after the timeout).
+  const erm::ErmRejections& rej = ctl.state().rejections;
+  LONGS_EQUAL(1, rej.Of(erm::Refusal::kUnknownWord));
+  LONGS_EQUAL(1, rej.Of(erm::Refusal::kNotFinite));
+  LONGS_EQUAL(1, rej.Of(erm::Refusal::kInsertionLimit));
+  LONGS_EQUAL(1, rej.Of(erm::Refusal::kDeadmanTimeout));
+  LONGS_EQUAL(4, rej.total);
   CHECK(ctl.state().pi_samples > 100);
 }

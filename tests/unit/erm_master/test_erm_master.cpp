@@ -125,10 +125,11 @@ TEST(ErmMaster, SilentDriveLatchesHeartbeatLossAndHolds) {
   r.Seconds(0.5);
   DOUBLES_EQUAL(d1_0, r.Joint(J::kD1), 0.05);
   DOUBLES_EQUAL(t2_0, r.Joint(J::kTheta2), 2e-4);
-  // Motion commands are refused while faulted.
+  // Motion commands are refused while faulted: for the latch (the fault itself is the first
+  // fault in the telemetry, checked below).
   r.Host(HostCommand::Voice(3, erm::VoiceWord::kUp));
   r.Seconds(0.1);
-  LONGS_EQUAL(static_cast<int>(fw::Fault::kErmNotRunning), static_cast<int>(r.master.last_host_result()));
+  LONGS_EQUAL(static_cast<int>(erm::Refusal::kFaultLatched), static_cast<int>(r.master.last_host_result()));
   erm_master::TelemetryStatus st;
   CHECK_TRUE(r.LastStatus(&st));
   LONGS_EQUAL(static_cast<int>(fw::Fault::kCommandTimeout), st.first_fault);
@@ -165,6 +166,7 @@ TEST(ErmMaster, EmergencyStopCutsEveryBridgeAndResetsOnlyWhenReleased) {
   r.Seconds(0.1);
   CHECK_TRUE(r.master.state() == MasterState::kFault);
   LONGS_EQUAL(1, r.master.counters().fault_resets_refused);
+  LONGS_EQUAL(static_cast<int>(erm::Refusal::kEstopOpen), static_cast<int>(r.master.last_host_result()));
 
   r.estop.Drive(false);
   r.Host(HostCommand::Simple(3, HostCommandType::kFaultReset));
@@ -220,7 +222,7 @@ TEST(ErmMaster, BadHostFramesAreCountedAndIgnored) {
 
   struct Case {
     HostCommand c;
-    fw::Fault reason;
+    erm::Refusal reason;
   };
   HostCommand unknown_word = HostCommand::Voice(10, erm::VoiceWord::kUnknown);
   HostCommand word99 = HostCommand::Voice(11, erm::VoiceWord::kUp);
@@ -230,15 +232,15 @@ TEST(ErmMaster, BadHostFramesAreCountedAndIgnored) {
   HostCommand bad_deadman = HostCommand::Joystick(15, 10, 0, 0, true);
   bad_deadman.deadman = 7;
   const Case cases[] = {
-      {unknown_word, fw::Fault::kErmUnknownWord},
-      {word99, fw::Fault::kErmUnknownWord},
-      {nan_target, fw::Fault::kSetpointNotFinite},
-      {HostCommand::Target(13, 0.0F, 10.0F, 200.0F), fw::Fault::kSetpointOutOfRange},  // beta > -5 deg
-      {HostCommand::Target(14, 0.0F, -40.0F, 100.0F), fw::Fault::kInsertionLimit},     // 300 mm deep
-      {bad_deadman, fw::Fault::kHostCommandInvalid},
-      {HostCommand::Joystick(16, -128, 0, 0, true), fw::Fault::kSetpointOutOfRange},
-      {HostCommand::PresetRecall(17, 3), fw::Fault::kErmPresetInvalid},  // empty slot
-      {HostCommand::PresetSave(18, 200), fw::Fault::kErmPresetInvalid},
+      {unknown_word, erm::Refusal::kUnknownWord},
+      {word99, erm::Refusal::kUnknownWord},
+      {nan_target, erm::Refusal::kNotFinite},
+      {HostCommand::Target(13, 0.0F, 10.0F, 200.0F), erm::Refusal::kOutOfRange},  // beta > -5 deg
+      {HostCommand::Target(14, 0.0F, -40.0F, 100.0F), erm::Refusal::kInsertionLimit},     // 300 mm deep
+      {bad_deadman, erm::Refusal::kMalformedCommand},
+      {HostCommand::Joystick(16, -128, 0, 0, true), erm::Refusal::kOutOfRange},
+      {HostCommand::PresetRecall(17, 3), erm::Refusal::kPresetInvalid},  // empty slot
+      {HostCommand::PresetSave(18, 200), erm::Refusal::kPresetInvalid},
   };
   uint32_t rejected = r.master.counters().host_rejected;
   for (const Case& k : cases) {
@@ -259,7 +261,7 @@ TEST(ErmMaster, BadHostFramesAreCountedAndIgnored) {
   CHECK_TRUE(r.LastStatus(&st));
   LONGS_EQUAL(3 + 9, st.rejections);
   LONGS_EQUAL(3, st.bad_frames);
-  LONGS_EQUAL(static_cast<int>(fw::Fault::kErmPresetInvalid), st.last_rejection);
+  LONGS_EQUAL(static_cast<int>(erm::Refusal::kPresetInvalid), st.last_rejection);
 }
 
 // Presets: save here, move away, recall comes back.
@@ -317,7 +319,7 @@ TEST(ErmMaster, HostBurstIsTakenOneCommandAtATimeWithThePiLoopBetween) {
   LONGS_EQUAL(erm_master::kHostQueueDepth, r.master.counters().host_accepted - c0.host_accepted);
   LONGS_EQUAL(1, r.master.counters().host_overflow - c0.host_overflow);
   CHECK_TRUE(r.master.counters().host_deferred - c0.host_deferred >= erm_master::kHostQueueDepth - 1);
-  LONGS_EQUAL(static_cast<int>(fw::Fault::kCanRxOverrun), static_cast<int>(r.master.last_rejection()));
+  LONGS_EQUAL(static_cast<int>(erm::Refusal::kQueueFull), static_cast<int>(r.master.last_rejection()));
   r.Seconds(5.0);
   CHECK_FALSE(r.master.faults().Any());
   DOUBLES_EQUAL(b0, TrueBetaDeg(r), 0.3);
@@ -386,7 +388,7 @@ TEST(ErmMaster, DisableAndEnable) {
   CHECK_TRUE(r.plant.Joint(J::kTheta2).brake.Get());
   r.Host(HostCommand::Voice(2, erm::VoiceWord::kUp));
   r.Seconds(0.02);
-  LONGS_EQUAL(static_cast<int>(fw::Fault::kErmNotRunning), static_cast<int>(r.master.last_host_result()));
+  LONGS_EQUAL(static_cast<int>(erm::Refusal::kNotRunning), static_cast<int>(r.master.last_host_result()));
   r.Host(HostCommand::Simple(3, HostCommandType::kEnable));
   CHECK_TRUE(r.RunUntil(MasterState::kRun, 1.0));
   r.Seconds(0.5);
@@ -526,13 +528,13 @@ TEST(ErmMaster, JoystickMovesWhileDeadmanHeld) {
   r.Seconds(1.0);
   DOUBLES_EQUAL(a1, TrueAlphaDeg(r), 0.05);  // stopped
   // A stream that just stops (no release): the dead-man timeout stops it.
-  const uint32_t deadman = r.master.controller().state().rejections.Of(fw::Fault::kJoystickDeadman);
+  const uint32_t deadman = r.master.controller().state().rejections.Of(erm::Refusal::kDeadmanTimeout);
   for (int i = 0; i < 5; ++i) {
     r.Host(HostCommand::Joystick(static_cast<uint8_t>(30 + i), -127, 0, 0, true));
     r.Seconds(0.05);
   }
   r.Seconds(1.0);
-  LONGS_EQUAL(deadman + 1, r.master.controller().state().rejections.Of(fw::Fault::kJoystickDeadman));
+  LONGS_EQUAL(deadman + 1, r.master.controller().state().rejections.Of(erm::Refusal::kDeadmanTimeout));
   const double a2 = TrueAlphaDeg(r);
   r.Seconds(1.0);
   DOUBLES_EQUAL(a2, TrueAlphaDeg(r), 0.05);

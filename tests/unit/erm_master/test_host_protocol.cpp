@@ -1,9 +1,13 @@
 // Host protocol codecs: round trips, units, rejections.
 #include <cmath>
+#include <cstring>
+#include <set>
+#include <string>
 
 #include "CppUTest/TestHarness.h"
 #include "firmware/apps/erm_host_protocol.hpp"
 #include "firmware/erm/erm_controller.hpp"
+#include "firmware/erm/erm_refusal.hpp"
 #include "firmware/canopen/wrist_encoder_node.hpp"
 #include "firmware/core/units.hpp"
 
@@ -123,7 +127,7 @@ TEST(HostProtocol, JoystickFrameByHand) {
   HostCommand d;
   CHECK_TRUE(DecodeHostCommand(f, 1, &d) == HostDecode::kOk);
   erm::ErmCommand e;
-  CHECK_TRUE(ToErmCommand(d, &e) == fw::Fault::kNone);
+  CHECK_TRUE(ToErmCommand(d, &e) == erm::Refusal::kNone);
   DOUBLES_EQUAL(64.0 / 127.0, e.joy_alpha, 1e-6);
   DOUBLES_EQUAL(-1.0, e.joy_beta, 1e-6);
   DOUBLES_EQUAL(32.0 / 127.0, e.joy_rho, 1e-6);
@@ -140,37 +144,37 @@ TEST(HostProtocol, JoystickRepeatIsAThirdOfTheTimeout) {
 
 TEST(HostProtocol, ToErmCommand) {
   erm::ErmCommand e;
-  CHECK_TRUE(ToErmCommand(HostCommand::Voice(1, erm::VoiceWord::kLeft), &e) == fw::Fault::kNone);
+  CHECK_TRUE(ToErmCommand(HostCommand::Voice(1, erm::VoiceWord::kLeft), &e) == erm::Refusal::kNone);
   CHECK_TRUE(e.type == erm::CommandType::kVoice);
   CHECK_TRUE(erm::ParseVoiceWord(e.word) == erm::VoiceWord::kLeft);
   HostCommand v = HostCommand::Voice(1, erm::VoiceWord::kUp);
   v.voice_code = 7;
-  CHECK_TRUE(ToErmCommand(v, &e) == fw::Fault::kErmUnknownWord);
+  CHECK_TRUE(ToErmCommand(v, &e) == erm::Refusal::kUnknownWord);
   v.voice_code = 0;
-  CHECK_TRUE(ToErmCommand(v, &e) == fw::Fault::kErmUnknownWord);
-  CHECK_TRUE(ToErmCommand(HostCommand::Target(1, 10.0F, -45.0F, 180.0F), &e) == fw::Fault::kNone);
+  CHECK_TRUE(ToErmCommand(v, &e) == erm::Refusal::kUnknownWord);
+  CHECK_TRUE(ToErmCommand(HostCommand::Target(1, 10.0F, -45.0F, 180.0F), &e) == erm::Refusal::kNone);
   CHECK_TRUE(e.type == erm::CommandType::kAbsolute);
   DOUBLES_EQUAL(10.0 * fw::kPi / 180.0, e.alpha_rad, 1e-6);
   DOUBLES_EQUAL(-45.0 * fw::kPi / 180.0, e.beta_rad, 1e-6);
   DOUBLES_EQUAL(180.0, e.rho_mm, 1e-4);
-  CHECK_TRUE(ToErmCommand(HostCommand::Joystick(1, 127, -127, 0, true), &e) == fw::Fault::kNone);
+  CHECK_TRUE(ToErmCommand(HostCommand::Joystick(1, 127, -127, 0, true), &e) == erm::Refusal::kNone);
   DOUBLES_EQUAL(1.0, e.joy_alpha, 1e-7);
   DOUBLES_EQUAL(-1.0, e.joy_beta, 1e-7);
   CHECK_TRUE(e.deadman);
   CHECK_TRUE(ToErmCommand(HostCommand::Simple(1, HostCommandType::kFaultReset), &e) ==
-             fw::Fault::kHostCommandInvalid);
-  CHECK_TRUE(ToErmCommand(HostCommand::Simple(1, HostCommandType::kStop), &e) == fw::Fault::kNone);
+             erm::Refusal::kMalformedCommand);
+  CHECK_TRUE(ToErmCommand(HostCommand::Simple(1, HostCommandType::kStop), &e) == erm::Refusal::kNone);
   CHECK_TRUE(e.type == erm::CommandType::kStop);
   // IsMotionCommand is exactly the set ToErmCommand converts.
   for (const HostCommandType t : {HostCommandType::kFaultReset, HostCommandType::kEnable, HostCommandType::kDisable}) {
     CHECK_FALSE(erm_master::IsMotionCommand(t));
-    CHECK_TRUE(ToErmCommand(HostCommand::Simple(1, t), &e) == fw::Fault::kHostCommandInvalid);
+    CHECK_TRUE(ToErmCommand(HostCommand::Simple(1, t), &e) == erm::Refusal::kMalformedCommand);
   }
   for (const HostCommand& c : {HostCommand::Voice(1, erm::VoiceWord::kUp), HostCommand::Joystick(1, 0, 0, 0, true),
                                HostCommand::Target(1, 0.0F, -45.0F, 200.0F), HostCommand::PresetSave(1, 0),
                                HostCommand::PresetRecall(1, 0), HostCommand::Simple(1, HostCommandType::kStop)}) {
     CHECK_TRUE(erm_master::IsMotionCommand(c.type));
-    CHECK_TRUE(ToErmCommand(c, &e) == fw::Fault::kNone);
+    CHECK_TRUE(ToErmCommand(c, &e) == erm::Refusal::kNone);
   }
   // StartsMove: the motion commands that set a new goal (not stop, not preset save).
   for (uint8_t t = 0; t <= erm_master::kHostCommandTypeMax; ++t) {
@@ -206,9 +210,9 @@ TEST(HostProtocol, TelemetryRoundTripsAndRefusesBadLength) {
   s.first_fault = 4;
   s.active_faults = 2;
   s.rejections = 0x1234;
-  s.last_rejection = 65;
+  s.last_rejection = static_cast<uint8_t>(erm::Refusal::kUnknownWord);
   s.last_seq = 200;
-  s.last_result = 17;
+  s.last_result = static_cast<uint8_t>(erm::Refusal::kOutOfRange);
   s.bad_frames = 9;
   hal::CanFrame g = EncodeTelemetryStatus(1, s);
   LONGS_EQUAL(0x281, g.id);
@@ -217,10 +221,57 @@ TEST(HostProtocol, TelemetryRoundTripsAndRefusesBadLength) {
   LONGS_EQUAL(4, t.first_fault);
   LONGS_EQUAL(2, t.active_faults);
   LONGS_EQUAL(0x1234, t.rejections);
-  LONGS_EQUAL(65, t.last_rejection);
+  LONGS_EQUAL(5, t.last_rejection);
   LONGS_EQUAL(200, t.last_seq);
-  LONGS_EQUAL(17, t.last_result);
+  LONGS_EQUAL(2, t.last_result);
   LONGS_EQUAL(9, t.bad_frames);
   g.rtr = true;
   CHECK_TRUE(DecodeTelemetryStatus(g, 1, &t) == TelemetryDecode::kBadLength);
+}
+
+// Every refusal reason: its number and name are the wire contract (TPDO2 b4 / b6, ermctl's
+// result_name), so both are listed here by hand; each name is distinct, and each number comes
+// back through the telemetry frame as itself, in both bytes.
+TEST(HostProtocol, EveryRefusalHasItsNumberAndNameAndRoundTripsTheTelemetry) {
+  struct Wire {
+    erm::Refusal r;
+    int number;
+    const char* name;
+  };
+  const Wire wire[] = {
+      {erm::Refusal::kNone, 0, "none"},
+      {erm::Refusal::kNotFinite, 1, "not_finite"},
+      {erm::Refusal::kOutOfRange, 2, "out_of_range"},
+      {erm::Refusal::kInsertionLimit, 3, "insertion_limit"},
+      {erm::Refusal::kIkUnreachable, 4, "ik_unreachable"},
+      {erm::Refusal::kUnknownWord, 5, "unknown_word"},
+      {erm::Refusal::kPresetInvalid, 6, "preset_invalid"},
+      {erm::Refusal::kDeadmanTimeout, 7, "deadman_timeout"},
+      {erm::Refusal::kNotRunning, 8, "not_running"},
+      {erm::Refusal::kMalformedCommand, 9, "malformed_command"},
+      {erm::Refusal::kQueueFull, 10, "queue_full"},
+      {erm::Refusal::kEstopOpen, 11, "estop_open"},
+      {erm::Refusal::kFaultLatched, 12, "fault_latched"},
+      {erm::Refusal::kNotConfigured, 13, "not_configured"},
+  };
+  LONGS_EQUAL(erm::kRefusalCount, sizeof wire / sizeof wire[0]);
+  std::set<std::string> names;
+  for (const Wire& w : wire) {
+    LONGS_EQUAL(w.number, static_cast<int>(w.r));
+    STRCMP_EQUAL(w.name, erm::RefusalName(w.r));
+    CHECK_TRUE(names.insert(w.name).second);  // distinct
+    CHECK_TRUE(std::strlen(w.name) > 0);
+    TelemetryStatus s;
+    s.last_rejection = static_cast<uint8_t>(w.r);
+    s.last_result = static_cast<uint8_t>(w.r);
+    TelemetryStatus t;
+    CHECK_TRUE(DecodeTelemetryStatus(EncodeTelemetryStatus(1, s), 1, &t) == TelemetryDecode::kOk);
+    CHECK_TRUE(static_cast<erm::Refusal>(t.last_rejection) == w.r);
+    CHECK_TRUE(static_cast<erm::Refusal>(t.last_result) == w.r);
+    STRCMP_EQUAL(w.name, erm::RefusalName(t.last_rejection));
+    STRCMP_EQUAL(w.number == 0 ? "accepted" : w.name, erm::ResultName(t.last_result));
+  }
+  // A number no reason has (the first free one, and the top of the byte) is named so.
+  STRCMP_EQUAL("unknown", erm::RefusalName(erm::kRefusalCount));
+  STRCMP_EQUAL("unknown", erm::RefusalName(uint8_t{255}));
 }
