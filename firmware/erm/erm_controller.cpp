@@ -51,7 +51,8 @@ bool ErmController::Init() {
        f.angle_noise_rad >= 0.0F && f.position_noise_mm > 0.0F && f.motion_time_constant_s > 0.0F &&
        f.jump_floor_mm >= 0.0F && f.gate_sigma > 0.0F && f.sigma_along_max_mm >= f.sigma0_along_mm &&
        f.excursion_time_constant_s > 0.0F && f.margin_sigmas >= 0.0F && c.correction_speed_fraction > 0.0F &&
-       c.correction_speed_fraction <= 1.0F && c.max_tracking_error_rad > 0.0F && c.max_following_error_mm > 0.0F &&
+       c.correction_speed_fraction <= 1.0F && c.reach_edge_rad >= 0.0F && c.reach_edge_mm >= 0.0F &&
+       c.reach_edge_rad < 0.25F * (r.theta2_max_rad - r.theta2_min_rad) && c.max_tracking_error_rad > 0.0F && c.max_following_error_mm > 0.0F &&
        c.acquire_turn_rad > 0.0F && c.acquire_period_s > 0.0F && c.acquire_cycles >= 1 &&
        c.acquire_speed_fraction > 0.0F && c.acquire_sigma_floor_mm > 0.0F && c.acquire_after_knock_s >= 0.0F &&
        c.acquire_knock_sigma_mm > c.acquire_sigma_floor_mm && c.acquire_knock_sigma_mm <= c.acquire_sigma_mm &&
@@ -65,6 +66,13 @@ bool ErmController::Init() {
     return false;
   }
   workspace_ = ComputeWorkspacePsi<float>(r, c.psi_grid_theta2, c.psi_grid_theta3);
+  moving_robot_ = r;
+  moving_robot_.d1_min_mm += c.reach_edge_mm;
+  moving_robot_.d1_max_mm -= c.reach_edge_mm;
+  moving_robot_.theta2_min_rad += c.reach_edge_rad;
+  moving_robot_.theta2_max_rad -= c.reach_edge_rad;
+  moving_robot_.theta3_abs_min_rad += c.reach_edge_rad;
+  moving_robot_.theta3_abs_max_rad -= c.reach_edge_rad;
   return true;
 }
 
@@ -84,6 +92,10 @@ void ErmController::Reject(Refusal reason) {
 
 void ErmController::ResetFaults() {
   if (faults_ != nullptr) faults_->Reset();
+  RestartFromMeasurement();
+}
+
+void ErmController::RestartFromMeasurement() {
   // Keep counters, presets and the estimate; restart the loops from the next measurement.
   const ErmRejections rej = state_.rejections;
   ErmPreset presets[kPresetSlots];
@@ -269,7 +281,7 @@ void ErmController::ReplanAbout(const Vec3<float>& w, const Vec3<float>& n) {
 
 Refusal ErmController::CheckTarget(float alpha, float beta, float rho) const {
   if (!(Finite(alpha) && Finite(beta) && Finite(rho))) return Refusal::kNotFinite;
-  const ErmRobot& r = config_.robot;
+  const ErmRobot& r = moving_robot_;  // a target inside the moves' edge
   const ErmControllerState& s = state_;
   // Depth on the truth: the tip may be as deep as the estimate's depth plus its margin.  A
   // target no deeper than the present one (within the wire's rounding and the telemetry's
@@ -696,9 +708,20 @@ ErmOutputs ErmController::PlannerTick() {
               rd = s.axis[kRho].planned_rate;
   const Vec3<float> wd = Add(Scale(n, rd), Scale(Add(Scale(n_a, ad), Scale(n_b, bd)), r));
   ArmJoints<float> q, qd;
-  if (ArmIkWithRates(config_.robot, w, wd, s.elbow_sign, &q, &qd) != IkStatus::kOk) {
-    Latch(fw::Fault::kIkUnreachable);
-    return HoldOutputs();
+  const bool moving = s.mode != ErmMode::kHold;
+  if (ArmIkWithRates(moving ? moving_robot_ : config_.robot, w, wd, s.elbow_sign, &q, &qd) != IkStatus::kOk) {
+    if (!moving) {  // the point held has left the arm's reach: a fault
+      Latch(fw::Fault::kIkUnreachable);
+      return HoldOutputs();
+    }
+    // A move, the joystick or the wiggle reached the edge of the arm's reach (a target accepted
+    // about the first estimate, out of reach about the one learnt since): it stops where the
+    // arm is, still reach_edge inside the joint ranges, refused and counted; not a fault.
+    const ErmOutputs held = HoldOutputs();
+    Reject(Refusal::kIkUnreachable);
+    RestartFromMeasurement();
+    state_.setpoint = held.position;
+    return held;
   }
   // Motor speeds (eq. 16) beyond the limit: the choice of tau should prevent it; count it.
   const float k = config_.robot.gear_ratio;

@@ -38,7 +38,8 @@
 // the robot move, and learn, where it is.
 //
 // Faults (fw::FaultLatch, latched until ResetFaults()): non-finite measurement, bad dt,
-// tracking error beyond limits, IK of the planned point unreachable, fulcrum estimate
+// tracking error beyond limits, IK of the point held unreachable (a move that reaches the
+// edge of the arm's reach stops and is refused, Refusal::kIkUnreachable), fulcrum estimate
 // numerically broken, or confidently outside its plausible range.  While latched: no motion (hold, zero velocity), commands
 // refused (Refusal::kFaultLatched).  Bad commands are never faults: each is refused with a
 // reason (an erm::Refusal, erm_refusal.hpp) and counted per reason; nothing moves.
@@ -84,6 +85,12 @@ struct ErmControllerConfig {
   // of the drives and the CAN delay do not enter the dead-beat loop (see PiSample).
   bool servo_lag_compensation = true;
   float correction_speed_fraction = 0.8F;  // cap on the planner's wrist speed, of v_max (eq. 20)
+  // Moves (and the targets they may go to) keep this far inside the joint ranges: a move whose
+  // planned point reaches this edge stops with the arm still inside the ranges by the servo's
+  // lag, holds there and is refused (Refusal::kIkUnreachable), where the hard range would be a
+  // fault.
+  float reach_edge_rad = 1.0F * kDegToRad;  // theta2, |theta3|
+  float reach_edge_mm = 2.0F;               // d1
   float confident_sigma_mm = 10.0F;    // an estimate clamped at its range with sigma below this: fault
   // Acquisition wiggle (erm_fulcrum.hpp, lock-in): while the depth is uncertain and the robot
   // has held for acquire_delay_s, the optic turns +-acquire_turn_rad in alpha, acquire_cycles
@@ -251,6 +258,9 @@ class ErmController {
 
  private:
   void Latch(fw::Fault f);
+  // Holds where the arm is from the next measurement on, keeping the estimate, the presets and
+  // the counters (ResetFaults, and a move stopped at the edge of the arm's reach).
+  void RestartFromMeasurement();
   void Reject(Refusal reason);
   void InitialiseFrom(const ErmInputs& in);
   void SetTau(float tau, float dt, bool new_move);
@@ -279,6 +289,7 @@ class ErmController {
   fw::FaultLatch* faults_;
   ErmControllerState state_;
   WorkspacePsi<float> workspace_;
+  ErmRobot moving_robot_;  // config_.robot with the joint ranges narrowed by the reach edge
   bool config_ok_ = false;
 };
 
