@@ -256,8 +256,11 @@ void IntegrateReference(const ControllerConfig& c, ControllerState* s, const Pos
   out->orientation_error_rad = OrientationError(s->R_ref, pose.R).norm();
 }
 
-// 4. Closed-loop IK (pdot = pdot_ref + K e) and the task priority: the secondary yields to the
-//    tracking error and its speed is capped (ControllerConfig); counts the saturation.
+// 4. Closed-loop IK (pdot = pdot_ref + K e) and the task priority: the eq. 17/18 gradient rate
+//    yields to the tracking error and its speed is capped (ControllerConfig); the barriers
+//    (ik.hpp BarrierRate) then clamp it: the joint limits always (a limit the self-motion does
+//    not avoid is one the primary runs into), the q6 floor scaled by the same fade.  Counts the
+//    saturation, a barrier conflict included.
 JointVecF ClosedLoopIk(const ControllerConfig& c, ControllerState* s, const JointVecF& q, const Vec3F& v,
                        const Vec3F& w, const Vec3F& ep, const Vec3F& eo, ControllerOutputs* out) {
   TwistF pdot;
@@ -267,11 +270,17 @@ JointVecF ClosedLoopIk(const ControllerConfig& c, ControllerState* s, const Join
   out->pdot_ref.tail<3>() = w;
   IkStep(c.ik, &s->ik, q, pdot, &out->ik);
   const float e_norm = std::fmax(ep.norm() / c.secondary_error_m, eo.norm() / c.secondary_error_rad);
-  float sec = std::fmin(std::fmax(2.0F - 2.0F * e_norm, 0.0F), 1.0F);
-  const float qn_max = out->ik.null.cwiseAbs().maxCoeff();
+  const float fade = std::fmin(std::fmax(2.0F - 2.0F * e_norm, 0.0F), 1.0F);
+  float sec = fade;
+  const float qn_max = std::fabs(out->ik.alpha_gradient) * out->ik.kernel.cwiseAbs().maxCoeff();
   if (qn_max * sec > c.secondary_speed) sec = c.secondary_speed / qn_max;
-  const JointVecF qd = out->ik.primary + sec * out->ik.null;
-  bool saturated = e_norm > 0.5F && qn_max > 0.0F;
+  float alpha = sec * out->ik.alpha_gradient;
+  bool conflict = false;
+  if (c.ik.null_space && c.ik.barrier.enabled) {
+    alpha = BarrierRate(c.ik, q, out->ik.primary, out->ik.kernel, alpha, fade, &conflict);
+  }
+  const JointVecF qd = out->ik.primary + alpha * out->ik.kernel;
+  bool saturated = (e_norm > 0.5F && qn_max > 0.0F) || conflict;
   for (int i = 0; i < kJoints; ++i) {
     const PotentialConfig<float>& pot = c.ik.potential[i];
     const bool guarded = c.ik.null_space && pot.gamma != 0.0F && pot.k0 > 0.0F;
@@ -371,6 +380,9 @@ ControllerConfig DefaultConfig() {
   // bounds what the damping no longer does.
   c.ik.demand_speed = 5.0F;
   DefaultPotentials(&c.ik);
+  // Barriers on the self-motion (ik.hpp BarrierConfig, docs/pa10.md): q6 kept at >= 0.30 rad and
+  // the joints 0.05 rad inside their limits where the self-motion can do it.
+  c.ik.barrier.enabled = true;
   return c;
 }
 

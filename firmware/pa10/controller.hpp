@@ -64,9 +64,10 @@ struct ControllerConfig {
   // that costs tracking (servo lag turns a fast self-motion into flange motion) is given up.
   float secondary_error_m = 0.0005F;
   float secondary_error_rad = 0.00087F;  // 0.05 deg
-  float secondary_speed = 0.5F;          // rad/s: cap on the null-space joint speed (max norm)
+  float secondary_speed = 0.5F;          // rad/s: cap on the gradient's null-space joint speed (max norm)
   // A sinc-protected joint (q4, q6) inside this band and still moving towards 0 means the
-  // null space cannot hold it there: the secondary task is saturated.
+  // null space cannot hold it there: the secondary task is saturated (as is a barrier conflict,
+  // ik.hpp BarrierRate).
   float secondary_band_rad = 0.25F;
 };
 

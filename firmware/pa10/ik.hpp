@@ -18,6 +18,9 @@
 // Task priority: the secondary velocity is projected on the exact kernel of J (the columns of V
 // beyond the 6 task rows), never on damped or below-threshold directions, so J qdot_ker = 0 for
 // any damping: the secondary task cannot leak into the primary (a damped I - J# J would).
+// The kernel is one-dimensional, so the secondary is one rate alpha along its unit vector:
+// eq. 17/18 gives alpha = v7 . H; with BarrierConfig enabled (ours) alpha is then clamped by
+// control-barrier bounds on q6 and on the joint limits (BarrierRate).
 #include <Eigen/Core>
 #include <cmath>
 #include <cstdint>
@@ -37,6 +40,26 @@ enum class Solver : uint8_t {
 enum class ScaleLaw : uint8_t {
   kConstant = 0,         // eq. 16, first line: k_s = k0
   kConditionScaled = 1,  // eq. 16, second line: k_s,i = alpha * kappa * (s_max - s_i)
+};
+
+// Barriers on the self-motion (ours, docs/pa10.md "Barriers on the arm angle"): the rate along
+// the exact kernel is the eq. 17/18 gradient rate, clamped so that every bound h >= 0 obeys
+// hdot >= -h / horizon_s (a control barrier function): the bound is approached no faster than
+// exponentially, so it is never crossed while the self-motion can act on it, and the motion starts
+// as soon as the current rate would reach the bound within horizon_s (the look-ahead).
+template <typename T>
+struct BarrierConfig {
+  bool enabled = false;          // false: eq. 17/18 alone (the paper)
+  T horizon_s = T(0.25);         // s (docs/pa10.md: 0.1-0.25 s kept the most sweep cases)
+  // |q_i| >= floor_i (0: none): q6, the wrist alignment the paper's sinc guards and the
+  // self-motion can move (q4 is not listed: the self-motion keeps the elbow angle; a floor on q2,
+  // the shoulder alignment, was tried at 0.1-0.2 rad and lost 8-11 sweep cases).
+  T floor_rad[kJoints] = {T(0), T(0), T(0), T(0), T(0), T(0.30), T(0)};
+  T limit_margin_rad = T(0.05);  // |q_i| <= limit_i - margin on every joint (the controller stops at 0.02)
+  // |alpha v_i| <= speed_fraction * speed limit_i: a bound that needs more is given up (conflict)
+  // rather than asking the speed scaling to slow the primary down.
+  T speed_fraction = T(0.5);
+  T max_speed = T(0.5);  // rad/s, and at most this on any joint (a fast self-motion costs tracking)
 };
 
 template <typename T>
@@ -59,6 +82,7 @@ struct IkConfig {
   // float resolution of s_i from J^T J (about sqrt(eps_float) * s_max = 3.5e-4 s_max).
   T rank_tol = T(1e-3);
   bool null_space = true;
+  BarrierConfig<T> barrier;
   PotentialConfig<T> potential[kJoints];
   EigenConfig<T> eigen;
 };
@@ -72,7 +96,11 @@ template <typename T>
 struct IkResult {
   JointVec<T> qdot = JointVec<T>::Zero();     // rad/s, primary + null-space
   JointVec<T> primary = JointVec<T>::Zero();  // J# pdot
-  JointVec<T> null = JointVec<T>::Zero();     // qdot_ker
+  JointVec<T> null = JointVec<T>::Zero();     // qdot_ker = alpha * kernel
+  JointVec<T> kernel = JointVec<T>::Zero();   // unit vector of ker(J) (7th column of V; its sign is arbitrary)
+  T alpha_gradient = T(0);  // eq. 17/18 rate along kernel: kernel . (-grad Gamma)
+  T alpha = T(0);           // the rate used (alpha_gradient within the barriers)
+  bool barrier_conflict = false;  // a floor gave way to a joint limit (or two bounds disagree)
   T sigma[kTask] = {};      // singular values of the weighted Jacobian W J
   T w[kTask] = {};          // eq. 15/16 weights
   T w_applied[kTask] = {};  // what the primary used: w_i times the demand factor
@@ -146,6 +174,80 @@ void Damping(const IkConfig<T>& c, const SingularSystem<T>& ss, IkResult<T>* out
   out->manipulability = psi;
 }
 
+// Interval of kernel rates alpha with a * alpha >= b (one barrier constraint).
+template <typename T>
+void BarrierBound(T a, T b, T* lo, T* hi) {
+  if (a > T(1e-6)) {
+    *lo = std::fmax(*lo, b / a);
+  } else if (a < T(-1e-6)) {
+    *hi = std::fmin(*hi, b / a);
+  }
+  // |a| ~ 0: the self-motion does not move this joint; nothing it can do.
+}
+
+// Barrier-clamped kernel rate (BarrierConfig).  Joint i moves at qp_i + alpha v_i; with
+// s = sign(q_i):  floor h = s q_i - floor,           hdot = s (qp_i + alpha v_i)
+//                 limit h = limit_i - margin - s q_i, hdot = -s (qp_i + alpha v_i)
+// and hdot >= -h/T is linear in alpha: each bound is an interval of alpha.  The joint limits
+// always hold (a limit the self-motion does not avoid is one the primary runs into); the floors
+// are scaled by floor_scale in [0, 1] (the controller's task priority: 0 = they yield) and hold
+// where they agree with the limits, else conflict is set.  alpha_pref is clamped into the result.
+template <typename T>
+T BarrierRate(const IkConfig<T>& c, const JointVec<T>& q, const JointVec<T>& qp, const JointVec<T>& v, T alpha_pref,
+              T floor_scale, bool* conflict) {
+  const T inf = T(1e30);
+  const T rate = T(1) / c.barrier.horizon_s;
+  // The speed cap first: no bound may ask for more than a_max.
+  T a_max = inf;
+  for (int i = 0; i < kJoints; ++i) {
+    const T vi = std::fabs(v(i));
+    const T lim = std::fmin(c.barrier.speed_fraction * SpeedLimit<T>(i), c.barrier.max_speed);
+    if (vi * a_max > lim) a_max = lim / vi;
+  }
+  T lo_l = -inf, hi_l = inf, lo_f = -inf, hi_f = inf;
+  for (int i = 0; i < kJoints; ++i) {
+    const T s = q(i) < T(0) ? T(-1) : T(1);
+    const T h_lim = JointLimit<T>(i) - c.barrier.limit_margin_rad - s * q(i);
+    BarrierBound(-s * v(i), -rate * h_lim + s * qp(i), &lo_l, &hi_l);
+    if (c.barrier.floor_rad[i] > T(0)) {
+      const T h_floor = s * q(i) - c.barrier.floor_rad[i];
+      BarrierBound(s * v(i), -rate * h_floor - s * qp(i), &lo_f, &hi_f);
+    }
+  }
+  // A limit beyond the cap is held as far as the cap allows, and is a conflict.
+  *conflict = lo_l > a_max || hi_l < -a_max;
+  lo_l = std::fmin(lo_l, a_max);
+  hi_l = std::fmax(hi_l, -a_max);
+  if (lo_l > hi_l) {  // two limits pull apart: split the difference
+    *conflict = true;
+    return T(0.5) * (lo_l + hi_l);
+  }
+  T lo = lo_l, hi = hi_l;
+  if (floor_scale > T(0)) {
+    // The floors, scaled towards 0 by the task priority, where they agree with the limits (and
+    // the cap); where they do not, the end of the limits' interval nearest them (as much floor
+    // as the limits allow) and a conflict.
+    const T lf = floor_scale * lo_f;
+    const T hf = floor_scale * hi_f;
+    if (lf > hf) {
+      *conflict = true;  // two floors disagree: the limits alone
+    } else if (hf < lo) {
+      *conflict = true;
+      hi = lo;
+    } else if (lf > hi) {
+      *conflict = true;
+      lo = hi;
+    } else {
+      lo = std::fmax(lo, lf);
+      hi = std::fmin(hi, hf);
+    }
+  }
+  if (lo > a_max || hi < -a_max) *conflict = true;  // a floor beyond the cap: the cap
+  lo = std::fmin(std::fmax(lo, -a_max), a_max);
+  hi = std::fmin(std::fmax(hi, -a_max), a_max);
+  return std::fmin(std::fmax(alpha_pref, lo), hi);
+}
+
 // One IK step from measured joints q and the Cartesian velocity pdot (flange twist, base frame).
 // J_out (optional) receives the unweighted geometric Jacobian.
 template <typename T>
@@ -189,12 +291,19 @@ void IkStep(const IkConfig<T>& c, IkState<T>* st, const JointVec<T>& q, const Tw
   // Secondary task, eq. 17/18 with H = -grad Gamma_tot (eq. 19/22), on the exact kernel only:
   // the 7th column of V (J v_7 = 0 whatever the rank or the damping).  The paper's ranked
   // projector would also use below-threshold directions, which move the flange by s_i |H|.
-  JointVec<T> qn = JointVec<T>::Zero();
+  const JointVec<T> v = ss.V.col(kTask);
+  out->kernel = v;
+  out->alpha_gradient = T(0);
+  out->alpha = T(0);
+  out->barrier_conflict = false;
   if (c.null_space) {
     JointVec<T> H;
     for (int i = 0; i < kJoints; ++i) H(i) = -PotentialGradient(c.potential[i], q(i));
-    for (int i = kTask; i < kJoints; ++i) qn += ss.V.col(i).dot(H) * ss.V.col(i);
+    out->alpha_gradient = v.dot(H);
+    out->alpha = out->alpha_gradient;
+    if (c.barrier.enabled) out->alpha = BarrierRate(c, q, qp, v, out->alpha_gradient, T(1), &out->barrier_conflict);
   }
+  const JointVec<T> qn = out->alpha * v;
   out->null = qn;
   out->qdot = qp + qn;
 }

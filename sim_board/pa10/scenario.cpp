@@ -122,6 +122,12 @@ Summary RunScenario(const Scenario& s, const std::function<void(const Sample&)>&
     smp.R_cmd = s.mode == pa10::Mode::kVelocity ? R_ideal : R_hand;
     smp.force = w.force;
     smp.inhibited = out.inhibited;
+    smp.controller_position_error_m = out.position_error_m;
+    smp.controller_orientation_error_rad = out.orientation_error_rad;
+    smp.secondary_scale = out.secondary_scale;
+    smp.secondary_saturated = out.secondary_saturated;
+    smp.qdot_primary = out.ik.primary.cast<double>();
+    smp.kernel = out.ik.kernel.cast<double>();
     if (s.mode == pa10::Mode::kVelocity) {
       smp.p_ref = p_ideal;
       smp.position_error_m = (p_ideal - pose.p).norm();

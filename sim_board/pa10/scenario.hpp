@@ -65,6 +65,14 @@ struct Sample {
   Vec3d force = Vec3d::Zero();  // sensed, sensor frame
   double position_error_m = 0.0;
   double orientation_error_rad = 0.0;
+  // What the controller itself sees: its reference against the measured pose (float), and what
+  // its task priority left of the secondary velocity.
+  double controller_position_error_m = 0.0;
+  double controller_orientation_error_rad = 0.0;
+  double secondary_scale = 1.0;
+  bool secondary_saturated = false;
+  Joints qdot_primary = Joints::Zero();  // the IK's J# pdot
+  Joints kernel = Joints::Zero();        // unit vector of ker(J) (its sign is arbitrary)
   bool inhibited = false;
 };
 

@@ -31,7 +31,7 @@ void OptionalPos(const Value& j, const char* key, float* out) {
 
 void ParseIk(const Value& j, pa10::ControllerConfig* c) {
   j.Keys({"solver", "scale_law", "k0", "alpha", "lambda", "rank_tol", "task_length", "demand_speed", "null_space",
-          "warm_start", "k_sinc", "k_limit"});
+          "barrier", "warm_start", "k_sinc", "k_limit"});
   if (j.Has("solver")) {
     static const pa10::Solver kSolvers[] = {pa10::Solver::kAdaptiveDls, pa10::Solver::kPseudoinverse,
                                             pa10::Solver::kConstantDls};
@@ -48,6 +48,7 @@ void ParseIk(const Value& j, pa10::ControllerConfig* c) {
   OptionalPos(j, "task_length", &c->ik.task_length);
   if (j.Has("demand_speed")) c->ik.demand_speed = static_cast<float>(j["demand_speed"].Number(0.0, kBig));  // 0: off
   c->ik.null_space = j.Bool("null_space", c->ik.null_space);
+  c->ik.barrier.enabled = j.Bool("barrier", c->ik.barrier.enabled);
   c->ik.eigen.warm_start = j.Bool("warm_start", c->ik.eigen.warm_start);
   if (j.Has("k_sinc") || j.Has("k_limit")) {
     const double ks = j.Number("k_sinc", 0.0, kBig, 1.0);

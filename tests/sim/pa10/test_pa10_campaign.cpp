@@ -14,9 +14,9 @@
 
 TEST_GROUP(Pa10Campaign) {};
 
-// Not every case passes yet (docs/pa10.md lists the ones that do not: exp. 1 joint 1 at its
-// limit where a path within the limits exists, exp. 2 |q6| below 0.25 rad where the check
-// finds a path keeping it); the bound below is the measured count, so a regression shows.
+// Not every case passes yet (docs/pa10.md lists the 6 that do not: exp. 1 joint 1 at its limit
+// where the check's witness needs 1.09-2.20x the speed limits, exp. 2 poses 25 and 28 where
+// |q6| ends below 0.25 rad); the bound below is the measured count, so a regression shows.
 TEST(Pa10Campaign, FiftyPosesTimesTwoDirectionsForBothExperiments) {
   std::vector<sim::CampaignResult> rs;
   for (const sim::CampaignCase& c : sim::CampaignCases(PA10_CAMPAIGN_POSES)) rs.push_back(sim::RunCampaignCase(c, c.experiment == 2, false));
@@ -41,7 +41,7 @@ TEST(Pa10Campaign, FiftyPosesTimesTwoDirectionsForBothExperiments) {
   std::printf("\n%s(%d saturated cases pass, %d where the secondary task held q6)\n", table.c_str(), saturated_pass, helped);
   LONGS_EQUAL(4 * PA10_CAMPAIGN_POSES, static_cast<long>(rs.size()));
   if (PA10_CAMPAIGN_POSES == 50) {
-    CHECK_TRUE(pass >= 175);
-    CHECK_TRUE(helped >= 10);
+    CHECK_TRUE(pass >= 194);
+    CHECK_TRUE(helped >= 50);
   }
 }

@@ -1,4 +1,6 @@
 #include <Eigen/Dense>
+#include <algorithm>
+#include <vector>
 
 #include "CppUTest/TestHarness.h"
 #include "firmware/pa10/decomposition.hpp"
@@ -295,4 +297,106 @@ TEST(Pa10Ik, OneStepTwistRealisedWithinOnePercentAwayFromSingularities) {
          100 * worst, 100 * worst_unweighted_lin);
   CHECK_TRUE(checked >= 300);
   CHECK_TRUE(worst <= 0.01);
+}
+
+// The eq. 17/18 rate along the kernel is the directional derivative of the total potential:
+// alpha_gradient = -d/ds Gamma_tot(q + s v) at s = 0, here by central differences of eq. 20
+// itself (Potential, not PotentialGradient).
+TEST(Pa10Ik, KernelRateIsTheNumericDerivativeOfThePotentialAlongTheKernel) {
+  pa10::DefaultPotentials(&cfg);
+  cfg.null_space = true;
+  auto total = [this](const JV& q) {
+    double g = 0.0;
+    for (int i = 0; i < 7; ++i) g += pa10::Potential(cfg.potential[i], q(i));
+    return g;
+  };
+  for (int n = 0; n < 300; ++n) {
+    const JV q = pa10test::RandomQ(&rng);
+    pa10::IkResult<double> r;
+    pa10::IkStep(cfg, &st, q, pa10::Twist<double>::Zero().eval(), &r);
+    DOUBLES_EQUAL(1.0, r.kernel.norm(), 1e-12);
+    const double h = 1e-6;
+    const double d = (total(q + h * r.kernel) - total(q - h * r.kernel)) / (2.0 * h);
+    DOUBLES_EQUAL(-d, r.alpha_gradient, 1e-6 * (1.0 + std::fabs(d)));
+  }
+}
+
+namespace {
+// Brute force of BarrierConfig, independent of BarrierRate: each bound's hdot by a finite
+// difference of h along the joint motion, the admissible rates on a fine grid of [-a_max, a_max].
+constexpr int kGrid = 4000;
+struct BruteBarrier {
+  std::vector<double> ok_limits, ok_all;  // admissible alphas (limits only; limits and floors)
+  double best_floor = 0.0;                // within the limits, the alpha with the most floor slack
+};
+BruteBarrier Brute(const pa10::IkConfig<double>& c, const JV& q, const JV& qp, const JV& v, double a_max) {
+  BruteBarrier b;
+  const double rate = 1.0 / c.barrier.horizon_s, eps = 1e-7;
+  double best = -1e30;
+  for (int k = -kGrid; k <= kGrid; ++k) {
+    const double a = a_max * k / kGrid;
+    const JV qd = qp + a * v;
+    bool lim = true;
+    double slack = 1e30;  // min over the floors of hdot + h/T
+    for (int i = 0; i < 7; ++i) {
+      const double s = q(i) < 0 ? -1.0 : 1.0;
+      auto h_lim = [&](double t) { return pa10::JointLimit<double>(i) - c.barrier.limit_margin_rad - s * (q(i) + t * qd(i)); };
+      if ((h_lim(eps) - h_lim(-eps)) / (2 * eps) < -rate * h_lim(0) - 1e-9) lim = false;
+      if (c.barrier.floor_rad[i] > 0) {
+        auto h_f = [&](double t) { return s * (q(i) + t * qd(i)) - c.barrier.floor_rad[i]; };
+        slack = std::min(slack, (h_f(eps) - h_f(-eps)) / (2 * eps) + rate * h_f(0));
+      }
+    }
+    if (lim) b.ok_limits.push_back(a);
+    if (lim && slack >= -1e-9) b.ok_all.push_back(a);
+    if (lim && slack > best) best = slack, b.best_floor = a;
+  }
+  return b;
+}
+}  // namespace
+
+// The barrier rate (ours, BarrierConfig) is the admissible rate nearest the preferred one, with
+// the joint limits before the q6 floor, the floor dropped (and a conflict reported) when no rate
+// meets both, and never beyond the speed cap: against a brute-force scan of the constraints.
+TEST(Pa10Ik, BarrierRateIsTheAdmissibleRateNearestThePreferredOne) {
+  cfg.barrier.enabled = true;
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int clamped = 0, conflicts = 0;
+  for (int n = 0; n < 1000; ++n) {
+    JV q = pa10test::RandomQ(&rng);
+    if (n % 2 == 0) q(5) = 0.4 * u(rng);                                         // near the q6 floor
+    if (n % 3 == 0) q(0) = (pa10::JointLimit<double>(0) - 0.2 * std::fabs(u(rng))) * (u(rng) < 0 ? -1 : 1);
+    JV v = JV::Zero(), qp = JV::Zero();
+    for (int i = 0; i < 7; ++i) v(i) = u(rng), qp(i) = 0.3 * u(rng);
+    v.normalize();
+    const double pref = 0.3 * u(rng);
+    double a_max = 1e30;
+    for (int i = 0; i < 7; ++i) {
+      a_max = std::min(a_max, std::min(cfg.barrier.speed_fraction * pa10::SpeedLimit<double>(i), cfg.barrier.max_speed) /
+                                  std::fabs(v(i)));
+    }
+    bool conflict = false;
+    const double a = pa10::BarrierRate(cfg, q, qp, v, pref, 1.0, &conflict);
+    CHECK_TRUE(std::fabs(a) <= a_max * (1 + 1e-12));
+    const BruteBarrier b = Brute(cfg, q, qp, v, a_max);
+    if (b.ok_limits.empty()) {  // not even the limits can be met within the cap
+      CHECK_TRUE(conflict);
+      continue;
+    }
+    const double step = a_max / kGrid;
+    CHECK_EQUAL(b.ok_all.empty(), conflict);
+    if (b.ok_all.empty()) {
+      // No rate keeps the floor: as much of it as the limits allow.
+      DOUBLES_EQUAL(b.best_floor, a, 1.5 * step + 1e-9);
+      ++conflicts;
+      continue;
+    }
+    // Linear constraints: the admissible set is an interval, the answer pref clamped into it.
+    const double want = std::min(std::max(pref, b.ok_all.front()), b.ok_all.back());
+    DOUBLES_EQUAL(want, a, 1.5 * step + 1e-9);
+    if (std::fabs(want - pref) > 1e-9) ++clamped;
+  }
+  printf("\nbarrier: %d of 1000 rates clamped, %d floor conflicts\n", clamped, conflicts);
+  CHECK_TRUE(clamped > 50);
+  CHECK_TRUE(conflicts > 10);
 }
