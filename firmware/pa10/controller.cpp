@@ -15,8 +15,6 @@ Mat3F ExpSo3(const Vec3F& rv) {
   return Eigen::AngleAxisf(a, rv / a).toRotationMatrix();
 }
 
-void Reorthonormalise(Mat3F* R) { *R = Eigen::Quaternionf(*R).normalized().toRotationMatrix(); }
-
 // Clamps |x| to lim; true if it clamped.
 bool ClampNorm(Vec3F* x, float lim) {
   const float n = x->norm();
@@ -183,6 +181,8 @@ void ReferenceTwist(const ControllerConfig& c, ControllerState* s, const Control
       // The planner writes the reference pose directly (no integration drift).
       s->p_ref = s->plan_p0 + sp * s->plan_dp;
       s->R_ref = ExpSo3(s->plan_axis * (s->plan_angle * sp)) * s->plan_R0;
+      s->q_ref_valid = false;
+      s->p_ref_c.setZero();
       v = s->plan_dp * (dsp / s->plan_T);
       w = s->plan_axis * (s->plan_angle * dsp / s->plan_T);
       if (s->plan_t >= s->plan_T) s->plan_active = false;
@@ -199,6 +199,8 @@ void Hold(ControllerState* s, const Pose<float>& pose, ControllerOutputs* out) {
   s->w_adm.setZero();
   s->p_ref = pose.p;
   s->R_ref = pose.R;
+  s->p_ref_c.setZero();
+  s->q_ref_valid = false;
   out->p_ref = pose.p;
   out->R_ref = pose.R;
   out->pdot_ref.setZero();
@@ -229,9 +231,36 @@ void LimitAndConstrain(const ControllerConfig& c, ControllerState* s, const Pose
 void IntegrateReference(const ControllerConfig& c, ControllerState* s, const Pose<float>& pose, const Vec3F& v,
                         const Vec3F& w, float dt, Vec3F* ep_out, Vec3F* eo_out, ControllerOutputs* out) {
   if (s->mode != Mode::kPlanner) {
-    s->p_ref += v * dt;
-    s->R_ref = ExpSo3(w * dt) * s->R_ref;
-    Reorthonormalise(&s->R_ref);
+    // Kahan sums (ControllerState): p_ref += v dt, and the quaternion's exact increment
+    // q' - q = (cos(a/2) - 1) q + sin(a/2)/a (0, w dt) (x) q, a = |w| dt (base-frame rotation).
+    const Vec3F y = v * dt - s->p_ref_c;
+    const Vec3F t = s->p_ref + y;
+    s->p_ref_c = (t - s->p_ref) - y;
+    s->p_ref = t;
+    if (!s->q_ref_valid) {
+      s->q_ref = Eigen::Quaternionf(s->R_ref).normalized().coeffs();
+      s->q_ref_c.setZero();
+      s->q_ref_valid = true;
+    }
+    const Vec3F wd = w * dt;
+    const float a2 = wd.squaredNorm();
+    float cm1, sa;  // cos(a/2) - 1, sin(a/2)/a
+    if (a2 < 1e-4F) {
+      cm1 = a2 * (-0.125F + a2 * (1.0F / 384.0F));
+      sa = 0.5F - a2 * (1.0F / 48.0F);
+    } else {
+      const float a = std::sqrt(a2);
+      cm1 = std::cos(0.5F * a) - 1.0F;
+      sa = std::sin(0.5F * a) / a;
+    }
+    const Eigen::Quaternionf q(s->q_ref(3), s->q_ref(0), s->q_ref(1), s->q_ref(2));
+    const Eigen::Quaternionf wq = Eigen::Quaternionf(0.0F, sa * wd(0), sa * wd(1), sa * wd(2)) * q;
+    const Eigen::Vector4f dq = cm1 * s->q_ref + wq.coeffs();
+    const Eigen::Vector4f yq = dq - s->q_ref_c;
+    const Eigen::Vector4f tq = s->q_ref + yq;
+    s->q_ref_c = (tq - s->q_ref) - yq;
+    s->q_ref = tq;
+    s->R_ref = Eigen::Quaternionf(s->q_ref(3), s->q_ref(0), s->q_ref(1), s->q_ref(2)).normalized().toRotationMatrix();
   }
   // The planner's trajectory is authoritative (only its feedback is limited); the integrated
   // references are dragged along instead.
@@ -242,11 +271,13 @@ void IntegrateReference(const ControllerConfig& c, ControllerState* s, const Pos
   bool dragged = false;
   if (ClampNorm(&ep, c.max_lead_m) && drag) {
     s->p_ref = pose.p + ep;
+    s->p_ref_c.setZero();
     dragged = true;
   }
   eo = OrientationError(s->R_ref, pose.R);
   if (ClampNorm(&eo, c.max_lead_rad) && drag) {
     s->R_ref = ExpSo3(eo) * pose.R;
+    s->q_ref_valid = false;
     dragged = true;
   }
   if (dragged) ++s->dragged;
@@ -349,6 +380,8 @@ void ControllerStep(const ControllerConfig& c, ControllerState* s, const Control
   if (!s->reference_valid) {
     s->p_ref = pose.p;
     s->R_ref = pose.R;
+    s->p_ref_c.setZero();
+    s->q_ref_valid = false;
     s->reference_valid = true;
   }
   Vec3F v = Vec3F::Zero();

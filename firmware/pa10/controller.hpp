@@ -97,6 +97,13 @@ struct ControllerState {
   bool reference_valid = false;
   Vec3F p_ref = Vec3F::Zero();
   Mat3F R_ref = Mat3F::Identity();
+  // Compensated (Kahan) integrals of the reference twist: in float, p_ref += v dt rounds by up
+  // to half an ulp (3e-8 m at 0.5 m) per period, with one sign while the twist is constant: a
+  // drift of 0.015 mm/s.  q_ref (x, y, z, w) is R_ref's quaternion, valid while integrating.
+  Vec3F p_ref_c = Vec3F::Zero();
+  Eigen::Vector4f q_ref = Eigen::Vector4f(0.0F, 0.0F, 0.0F, 1.0F);
+  Eigen::Vector4f q_ref_c = Eigen::Vector4f::Zero();
+  bool q_ref_valid = false;
   Vec3F wrench_f = Vec3F::Zero();   // filtered wrench (base frame)
   Vec3F wrench_t = Vec3F::Zero();
   bool wrench_init = false;
