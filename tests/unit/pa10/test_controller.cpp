@@ -97,6 +97,27 @@ TEST(Pa10Controller, VelocityReferenceBeyondLimitsIsClampedAndCounted) {
   CHECK_TRUE(worst <= 2.0F * 3.1416F * dt);
 }
 
+// The reference pose of velocity mode is the integral of the twist: after 10,000 periods of a
+// constant twist it matches the double-precision closed form p0 + v t, Exp(w t) R0 to a few
+// float ulps (the plain float sum p += v dt drifted 0.015 mm/s in the sweep's exp. 2).
+TEST(Pa10Controller, VelocityReferenceIsTheExactIntegralOfTheTwist) {
+  pa10::SetMode(&st, pa10::Mode::kVelocity);
+  const pa10::Pose<float> p0 = pa10::ForwardKinematics(in.q);
+  in.twist_ref << 0.004F, -0.003F, 0.002F, 0.02F, 0.01F, -0.025F;
+  const int n = 10000;
+  Run(n);
+  const Eigen::Vector3d v = in.twist_ref.head<3>().cast<double>(), w = in.twist_ref.tail<3>().cast<double>();
+  const double t = n * static_cast<double>(dt);
+  const Eigen::Vector3d p_exact = p0.p.cast<double>() + v * t;
+  const Eigen::Matrix3d R_exact = Eigen::AngleAxisd(w.norm() * t, w.normalized()).toRotationMatrix() * p0.R.cast<double>();
+  const double ep = (out.p_ref.cast<double>() - p_exact).norm();
+  const double eo = Eigen::AngleAxisd(out.R_ref.cast<double>() * R_exact.transpose()).angle();
+  printf("\nreference after %d periods: %.2e m, %.2e rad off the exact integral\n", n, ep, eo);
+  CHECK_TRUE(ep < 2e-6);
+  CHECK_TRUE(eo < 2e-6);
+  LONGS_EQUAL(0, st.dragged);
+}
+
 TEST(Pa10Controller, NonFiniteVelocityReferenceHoldsTheArm) {
   pa10::SetMode(&st, pa10::Mode::kVelocity);
   in.twist_ref(2) = std::numeric_limits<float>::infinity();
