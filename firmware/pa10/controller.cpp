@@ -15,8 +15,6 @@ Mat3F ExpSo3(const Vec3F& rv) {
   return Eigen::AngleAxisf(a, rv / a).toRotationMatrix();
 }
 
-void Reorthonormalise(Mat3F* R) { *R = Eigen::Quaternionf(*R).normalized().toRotationMatrix(); }
-
 // Clamps |x| to lim; true if it clamped.
 bool ClampNorm(Vec3F* x, float lim) {
   const float n = x->norm();
@@ -183,6 +181,8 @@ void ReferenceTwist(const ControllerConfig& c, ControllerState* s, const Control
       // The planner writes the reference pose directly (no integration drift).
       s->p_ref = s->plan_p0 + sp * s->plan_dp;
       s->R_ref = ExpSo3(s->plan_axis * (s->plan_angle * sp)) * s->plan_R0;
+      s->q_ref_valid = false;
+      s->p_ref_c.setZero();
       v = s->plan_dp * (dsp / s->plan_T);
       w = s->plan_axis * (s->plan_angle * dsp / s->plan_T);
       if (s->plan_t >= s->plan_T) s->plan_active = false;
@@ -199,6 +199,8 @@ void Hold(ControllerState* s, const Pose<float>& pose, ControllerOutputs* out) {
   s->w_adm.setZero();
   s->p_ref = pose.p;
   s->R_ref = pose.R;
+  s->p_ref_c.setZero();
+  s->q_ref_valid = false;
   out->p_ref = pose.p;
   out->R_ref = pose.R;
   out->pdot_ref.setZero();
@@ -229,9 +231,36 @@ void LimitAndConstrain(const ControllerConfig& c, ControllerState* s, const Pose
 void IntegrateReference(const ControllerConfig& c, ControllerState* s, const Pose<float>& pose, const Vec3F& v,
                         const Vec3F& w, float dt, Vec3F* ep_out, Vec3F* eo_out, ControllerOutputs* out) {
   if (s->mode != Mode::kPlanner) {
-    s->p_ref += v * dt;
-    s->R_ref = ExpSo3(w * dt) * s->R_ref;
-    Reorthonormalise(&s->R_ref);
+    // Kahan sums (ControllerState): p_ref += v dt, and the quaternion's exact increment
+    // q' - q = (cos(a/2) - 1) q + sin(a/2)/a (0, w dt) (x) q, a = |w| dt (base-frame rotation).
+    const Vec3F y = v * dt - s->p_ref_c;
+    const Vec3F t = s->p_ref + y;
+    s->p_ref_c = (t - s->p_ref) - y;
+    s->p_ref = t;
+    if (!s->q_ref_valid) {
+      s->q_ref = Eigen::Quaternionf(s->R_ref).normalized().coeffs();
+      s->q_ref_c.setZero();
+      s->q_ref_valid = true;
+    }
+    const Vec3F wd = w * dt;
+    const float a2 = wd.squaredNorm();
+    float cm1, sa;  // cos(a/2) - 1, sin(a/2)/a
+    if (a2 < 1e-4F) {
+      cm1 = a2 * (-0.125F + a2 * (1.0F / 384.0F));
+      sa = 0.5F - a2 * (1.0F / 48.0F);
+    } else {
+      const float a = std::sqrt(a2);
+      cm1 = std::cos(0.5F * a) - 1.0F;
+      sa = std::sin(0.5F * a) / a;
+    }
+    const Eigen::Quaternionf q(s->q_ref(3), s->q_ref(0), s->q_ref(1), s->q_ref(2));
+    const Eigen::Quaternionf wq = Eigen::Quaternionf(0.0F, sa * wd(0), sa * wd(1), sa * wd(2)) * q;
+    const Eigen::Vector4f dq = cm1 * s->q_ref + wq.coeffs();
+    const Eigen::Vector4f yq = dq - s->q_ref_c;
+    const Eigen::Vector4f tq = s->q_ref + yq;
+    s->q_ref_c = (tq - s->q_ref) - yq;
+    s->q_ref = tq;
+    s->R_ref = Eigen::Quaternionf(s->q_ref(3), s->q_ref(0), s->q_ref(1), s->q_ref(2)).normalized().toRotationMatrix();
   }
   // The planner's trajectory is authoritative (only its feedback is limited); the integrated
   // references are dragged along instead.
@@ -242,11 +271,13 @@ void IntegrateReference(const ControllerConfig& c, ControllerState* s, const Pos
   bool dragged = false;
   if (ClampNorm(&ep, c.max_lead_m) && drag) {
     s->p_ref = pose.p + ep;
+    s->p_ref_c.setZero();
     dragged = true;
   }
   eo = OrientationError(s->R_ref, pose.R);
   if (ClampNorm(&eo, c.max_lead_rad) && drag) {
     s->R_ref = ExpSo3(eo) * pose.R;
+    s->q_ref_valid = false;
     dragged = true;
   }
   if (dragged) ++s->dragged;
@@ -256,8 +287,11 @@ void IntegrateReference(const ControllerConfig& c, ControllerState* s, const Pos
   out->orientation_error_rad = OrientationError(s->R_ref, pose.R).norm();
 }
 
-// 4. Closed-loop IK (pdot = pdot_ref + K e) and the task priority: the secondary yields to the
-//    tracking error and its speed is capped (ControllerConfig); counts the saturation.
+// 4. Closed-loop IK (pdot = pdot_ref + K e) and the task priority: the eq. 17/18 gradient rate
+//    yields to the tracking error and its speed is capped (ControllerConfig); the barriers
+//    (ik.hpp BarrierRate) then clamp it: the joint limits always (a limit the self-motion does
+//    not avoid is one the primary runs into), the q6 floor scaled by the same fade.  Counts the
+//    saturation, a barrier conflict included.
 JointVecF ClosedLoopIk(const ControllerConfig& c, ControllerState* s, const JointVecF& q, const Vec3F& v,
                        const Vec3F& w, const Vec3F& ep, const Vec3F& eo, ControllerOutputs* out) {
   TwistF pdot;
@@ -267,11 +301,17 @@ JointVecF ClosedLoopIk(const ControllerConfig& c, ControllerState* s, const Join
   out->pdot_ref.tail<3>() = w;
   IkStep(c.ik, &s->ik, q, pdot, &out->ik);
   const float e_norm = std::fmax(ep.norm() / c.secondary_error_m, eo.norm() / c.secondary_error_rad);
-  float sec = std::fmin(std::fmax(2.0F - 2.0F * e_norm, 0.0F), 1.0F);
-  const float qn_max = out->ik.null.cwiseAbs().maxCoeff();
+  const float fade = std::fmin(std::fmax(2.0F - 2.0F * e_norm, 0.0F), 1.0F);
+  float sec = fade;
+  const float qn_max = std::fabs(out->ik.alpha_gradient) * out->ik.kernel.cwiseAbs().maxCoeff();
   if (qn_max * sec > c.secondary_speed) sec = c.secondary_speed / qn_max;
-  const JointVecF qd = out->ik.primary + sec * out->ik.null;
-  bool saturated = e_norm > 0.5F && qn_max > 0.0F;
+  float alpha = sec * out->ik.alpha_gradient;
+  bool conflict = false;
+  if (c.ik.null_space && c.ik.barrier.enabled) {
+    alpha = BarrierRate(c.ik, q, out->ik.primary, out->ik.kernel, alpha, fade, &conflict);
+  }
+  const JointVecF qd = out->ik.primary + alpha * out->ik.kernel;
+  bool saturated = (e_norm > 0.5F && qn_max > 0.0F) || conflict;
   for (int i = 0; i < kJoints; ++i) {
     const PotentialConfig<float>& pot = c.ik.potential[i];
     const bool guarded = c.ik.null_space && pot.gamma != 0.0F && pot.k0 > 0.0F;
@@ -340,6 +380,8 @@ void ControllerStep(const ControllerConfig& c, ControllerState* s, const Control
   if (!s->reference_valid) {
     s->p_ref = pose.p;
     s->R_ref = pose.R;
+    s->p_ref_c.setZero();
+    s->q_ref_valid = false;
     s->reference_valid = true;
   }
   Vec3F v = Vec3F::Zero();
@@ -371,6 +413,9 @@ ControllerConfig DefaultConfig() {
   // bounds what the damping no longer does.
   c.ik.demand_speed = 5.0F;
   DefaultPotentials(&c.ik);
+  // Barriers on the self-motion (ik.hpp BarrierConfig, docs/pa10.md): q6 kept at >= 0.30 rad and
+  // the joints 0.05 rad inside their limits where the self-motion can do it.
+  c.ik.barrier.enabled = true;
   return c;
 }
 

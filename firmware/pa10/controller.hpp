@@ -64,9 +64,10 @@ struct ControllerConfig {
   // that costs tracking (servo lag turns a fast self-motion into flange motion) is given up.
   float secondary_error_m = 0.0005F;
   float secondary_error_rad = 0.00087F;  // 0.05 deg
-  float secondary_speed = 0.5F;          // rad/s: cap on the null-space joint speed (max norm)
+  float secondary_speed = 0.5F;          // rad/s: cap on the gradient's null-space joint speed (max norm)
   // A sinc-protected joint (q4, q6) inside this band and still moving towards 0 means the
-  // null space cannot hold it there: the secondary task is saturated.
+  // null space cannot hold it there: the secondary task is saturated (as is a barrier conflict,
+  // ik.hpp BarrierRate).
   float secondary_band_rad = 0.25F;
 };
 
@@ -96,6 +97,13 @@ struct ControllerState {
   bool reference_valid = false;
   Vec3F p_ref = Vec3F::Zero();
   Mat3F R_ref = Mat3F::Identity();
+  // Compensated (Kahan) integrals of the reference twist: in float, p_ref += v dt rounds by up
+  // to half an ulp (3e-8 m at 0.5 m) per period, with one sign while the twist is constant: a
+  // drift of 0.015 mm/s.  q_ref (x, y, z, w) is R_ref's quaternion, valid while integrating.
+  Vec3F p_ref_c = Vec3F::Zero();
+  Eigen::Vector4f q_ref = Eigen::Vector4f(0.0F, 0.0F, 0.0F, 1.0F);
+  Eigen::Vector4f q_ref_c = Eigen::Vector4f::Zero();
+  bool q_ref_valid = false;
   Vec3F wrench_f = Vec3F::Zero();   // filtered wrench (base frame)
   Vec3F wrench_t = Vec3F::Zero();
   bool wrench_init = false;
