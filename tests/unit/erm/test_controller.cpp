@@ -698,3 +698,41 @@ TEST(ErmController, AKnockStartsAnotherAcquisitionAtOnceAndTheNewDepthIsLearnt) 
     CHECK(!r.faults.Any());
   }
 }
+
+TEST(ErmController, AMoveThatReachesTheEdgeOfTheArmsReachStopsThereRefusedNotFaulted) {
+  // theta2's range narrowed to 3 deg beyond the start (-22.9 deg): the joystick turning alpha
+  // towards it stops reach_edge_rad inside the range, refused and counted, and holds there; a
+  // target beyond the edge is refused before anything moves.
+  int stopped = 0;
+  for (float sign : {1.0F, -1.0F}) {
+    Rig r;
+    r.config.robot.theta2_min_rad = -0.4F - 3.0F * kDegF;
+    r.config.robot.theta2_max_rad = -0.4F + 3.0F * kDegF;
+    r.Setup(200.0);
+    const ErmCommand turn = ErmCommand::Joystick(sign, 0.0F, 0.0F, true);
+    float theta2_lo = 1.0F, theta2_hi = -1.0F;
+    for (int k = 0; k < 500 && r.Rejected(erm::Refusal::kIkUnreachable) == 0; ++k) {
+      r.Run(20, &turn);
+      theta2_lo = std::fmin(theta2_lo, r.plant.q.theta2_rad);
+      theta2_hi = std::fmax(theta2_hi, r.plant.q.theta2_rad);
+    }
+    LONGS_EQUAL(1, r.Rejected(erm::Refusal::kIkUnreachable));  // 10 s at 10 mm/s reach either edge
+    CHECK(r.ctl->state().last_command_result == erm::Refusal::kNone);  // the command was taken; the
+                                                                       // stop is counted apart
+    CHECK(!r.faults.Any());
+    CHECK(theta2_lo >= r.config.robot.theta2_min_rad + 0.5F * r.config.reach_edge_rad);
+    CHECK(theta2_hi <= r.config.robot.theta2_max_rad - 0.5F * r.config.reach_edge_rad);
+    r.Run(200);  // the stick released (dead-man): holds where it stopped
+    CHECK(r.ctl->state().mode == erm::ErmMode::kHold);
+    CheckNoMotion(r, 500);
+    // A target past the edge: refused, nothing moves.
+    const ErmCommand far = ErmCommand::Absolute(r.Axis(erm::kAlpha).desired + sign * 10.0F * kDegF,
+                                                r.Axis(erm::kBeta).desired, r.Axis(erm::kRho).desired);
+    r.Send(far);
+    CHECK(r.ctl->state().last_command_result == erm::Refusal::kIkUnreachable);
+    CheckNoMotion(r, 200);
+    CHECK(!r.faults.Any());
+    ++stopped;
+  }
+  LONGS_EQUAL(2, stopped);
+}
