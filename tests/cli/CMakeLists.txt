@@ -6,7 +6,7 @@ add_test(NAME cli_bad_input
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/bad_input.py $<TARGET_FILE_DIR:erm_sim>
                  ${PROJECT_SOURCE_DIR}/sim_board/scenarios)
 set_tests_properties(cli_bad_input PROPERTIES LABELS "unit;faults" TIMEOUT 900)
-fw_test_needs(cli_bad_input erm_sim pa10_sim giru_sim drive_node wrist_node erm_master erm_robot kin ermctl)
+fw_test_needs(cli_bad_input erm_sim pa10_sim giru_sim pa10_campaign drive_node wrist_node erm_master erm_robot kin ermctl)
 # ermctl joystick --device through its command line: recorded streams and a FIFO, --dry-run.
 add_test(NAME cli_joystick_replay
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/joystick_replay.py $<TARGET_FILE:ermctl>)

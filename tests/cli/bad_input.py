@@ -23,6 +23,10 @@ def load(name):
         return json.load(f)
 
 
+HELP_EXES = ("erm_sim", "pa10_sim", "giru_sim", "pa10_campaign", "drive_node", "wrist_node", "erm_master",
+             "erm_robot", "kin", "ermctl")
+
+
 def main():
     tmp = tempfile.mkdtemp(prefix="bad_input_")
     files = {}
@@ -175,7 +179,19 @@ def main():
         ["--device", fifo, "--map", write("joy_fifo_bad.json", joy_maps["unknown_axis"])],
         ["--device", rec, "--frob"])]
 
+    cases += [("pa10_campaign", a) for a in (["--poses", "0"], ["--poses", "2.5"], ["--poses", "1e23"],
+                                             ["--experiment", "3"], ["--frob"])]
+
     failed = 0
+    # Every executable answers --help: the usage on stdout, exit 0.
+    for exe in HELP_EXES:
+        r = subprocess.run([os.path.join(BIN, exe), "--help"], stdin=subprocess.DEVNULL, capture_output=True,
+                           text=True, errors="replace", timeout=TIME_LIMIT_S)
+        if r.returncode != 0 or "Usage:" not in r.stdout:
+            failed += 1
+            print(f"FAIL (--help: exit {r.returncode}, no usage on stdout): {exe}")
+        else:
+            print(f"ok: {exe} --help")
     for exe, args in cases:
         cmd = [os.path.join(BIN, exe)] + args
         shown = " ".join([exe] + args).replace(tmp, "$TMP")

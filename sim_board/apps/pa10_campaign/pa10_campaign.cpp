@@ -4,28 +4,20 @@
 // no case fails (a case proved primary-infeasible is counted apart, not a failure), 1 otherwise,
 // 2 on bad arguments.
 #include <cstdio>
-#include <cstdlib>
-#include <string>
+#include <vector>
 
+#include "sim_board/apps/cli/cli.hpp"
 #include "sim_board/pa10/campaign.hpp"
 
 int main(int argc, char** argv) {
   int poses = 50;
   int only = 0;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    char* end = nullptr;
-    if (a == "--poses" && i + 1 < argc) {
-      poses = static_cast<int>(std::strtol(argv[++i], &end, 10));
-      if (*end != '\0' || poses < 1 || poses > 1000) return std::fprintf(stderr, "pa10_campaign: --poses 1..1000\n"), 2;
-    } else if (a == "--experiment" && i + 1 < argc) {
-      only = static_cast<int>(std::strtol(argv[++i], &end, 10));
-      if (*end != '\0' || (only != 1 && only != 2)) return std::fprintf(stderr, "pa10_campaign: --experiment 1|2\n"), 2;
-    } else {
-      std::fprintf(stderr, "usage: pa10_campaign [--poses N] [--experiment 1|2]\n");
-      return 2;
-    }
-  }
+  CLI::App app{"Sweeps the PA10 experiments 1 and 2 over start poses x 2 directions (docs/pa10.md, Sweep).\n"
+               "Exit status: 0 no case fails, 1 a case fails, 2 bad arguments.",
+               "pa10_campaign"};
+  app.add_option("--poses", poses, "start poses")->check(cli::Integer(1, 1000));
+  app.add_option("--experiment", only, "only experiment 1 or 2 (default both)")->check(cli::Integer(1, 2));
+  if (const int rc = cli::Parse(app, argc, argv); rc >= 0) return rc;
   std::vector<sim::CampaignResult> rs;
   for (const sim::CampaignCase& c : sim::CampaignCases(poses)) {
     if (only != 0 && c.experiment != only) continue;

@@ -10,5 +10,5 @@ target_compile_options(pa10_sim PRIVATE -Wall -Wextra -Werror)
 
 # The experiment sweep (start poses x directions): the table behind tools/campaign pa10.
 add_executable(pa10_campaign ${CMAKE_CURRENT_SOURCE_DIR}/../pa10_campaign/pa10_campaign.cpp)
-target_link_libraries(pa10_campaign PRIVATE sim_pa10)
+target_link_libraries(pa10_campaign PRIVATE sim_pa10 sim_cli)
 target_compile_options(pa10_campaign PRIVATE -Wall -Wextra -Werror)
