@@ -135,13 +135,13 @@ TEST(VoiceEndToEnd, TheatreTalkMovesNothing) {
   std::string d;
   const json got = OverTheBus(wav, &d);
   CHECK_TEXT(d.find("\"sent\":true") == std::string::npos, d.c_str());
-  // Where the robot ends with no command at all: it drifts a few tenths of a degree from
-  // power-on before any command (in-process and over the bus alike), where one voice step is
-  // 3-4 degrees; a distractor must stay within 0.5 deg of that.
+  // Where the robot ends with no command at all (voice_hold.json has no acquisition wiggle, so
+  // it holds within a few hundredths of a degree), where one voice step is 3-4 degrees; a
+  // distractor must stay within 0.2 deg of that.
   const json still = Reference(nullptr);
   std::printf("distractor: alpha %.3f beta %.3f deg; holding with no command %.3f %.3f\n",
               got["alpha_deg"].get<double>(), got["beta_deg"].get<double>(), still["alpha_deg"].get<double>(),
               still["beta_deg"].get<double>());
-  CHECK(std::fabs(got["alpha_deg"].get<double>() - still["alpha_deg"].get<double>()) < 0.5);
-  CHECK(std::fabs(got["beta_deg"].get<double>() - still["beta_deg"].get<double>()) < 0.5);
+  CHECK(std::fabs(got["alpha_deg"].get<double>() - still["alpha_deg"].get<double>()) < 0.2);
+  CHECK(std::fabs(got["beta_deg"].get<double>() - still["beta_deg"].get<double>()) < 0.2);
 }
