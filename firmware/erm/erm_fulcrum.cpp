@@ -240,24 +240,43 @@ float SigmaOf(const FulcrumConfig& c, const FulcrumLockInSums& s, float rho_bar,
 
 }  // namespace
 
+namespace {
+
+// Adds the held sample to the sums, standing for time_s of the acquisition.
+void AccumulateHeld(FulcrumLockIn* l, float time_s) {
+  const FulcrumLockIn::Held& h = l->held;
+  const float weight = TukeyWindow(h.u, l->window_taper) * time_s;
+  const float s_half = std::sin(2.0F * kPi * h.u);
+  AddToSums(&l->whole, weight, h.z, h.y, h.m);
+  AddToSums(&l->half[h.u < 0.5F ? 0 : 1], s_half * s_half * time_s, h.z, h.y, h.m);
+  l->uu += weight * Dot(h.pu, h.pu);
+  l->uv += weight * Dot(h.pu, h.pv);
+  l->vv += weight * Dot(h.pv, h.pv);
+  l->u = Add(l->u, Scale(h.pu, weight));
+  l->v = Add(l->v, Scale(h.pv, weight));
+}
+
+}  // namespace
+
 void FulcrumLockInSample(FulcrumLockIn* l, const Vec3<float>& w, const Vec3<float>& n,
-                         const Vec3<float>& dn_instrument, float u) {
-  if (!l->active || !FiniteVec(w) || !FiniteVec(n) || !FiniteVec(dn_instrument) || !std::isfinite(u)) return;
+                         const Vec3<float>& dn_instrument, float u, float dt_s) {
+  if (!l->active || !FiniteVec(w) || !FiniteVec(n) || !FiniteVec(dn_instrument) || !std::isfinite(u) ||
+      !(dt_s > 0.0F) || !std::isfinite(dt_s)) {
+    return;
+  }
   if (u < 0.0F) u = 0.0F;
   if (u > 1.0F) u = 1.0F;
-  const Vec3<float> y = Sub(w, l->w0);
-  const Vec3<float> m = Sub(n, l->n0);
-  const Vec3<float> z = AcrossPart(dn_instrument, n);
-  const float weight = TukeyWindow(u, l->window_taper);
-  const float s_half = std::sin(2.0F * kPi * u);
-  AddToSums(&l->whole, weight, z, y, m);
-  AddToSums(&l->half[u < 0.5F ? 0 : 1], s_half * s_half, z, y, m);
-  const Vec3<float> pu = AcrossPart(y, n), pv = AcrossPart(m, n);
-  l->uu += weight * Dot(pu, pu);
-  l->uv += weight * Dot(pu, pv);
-  l->vv += weight * Dot(pv, pv);
-  l->u = Add(l->u, Scale(pu, weight));
-  l->v = Add(l->v, Scale(pv, weight));
+  // The trapezoidal rule: a sample stands for half the interval on each side of it, so the
+  // previous sample is added now that the interval after it is known.
+  if (l->samples > 0) AccumulateHeld(l, 0.5F * (l->held.dt_s + dt_s));
+  FulcrumLockIn::Held& h = l->held;
+  h.y = Sub(w, l->w0);
+  h.m = Sub(n, l->n0);
+  h.z = AcrossPart(dn_instrument, n);
+  h.pu = AcrossPart(h.y, n);
+  h.pv = AcrossPart(h.m, n);
+  h.u = u;
+  h.dt_s = dt_s;
   l->w_last = w;
   l->n_last = n;
   ++l->samples;
@@ -266,7 +285,9 @@ void FulcrumLockInSample(FulcrumLockIn* l, const Vec3<float>& w, const Vec3<floa
 bool FulcrumLockInEnd(const FulcrumConfig& c, FulcrumLockIn* l, FulcrumState* s, float sigma_floor_mm) {
   const bool was_active = l->active;
   l->active = false;
-  if (!was_active || l->samples < 8 || !(l->whole.weights > 0.0F)) return false;
+  if (!was_active || l->samples < 8) return false;
+  AccumulateHeld(l, 0.5F * l->held.dt_s);  // the last sample's half interval
+  if (!(l->whole.weights > 0.0F)) return false;
   const float inv_w = 1.0F / l->whole.weights;
   // The depth now: rhobar plus the last wrist centre against the mean one, along the last optic.
   const Vec3<float> w_bar = Add(l->w0, Scale(l->whole.y, inv_w));

@@ -181,6 +181,11 @@ struct FulcrumLockIn {
   // The residual across the optic (whole window): u = P y, v = P m.
   float uu = 0.0F, uv = 0.0F, vv = 0.0F;
   Vec3<float> u, v;
+  // The last sample, added to the sums once the next one says how long it stood for.
+  struct Held {
+    Vec3<float> z, y, m, pu, pv;  // instrument, wrist and optic since the start, their across parts
+    float u = 0.0F, dt_s = 0.0F;
+  } held;
   uint16_t samples = 0;
   uint16_t inconsistent = 0;  // results refused because the halves disagreed
 };
@@ -191,11 +196,17 @@ struct FulcrumLockIn {
 float FulcrumLockInSigma(float leakage, float excursion_mm, float turn_rms_rad, float sigma_floor_mm);
 
 void FulcrumLockInBegin(const FulcrumConfig& c, FulcrumLockIn* l, const Vec3<float>& w, const Vec3<float>& n);
-// One sample at u = t / duration in [0, 1] of the acquisition: measured wrist centre and optic
-// direction, dn_instrument the turn the wiggle alone adds to the desired optic direction (never
-// a measurement).
+// One sample at u = t / duration in [0, 1] of the acquisition, dt_s after the previous one:
+// measured wrist centre and optic direction, dn_instrument the turn the wiggle alone adds to the
+// desired optic direction (never a measurement).  Each sample weighs its window value times the
+// time it stands for (the trapezoidal rule: half the interval on each side), so the sums are
+// integrals over time whatever the sampling: the controller's PI samples
+// every T but also at once when a command arrives, and counted unweighted, one extra sample near
+// a peak of the wiggle gave the instrument a mean (sum w z of 0.003 against 0.0005), through
+// which the breath across the optic leaked into N (an "out" word during the acquisition on a
+// patient breathing 8.6 mm put the depth 24 mm short).
 void FulcrumLockInSample(FulcrumLockIn* l, const Vec3<float>& w, const Vec3<float>& n,
-                         const Vec3<float>& dn_instrument, float u);
+                         const Vec3<float>& dn_instrument, float u, float dt_s);
 // Ends the acquisition: on a clean result (the turn followed the instrument, the two halves
 // agree within three standard deviations of their difference, each half's deviation as below
 // with lockin_half_leakage) sets rho and its standard deviation: the breath's part,

@@ -2,7 +2,9 @@
 // precision that puts the optic through a true fulcrum (still, breathing, knocked) and reads
 // the wrist the way the robot does, with 4096-count wrist encoders (the direction is
 // quantised in theta4 and theta5, eq. 14).
+#include <algorithm>
 #include <cmath>
+#include <vector>
 #include <cstdio>
 
 #include "CppUTest/TestHarness.h"
@@ -27,13 +29,14 @@ struct Scene {
   Vec3<double> breath_dir{0.0, 0.0, 1.0};
   double breath_amp_mm = 0.0;
   double breath_period_s = 4.0;
+  double breath_phase_rad = 0.0;
   Vec3<double> jump{0.0, 0.0, 0.0};
   double jump_time_s = 1e9;
   int counts = 4096;  // 0: exact direction
 
   Vec3<double> Fulcrum(double t) const {
     Vec3<double> f = fulcrum0;
-    if (breath_amp_mm > 0.0) f = erm::Add(f, erm::Scale(breath_dir, breath_amp_mm * std::sin(2.0 * kPi * t / breath_period_s)));
+    if (breath_amp_mm > 0.0) f = erm::Add(f, erm::Scale(breath_dir, breath_amp_mm * std::sin(2.0 * kPi * t / breath_period_s + breath_phase_rad)));
     if (t >= jump_time_s) f = erm::Add(f, jump);
     return f;
   }
@@ -287,7 +290,11 @@ struct LockInRun {
   float sigma_mm;
   uint16_t inconsistent;
 };
-LockInRun RunLockIn(Scene scene, double first_error_mm, double amp_rad, double beta_move_rad) {
+// extra_s: samples taken besides the PI's regular ones (the controller samples at once when a
+// command arrives); count_equally: pass every sample the regular period as its dt (the lock-in
+// as it was, counting samples rather than time).
+LockInRun RunLockIn(Scene scene, double first_error_mm, double amp_rad, double beta_move_rad,
+                    const std::vector<double>& extra_s = {}, bool count_equally = false) {
   erm::FulcrumConfig cfg;
   erm::FulcrumState st;
   const double a0 = 10.0 * kDeg, b0 = -45.0 * kDeg, rho = 200.0;
@@ -304,13 +311,20 @@ LockInRun RunLockIn(Scene scene, double first_error_mm, double amp_rad, double b
   erm::FulcrumLockIn l;
   erm::FulcrumLockInBegin(cfg, &l, w, n);
   Vec3<double> w_end{};
-  for (double t = kT; t <= duration + 1e-9; t += kT) {
+  std::vector<double> times;
+  for (int k = 1; k * kT <= duration + 1e-9; ++k) times.push_back(k * kT);
+  times.insert(times.end(), extra_s.begin(), extra_s.end());
+  std::sort(times.begin(), times.end());
+  double t_prev = 0.0;
+  for (const double t : times) {
+    const double dt = count_equally ? kT : t - t_prev;
+    t_prev = t;
     const double b = beta_at(t), b_late = beta_at(t - kT);
     w_end = scene.WristFor(t, a0 + wiggle(t - kT), b_late, rho);
     scene.Read(t, w_end, &w, &n);
     const Vec3<double> d1 = erm::OpticDirection(a0 + wiggle(t), b), d0 = erm::OpticDirection(a0, b);
     const Vec3<float> dn{static_cast<float>(d1.x - d0.x), static_cast<float>(d1.y - d0.y), static_cast<float>(d1.z - d0.z)};
-    erm::FulcrumLockInSample(&l, w, n, dn, static_cast<float>(t / duration));
+    erm::FulcrumLockInSample(&l, w, n, dn, static_cast<float>(t / duration), static_cast<float>(dt));
   }
   const bool taken = erm::FulcrumLockInEnd(cfg, &l, &st, 1.0F);
   const Vec3<double> nd{n.x, n.y, n.z};
@@ -350,6 +364,39 @@ TEST(ErmFulcrum, LockInFindsTheDepthWhileAMoveRunsAndThePatientBreathes) {
       }
     }
   }
+}
+
+TEST(ErmFulcrum, LockInWeighsItsSamplesByTimeSoThatExtraSamplesLeakNoBreath) {
+  // The controller's PI samples every T and also at once when a command arrives; a few such
+  // samples near the wiggle's peaks give the instrument a mean, and counted as samples (not as
+  // time) the breath across the optic leaks through it into the depth (erm_sim: an "out" word
+  // during the acquisition on a patient breathing 8.6 mm at 4.3 s put the depth 24 mm short).
+  // Weighed by the time they stand for, the same samples change the depth by little.
+  const std::vector<double> extra = {2.135, 3.135, 3.645, 4.135, 4.645, 5.135};  // 10 ms past a regular sample, near a peak
+  double worst_time = 0.0, worst_counted = 0.0;
+  for (double period : {3.0, 4.3, 6.0}) {
+    for (double phase : {0.0, 1.5}) {
+      Scene s;
+      s.counts = 0;  // exact directions: the leak alone (the quantisation's bias is the test above's)
+      s.breath_dir = {0.0, 0.96, 0.29};
+      s.breath_amp_mm = 8.6;
+      s.breath_period_s = period;
+      s.breath_phase_rad = phase;
+      const LockInRun plain = RunLockIn(s, 30.0, 0.4 * kDeg, 0.0);
+      const LockInRun timed = RunLockIn(s, 30.0, 0.4 * kDeg, 0.0, extra);
+      const LockInRun counted = RunLockIn(s, 30.0, 0.4 * kDeg, 0.0, extra, true);
+      CHECK_TRUE(plain.taken && timed.taken);
+      // Six extra samples, each at a peak of the wiggle, move the depth by up to 3.1 mm (the
+      // trapezoidal rule's error on the uneven intervals; 1.6x that with each sample standing for
+      // the interval before it); counted as samples, by 29-108 mm.
+      DOUBLES_EQUAL(plain.error_mm, timed.error_mm, 3.5);
+      worst_time = std::fmax(worst_time, std::fabs(timed.error_mm));
+      if (counted.taken) worst_counted = std::fmax(worst_counted, std::fabs(counted.error_mm));
+    }
+  }
+  std::printf("\nlock-in with extra samples: worst %.2f mm weighed by time, %.2f mm counted\n", worst_time, worst_counted);
+  CHECK_TRUE(worst_time <= 3.0 + 0.1 * 8.6);
+  CHECK_TRUE(worst_counted > 10.0 * worst_time);  // what the weighting removes
 }
 
 TEST(ErmFulcrum, LockInRefusesAKnockDuringTheAcquisition) {
