@@ -64,6 +64,7 @@ FulcrumResult FulcrumObserve(const FulcrumConfig& c, FulcrumState* s, const Vec3
   s->last_time_update_mm = drho;
   s->var_mm2 += c.drift_mm2_per_s * dt_s;
   s->window_age_s += dt_s;
+  if (s->since_jump_s < 1e6F) s->since_jump_s += dt_s;
 
   // The fulcrum's motion across the optic since the last sample, as this estimate sees it.
   const Vec3<float> step = AcrossPart(Sub(FulcrumFromRho(w, n, s->rho_mm), s->f), n);
@@ -91,9 +92,10 @@ FulcrumResult FulcrumObserve(const FulcrumConfig& c, FulcrumState* s, const Vec3
     // along the optic as across it.
     s->var_mm2 += step2;
     ++s->jumps;
+    s->since_jump_s = 0.0F;
     OpenWindow(s, w, n, n_desired);
     result = FulcrumResult::kJump;
-  } else if (!s->have_ref || motion == FulcrumMotion::kAcquiring) {
+  } else if (!s->have_ref || motion == FulcrumMotion::kAcquiring || s->since_jump_s < c.jump_holdoff_s) {
     OpenWindow(s, w, n, n_desired);
   } else {
     const Vec3<float> z = AcrossPart(Sub(n_desired, s->n_desired_ref), n);
@@ -130,6 +132,7 @@ FulcrumResult FulcrumObserve(const FulcrumConfig& c, FulcrumState* s, const Vec3
           // have moved as far along the optic as across it.
           s->var_mm2 += innovation * innovation + side2;
           ++s->jumps;
+          s->since_jump_s = 0.0F;
           result = FulcrumResult::kJump;
         } else {
           const float k = s->var_mm2 * h / sv;

@@ -64,6 +64,11 @@ struct FulcrumConfig {
   float gate_sigma = 6.0F;           // across motion beyond this many sigmas: a jump of the fulcrum
   float jump_floor_mm = 1.5F;        // ... and beyond this size
   float side_floor_mm = 0.5F;        // a window whose wrist moved this far across the turn: a knock
+  // No window teaches until this long after the last jump: a knock is a ramp as often as a step,
+  // and the part of it under jump_floor_mm per sample would otherwise read as depth in the next
+  // window (a 7.6 mm knock over 0.17 s during a beta move: two samples flagged, the remaining
+  // 3.6 mm in the next window taught rho 21 mm long with sigma 6 mm).
+  float jump_holdoff_s = 0.3F;
   float window_turn_rad = 0.01F;     // desired turn that closes a window (0.57 deg)
   float window_max_s = 2.0F;         // a window older than this is dropped
   float sigma_along_max_mm = 80.0F;  // cap on the along-axis standard deviation
@@ -110,6 +115,7 @@ struct FulcrumState {
   Vec3<float> w_ref, n_ref, n_desired_ref;  // window start
   float rho_since_ref_mm = 0.0F;       // time updates since the window start
   float window_age_s = 0.0F;
+  float since_jump_s = 1e9F;           // since the last jump (jump_holdoff_s)
   bool have_prev = false;
   bool have_ref = false;               // a window is open (needs a desired direction)
   float last_innovation_mm = 0.0F;

@@ -32,12 +32,13 @@ struct Scene {
   double breath_phase_rad = 0.0;
   Vec3<double> jump{0.0, 0.0, 0.0};
   double jump_time_s = 1e9;
+  double jump_rise_s = 0.0;  // 0: a step; else a ramp over this long
   int counts = 4096;  // 0: exact direction
 
   Vec3<double> Fulcrum(double t) const {
     Vec3<double> f = fulcrum0;
     if (breath_amp_mm > 0.0) f = erm::Add(f, erm::Scale(breath_dir, breath_amp_mm * std::sin(2.0 * kPi * t / breath_period_s + breath_phase_rad)));
-    if (t >= jump_time_s) f = erm::Add(f, jump);
+    if (t >= jump_time_s) f = erm::Add(f, erm::Scale(jump, jump_rise_s > 0.0 ? std::fmin(1.0, (t - jump_time_s) / jump_rise_s) : 1.0));
     return f;
   }
   // The robot puts the wrist centre w; the optic through the true fulcrum at t gives n, read
@@ -221,6 +222,52 @@ TEST(ErmFulcrum, KnockedTrocarIsTakenAtOnceAcrossTheOpticAndWidensTheDepthUncert
     CHECK_TRUE(st.sigma_along_mm > sigma_before);
     CHECK_TRUE(std::fabs(e.along) < mm + 3.0);
   }
+}
+
+TEST(ErmFulcrum, AKnockRampedDuringAMoveTeachesNoDepth) {
+  // A knock ramped over 0.1-0.3 s while a 3 deg beta move runs, the first guess 47 mm short or
+  // 40 mm long, the wrist planned about the fulcrum where it was (the controller cannot follow
+  // a knock it has not seen).  The jump gate flags the samples whose across step passes its
+  // floor; what the ramp moves under it, the next window would read as depth (in erm_sim: a
+  // 7.6 mm knock over 0.17 s, rho taught 21 mm long with sigma 6 mm).  With the hold-off no
+  // window teaches until the ramp is over: the depth is never thrown past its first error and
+  // the uncertainty covers what is left.
+  auto run = [&](float holdoff_s, double mm, double rise_s, double first) {
+    cfg = erm::FulcrumConfig{};
+    cfg.jump_holdoff_s = holdoff_s;
+    scene = Scene{};
+    scene.counts = 16384;  // the virtual board's wrist encoders
+    scene.jump = {mm, -0.15 * mm, -0.03 * mm};
+    scene.jump_time_s = 0.6;
+    scene.jump_rise_s = rise_s;
+    Scene planned = scene;
+    planned.jump = {0.0, 0.0, 0.0};
+    double t = 0.0;
+    const double a = 18.7 * kDeg, b0 = -37.6 * kDeg, b1 = -34.5 * kDeg, rho = 200.0;
+    Start(t, a, b0, rho, first);
+    const int k_end = static_cast<int>(std::lround(3.0 / kT));
+    for (int k = 1; k <= k_end; ++k) {
+      t += kT;
+      const double b = b0 + (b1 - b0) * (0.5 - 0.5 * std::cos(kPi * k / k_end));
+      scene.Read(t, planned.WristFor(t, a, b, rho), &w, &n);
+      erm::FulcrumObserve(cfg, &st, w, n, Desired(a, b), static_cast<float>(kT), erm::FulcrumMotion::kCommanded);
+    }
+    return ErrorsOf(st, scene.Fulcrum(t), n).along;
+  };
+  int thrown_without = 0;
+  for (double mm : {5.0, 7.6, 12.0}) {
+    for (double rise : {0.1, 0.17, 0.3}) {
+      for (double first : {-47.0, 40.0}) {
+        const double e = run(0.3F, mm, rise, first);
+        CHECK_TRUE(std::fabs(e) <= std::fabs(first));          // never thrown further
+        CHECK_TRUE(std::fabs(e) <= 3.0 * st.sigma_along_mm);   // honest about what is left
+        const double e0 = run(0.0F, mm, rise, first);
+        if (std::fabs(e0) > 3.0 * st.sigma_along_mm || std::fabs(e0) > std::fabs(first)) ++thrown_without;
+      }
+    }
+  }
+  std::printf("\nknock ramped during a move: %d of 18 cases thrown without the hold-off\n", thrown_without);
+  CHECK_TRUE(thrown_without > 0);  // what the hold-off is for
 }
 
 TEST(ErmFulcrum, PoorExcitationTeachesLittle) {
