@@ -576,7 +576,7 @@ void ErmController::PiSample(const ErmInputs& in) {
     // The instrument: the turn the wiggle alone adds to the desired optic direction.
     const Vec3<float> dn = Sub(OpticDirection(s.axis[kAlpha].desired + s.acquire_offset_rad, s.axis[kBeta].desired),
                                n_desired);
-    FulcrumLockInSample(&s.lockin, w, n, dn, s.acquire_time_s / duration, since_pi_s);
+    FulcrumLockInSample(&s.lockin, w, n, dn, s.acquire_time_s / duration, since_pi_s, s.fulcrum.rho_mm);
   }
   // The acquisition: after a hold long enough to know how the patient moves, while the depth
   // is uncertain and a wiggle promises to halve the uncertainty (the RMS turn of the enveloped

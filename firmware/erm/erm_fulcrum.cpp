@@ -198,13 +198,15 @@ void FulcrumLockInBegin(const FulcrumConfig& c, FulcrumLockIn* l, const Vec3<flo
   l->inconsistent = inconsistent;
   l->active = true;
   l->window_taper = c.lockin_window_taper;
-  l->w0 = l->w_last = w;
-  l->n0 = l->n_last = n;
+  l->w0 = w;
+  l->n0 = n;
 }
 
 namespace {
 
-void AddToSums(FulcrumLockInSums* s, float weight, const Vec3<float>& z, const Vec3<float>& y, const Vec3<float>& m) {
+void AddToSums(FulcrumLockInSums* s, float weight, const Vec3<float>& z, const Vec3<float>& y, const Vec3<float>& m,
+               float depth_mm) {
+  s->depth += weight * depth_mm;
   s->zy += weight * Dot(z, y);
   s->zm += weight * Dot(z, m);
   s->z = Add(s->z, Scale(z, weight));
@@ -250,8 +252,8 @@ void AccumulateHeld(FulcrumLockIn* l, float time_s) {
   const FulcrumLockIn::Held& h = l->held;
   const float weight = TukeyWindow(h.u, l->window_taper) * time_s;
   const float s_half = std::sin(2.0F * kPi * h.u);
-  AddToSums(&l->whole, weight, h.z, h.y, h.m);
-  AddToSums(&l->half[h.u < 0.5F ? 0 : 1], s_half * s_half * time_s, h.z, h.y, h.m);
+  AddToSums(&l->whole, weight, h.z, h.y, h.m, h.depth_mm);
+  AddToSums(&l->half[h.u < 0.5F ? 0 : 1], s_half * s_half * time_s, h.z, h.y, h.m, h.depth_mm);
   l->uu += weight * Dot(h.pu, h.pu);
   l->uv += weight * Dot(h.pu, h.pv);
   l->vv += weight * Dot(h.pv, h.pv);
@@ -262,11 +264,12 @@ void AccumulateHeld(FulcrumLockIn* l, float time_s) {
 }  // namespace
 
 void FulcrumLockInSample(FulcrumLockIn* l, const Vec3<float>& w, const Vec3<float>& n,
-                         const Vec3<float>& dn_instrument, float u, float dt_s) {
+                         const Vec3<float>& dn_instrument, float u, float dt_s, float rho_filter_mm) {
   if (!l->active || !FiniteVec(w) || !FiniteVec(n) || !FiniteVec(dn_instrument) || !std::isfinite(u) ||
-      !(dt_s > 0.0F) || !std::isfinite(dt_s)) {
+      !(dt_s > 0.0F) || !std::isfinite(dt_s) || !std::isfinite(rho_filter_mm)) {
     return;
   }
+  if (l->samples == 0) l->rho_filter0_mm = rho_filter_mm;
   if (u < 0.0F) u = 0.0F;
   if (u > 1.0F) u = 1.0F;
   // The trapezoidal rule: a sample stands for half the interval on each side of it, so the
@@ -280,8 +283,7 @@ void FulcrumLockInSample(FulcrumLockIn* l, const Vec3<float>& w, const Vec3<floa
   h.pv = AcrossPart(h.m, n);
   h.u = u;
   h.dt_s = dt_s;
-  l->w_last = w;
-  l->n_last = n;
+  h.depth_mm = rho_filter_mm - l->rho_filter0_mm;
   ++l->samples;
 }
 
@@ -292,8 +294,11 @@ bool FulcrumLockInEnd(const FulcrumConfig& c, FulcrumLockIn* l, FulcrumState* s,
   AccumulateHeld(l, 0.5F * l->held.dt_s);  // the last sample's half interval
   if (!(l->whole.weights > 0.0F)) return false;
   const float inv_w = 1.0F / l->whole.weights;
-  // The depth now: rhobar plus the last wrist centre against the mean one, along the last optic.
-  const Vec3<float> w_bar = Add(l->w0, Scale(l->whole.y, inv_w));
+  // The depth now: rhobar, the window's weighted mean depth, plus the in/out motion since then
+  // (the filter's time updates at the last sample against their weighted mean).  Not the last
+  // wrist centre against the mean one along the last optic: across a commanded turn of theta
+  // the mean wrist centre lies off that line, short by about rho (1 - cos theta) (a 26 deg
+  // alpha move during the acquisition put the depth 2.9 mm short).
   float rho_bar = 0.0F;
   if (!RhoBarOf(l->whole, &rho_bar)) return false;
   // The residual across the optic, about its mean: the fulcrum's own motion (and the encoders').
@@ -306,7 +311,8 @@ bool FulcrumLockInEnd(const FulcrumConfig& c, FulcrumLockIn* l, FulcrumState* s,
   const float excursion = seen > s->excursion_mm ? seen : s->excursion_mm;
   const float sigma = SigmaOf(c, l->whole, rho_bar, c.lockin_leakage, excursion, sigma_floor_mm);
   if (!std::isfinite(sigma)) return false;
-  const float rho = rho_bar + Dot(Sub(l->w_last, w_bar), l->n_last);
+  const float depth_last = l->held.depth_mm;
+  const float rho = rho_bar + depth_last - l->whole.depth * inv_w;
   if (!std::isfinite(rho) || rho < c.rho_min_mm || rho > c.rho_max_mm) return false;
   // The halves must agree (both estimate the depth about their own mean fulcrum; a still
   // fulcrum gives the same rhobar up to the radial motion between the two means, which the
@@ -317,8 +323,7 @@ bool FulcrumLockInEnd(const FulcrumConfig& c, FulcrumLockIn* l, FulcrumState* s,
     const FulcrumLockInSums& h = l->half[i];
     if (!RhoBarOf(h, &rho_half[i])) return false;
     const float sh = SigmaOf(c, h, rho_half[i], c.lockin_half_leakage, excursion, sigma_floor_mm);
-    const Vec3<float> wh = Add(l->w0, Scale(h.y, 1.0F / h.weights));
-    rho_half[i] += Dot(Sub(l->w_last, wh), l->n_last);  // both as the depth at the end
+    rho_half[i] += depth_last - h.depth / h.weights;  // both as the depth at the end
     sig2 += sh * sh;
   }
   const float gap = rho_half[0] - rho_half[1];

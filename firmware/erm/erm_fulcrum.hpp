@@ -155,11 +155,13 @@ FulcrumResult FulcrumObserve(const FulcrumConfig& c, FulcrumState* s, const Vec3
 // fulcrum z . (y - ybar) = rhobar z . (m - mbar) to first order in the turn, whatever the optic
 // does (the wiggle, a move commanded meanwhile, the servo's lag): commanded motion does not
 // bias the ratio.  The breath adds z . (b - bbar): at its own frequency it leaks into N only
-// through the window's side lobes, and being referred to the window's mean fulcrum (not to the
-// fulcrum at the start), the part of the breath along the optic does not offset the depth.
-// rho at the end = rhobar + (W_end - Wbar) . n_end.  The residual's RMS across the optic (from
-// five more sums) is the fulcrum's own motion during the acquisition, which bounds what the
-// breath can have leaked in.
+// through the window's side lobes.  rhobar is the window's weighted mean depth; the part of the
+// breath along the optic is in it as the window weights it, which for a breath longer than
+// about a third of the window is not the breath's own mean (the campaign's largest depth
+// errors while breathing, 2-4.5 mm for 8-10 mm breaths of 5-8 s).
+// rho at the end = rhobar + the in/out motion since the weighted mean (FulcrumLockInSample).
+// The residual's RMS across the optic (from five more sums) is the fulcrum's own motion during
+// the acquisition, which bounds what the breath can have leaked in.
 // Weights: the whole acquisition's Hann window sin^2(pi u), u = t / duration; and two halves,
 // each with its own Hann window sin^2(2 pi u), whose estimates must agree: a knock during the
 // acquisition (a step of the fulcrum, which leaks into the ratio far more than a breath) puts
@@ -178,11 +180,12 @@ struct FulcrumLockInSums {
   Vec3<float> z, y, m;              // sum w z, sum w y, sum w m
   float zz = 0.0F, weights = 0.0F;  // sum w z.z, sum w: the instrument's RMS turn
   float zz_w2 = 0.0F;               // sum w^2 z.z: how the encoders' noise adds up in D
+  float depth = 0.0F;               // sum w (rho_filter - rho_filter at the start)
 };
 struct FulcrumLockIn {
   bool active = false;
   float window_taper = 0.0F;  // FulcrumConfig::lockin_window_taper at the start
-  Vec3<float> w0, n0, w_last, n_last;
+  Vec3<float> w0, n0;
   FulcrumLockInSums whole, half[2];
   // The residual across the optic (whole window): u = P y, v = P m.
   float uu = 0.0F, uv = 0.0F, vv = 0.0F;
@@ -191,7 +194,9 @@ struct FulcrumLockIn {
   struct Held {
     Vec3<float> z, y, m, pu, pv;  // instrument, wrist and optic since the start, their across parts
     float u = 0.0F, dt_s = 0.0F;
+    float depth_mm = 0.0F;        // the filter's time updates since the start
   } held;
+  float rho_filter0_mm = 0.0F;    // the filter's rho at the first sample
   uint16_t samples = 0;
   uint16_t inconsistent = 0;  // results refused because the halves disagreed
 };
@@ -204,7 +209,10 @@ float FulcrumLockInSigma(float leakage, float excursion_mm, float turn_rms_rad, 
 void FulcrumLockInBegin(const FulcrumConfig& c, FulcrumLockIn* l, const Vec3<float>& w, const Vec3<float>& n);
 // One sample at u = t / duration in [0, 1] of the acquisition, dt_s after the previous one:
 // measured wrist centre and optic direction, dn_instrument the turn the wiggle alone adds to the
-// desired optic direction (never a measurement).  Each sample weighs its window value times the
+// desired optic direction (never a measurement), rho_filter_mm the filter's rho after this
+// sample's FulcrumObserve (during an acquisition it only follows the time updates, so its
+// changes are the in/out motion: what refers rhobar, a weighted mean of the depth over the
+// window, to the depth at the end).  Each sample weighs its window value times the
 // time it stands for (the trapezoidal rule: half the interval on each side), so the sums are
 // integrals over time whatever the sampling: the controller's PI samples
 // every T but also at once when a command arrives, and counted unweighted, one extra sample near
@@ -212,7 +220,7 @@ void FulcrumLockInBegin(const FulcrumConfig& c, FulcrumLockIn* l, const Vec3<flo
 // which the breath across the optic leaked into N (an "out" word during the acquisition on a
 // patient breathing 8.6 mm put the depth 24 mm short).
 void FulcrumLockInSample(FulcrumLockIn* l, const Vec3<float>& w, const Vec3<float>& n,
-                         const Vec3<float>& dn_instrument, float u, float dt_s);
+                         const Vec3<float>& dn_instrument, float u, float dt_s, float rho_filter_mm);
 // Ends the acquisition: on a clean result (the turn followed the instrument, the two halves
 // agree within three standard deviations of their difference, each half's deviation as below
 // with lockin_half_leakage) sets rho and its standard deviation: the breath's part,

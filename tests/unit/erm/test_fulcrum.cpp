@@ -336,6 +336,9 @@ struct LockInRun {
   double error_mm;  // rho - true rho about the breath's mean fulcrum, at the end
   float sigma_mm;
   uint16_t inconsistent;
+  // The breath along the optic as the window weighs it (Hann, by time), from the scene: what the
+  // lock-in's weighted mean depth carries of it, rho short by this much (ground truth).
+  double window_along_mm;
 };
 // extra_s: samples taken besides the PI's regular ones (the controller samples at once when a
 // command arrives); count_equally: pass every sample the regular period as its dt (the lock-in
@@ -362,33 +365,40 @@ LockInRun RunLockIn(Scene scene, double first_error_mm, double amp_rad, double b
   for (int k = 1; k * kT <= duration + 1e-9; ++k) times.push_back(k * kT);
   times.insert(times.end(), extra_s.begin(), extra_s.end());
   std::sort(times.begin(), times.end());
-  double t_prev = 0.0;
+  double t_prev = 0.0, along_sum = 0.0, weight_sum = 0.0;
   for (const double t : times) {
     const double dt = count_equally ? kT : t - t_prev;
     t_prev = t;
     const double b = beta_at(t), b_late = beta_at(t - kT);
     w_end = scene.WristFor(t, a0 + wiggle(t - kT), b_late, rho);
     scene.Read(t, w_end, &w, &n);
+    const double hann = std::sin(kPi * t / duration) * std::sin(kPi * t / duration) * dt;
+    const Vec3<double> n_true = erm::Scale(erm::Sub(w_end, scene.Fulcrum(t)), 1.0 / erm::Norm(erm::Sub(w_end, scene.Fulcrum(t))));
+    along_sum += hann * erm::Dot(erm::Sub(scene.Fulcrum(t), scene.fulcrum0), n_true);
+    weight_sum += hann;
     const Vec3<double> d1 = erm::OpticDirection(a0 + wiggle(t), b), d0 = erm::OpticDirection(a0, b);
     const Vec3<float> dn{static_cast<float>(d1.x - d0.x), static_cast<float>(d1.y - d0.y), static_cast<float>(d1.z - d0.z)};
-    erm::FulcrumLockInSample(&l, w, n, dn, static_cast<float>(t / duration), static_cast<float>(dt));
+    erm::FulcrumObserve(cfg, &st, w, n, erm::OpticDirection(static_cast<float>(a0), static_cast<float>(b)),
+                        static_cast<float>(dt), erm::FulcrumMotion::kAcquiring);
+    erm::FulcrumLockInSample(&l, w, n, dn, static_cast<float>(t / duration), static_cast<float>(dt), st.rho_mm);
   }
   const bool taken = erm::FulcrumLockInEnd(cfg, &l, &st, 1.0F);
   const Vec3<double> nd{n.x, n.y, n.z};
   const double rho_true_mean = erm::Dot(erm::Sub(w_end, scene.fulcrum0), nd);
-  return {taken, st.rho_mm - rho_true_mean, st.sigma_along_mm, l.inconsistent};
+  return {taken, st.rho_mm - rho_true_mean, st.sigma_along_mm, l.inconsistent, along_sum / weight_sum};
 }
 
 }  // namespace
 
 TEST(ErmFulcrum, LockInFindsTheDepthWhileAMoveRunsAndThePatientBreathes) {
   // 0.4 deg of wiggle; breaths of 2.5-8 s up to 10 mm, vertical and lateral; first estimates
-  // 60 mm off either way; a 6 deg beta move during the acquisition or none.  With exact
-  // directions the depth is found within 3 mm plus a tenth of the breath (a breath longer than
-  // the 6 s window has a window mean off its own mean, and its part along the optic shows).  Read through 4096-count encoders the wiggle
-  // spans only a few counts, and their quantisation, which follows the wiggle, biases D by a
-  // few per cent (8 mm here about a fixed angle, 12 mm with a 10 mm breath): the stated sigma
-  // must cover it.
+  // 60 mm off either way; a 6 deg beta move during the acquisition or none.  The depth found is
+  // the window's weighted mean depth: with exact directions it is within 1.5 mm of the truth
+  // about the mean fulcrum less the breath along the optic as the window weighs it (computed
+  // from the scene; up to 4 mm for a 10 mm breath of 8 s, longer than the 6 s window).  Read
+  // through 4096-count encoders the wiggle spans only a few counts, and their quantisation,
+  // which follows the wiggle, biases D by a few per cent (7-9 mm here): the stated sigma must
+  // cover it.
   const Vec3<double> dirs[] = {{0.0, 0.0, 1.0}, {0.0, 0.96, 0.29}};
   for (int counts : {0, 4096})
   for (const Vec3<double>& dir : dirs) {
@@ -402,9 +412,13 @@ TEST(ErmFulcrum, LockInFindsTheDepthWhileAMoveRunsAndThePatientBreathes) {
             s.breath_amp_mm = amp;
             s.breath_period_s = period;
             const LockInRun r = RunLockIn(s, first, 0.4 * kDeg, beta_move);
-            if (!r.taken || std::fabs(r.error_mm) > (counts == 0 ? 3.0 + 0.1 * amp : 15.0)) std::printf("lockin: counts %d dir %.2f amp %.0f period %.1f move %.0f first %.0f: taken %d error %.2f sigma %.2f inconsistent %u\n", counts, dir.y, amp, period, beta_move / kDeg, first, r.taken, r.error_mm, r.sigma_mm, r.inconsistent);
+            // Against the depth the window weighs (the truth about the mean fulcrum less the
+            // breath along the optic as the window weighs it).
+            const double own = r.error_mm + r.window_along_mm;
+            const double bound = counts == 0 ? 1.5 : 15.0;  // measured: -0.5..0.8 exact, -8.6..-7.1 quantised
+            if (!r.taken || std::fabs(own) > bound) std::printf("lockin: counts %d dir %.2f amp %.0f period %.1f move %.0f first %.0f: taken %d error %.2f own %.2f sigma %.2f inconsistent %u\n", counts, dir.y, amp, period, beta_move / kDeg, first, r.taken, r.error_mm, own, r.sigma_mm, r.inconsistent);
             CHECK_TRUE(r.taken);
-            CHECK_TRUE(std::fabs(r.error_mm) <= (counts == 0 ? 3.0 + 0.1 * amp : 15.0));
+            CHECK_TRUE(std::fabs(own) <= bound);
             CHECK_TRUE(std::fabs(r.error_mm) <= 3.0 * r.sigma_mm);  // the uncertainty it states covers it
           }
         }
