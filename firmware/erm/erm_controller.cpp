@@ -682,9 +682,11 @@ void ErmController::PiSample(const ErmInputs& in) {
   // that turns round (a correction at the cap that overshoots, the end of a knock's
   // correction) would reverse the drives in one step, +cap to -cap, which saturates d1.
   // The step of that speed is limited too, to what a move's start asks of the drives: in a
-  // hold, and during the wiggle where the speed cap binds (now or at the last sample: a
-  // wiggle on a knock's correction runs into the cap and turns round there).  A free wiggle
-  // is left alone: the dead-beat PI's answer to the encoders' noise steps the speed by up to
+  // hold, and wherever the speed cap binds (now or at the last sample), in a move as in the
+  // wiggle: a wiggle on a knock's correction runs into the cap and turns round there, and so
+  // does a move's request on a fast, deep breath (8.7 mm at 2 s: +cap to -cap at every PI
+  // sample, d1 reversed at full duty and saturated).  A free move or wiggle is left alone (a
+  // move keeps its dead-beat response): the dead-beat PI's answer to the encoders' noise steps the speed by up to
   // ~0.4 v_max, and clipping that costs the lock-in its depth (tried: campaign 1,158 ->
   // 1,101 of 1,200).
   float limited_request[kAxes];
@@ -696,8 +698,7 @@ void ErmController::PiSample(const ErmInputs& in) {
     step2 += d * d;
   }
   const float step_cap = config_.correction_speed_step_fraction * workspace_.v_max_mm_s * s.tau_s;
-  const bool step_applies = (s.mode == ErmMode::kHold && !s.lockin.active) ||
-                            (s.mode == ErmMode::kAcquire && (speed_limited || s.speed_capped_last));
+  const bool step_applies = (s.mode == ErmMode::kHold && !s.lockin.active) || speed_limited || s.speed_capped_last;
   const bool step_limited = step_applies && step2 > step_cap * step_cap;
   s.speed_capped_last = speed_limited;
   const float ks = step_limited ? step_cap / std::sqrt(step2) : 1.0F;

@@ -190,3 +190,25 @@ TEST(ErmLivingPatient, AcquisitionLearnsTheDepthOnABreathingPatient) {
     }
   }
 }
+
+// A move while the wiggle runs on a fast, deep breath (campaign seed 7 case 92: 8.7 mm
+// vertical at 2.03 s, the first estimate 40.5 mm long, "arriba" at 1 s during the acquisition):
+// the correction ran at its speed cap and its request turned round at every PI sample, the
+// planner's speed going from +cap to -cap at once, and d1 reversed at full duty (saturated twice,
+// motor speed 0.90 of the limit).  The step of that speed is limited whenever the cap binds, in a
+// move as in a hold: no saturation (peak 0.69).
+TEST(ErmLivingPatient, AMoveOnAFastDeepBreathDoesNotSaturateD1) {
+  json s = Base(12.0, 40.5);
+  s.erase("initial");
+  s.erase("fulcrum_mm");
+  s["placement"] = {{"rho_mm", {170.0, 230.0}}};
+  s["seed"] = 650424;
+  json br = Breathing(8.74, 2.03);
+  br["phase_deg"] = 85.4;
+  s["breathing"] = br;
+  s["metrics"]["settle_band_deg"] = 0.3;
+  s["commands"] = {Word(1.0, "arriba"), Word(5.59, "right")};
+  const json j = Run(s);
+  CheckSafe(j, "a move on a fast, deep breath");
+  CHECK_TRUE(Num(j, "peak_speed_fraction") <= 0.8);
+}
