@@ -51,7 +51,9 @@ bool ErmController::Init() {
        f.angle_noise_rad >= 0.0F && f.position_noise_mm > 0.0F && f.motion_time_constant_s > 0.0F &&
        f.jump_floor_mm >= 0.0F && f.gate_sigma > 0.0F && f.sigma_along_max_mm >= f.sigma0_along_mm &&
        f.excursion_time_constant_s > 0.0F && f.margin_sigmas >= 0.0F && f.lockin_window_taper >= 0.0F &&
-       f.lockin_window_taper <= 0.5F && c.correction_speed_fraction > 0.0F &&
+       f.lockin_window_taper <= 0.5F && f.jump_holdoff_s >= 0.0F && f.motion_observed_min_s >= 0.0F &&
+       f.unobserved_excursion_mm >= 0.0F && c.correction_reversal_step_fraction > 0.0F &&
+       c.correction_speed_fraction > 0.0F &&
        c.correction_speed_fraction <= 1.0F && c.correction_speed_step_fraction > 0.0F && c.reach_edge_rad >= 0.0F && c.reach_edge_mm >= 0.0F &&
        c.reach_edge_rad < 0.25F * (r.theta2_max_rad - r.theta2_min_rad) && c.max_tracking_error_rad > 0.0F && c.max_following_error_mm > 0.0F &&
        c.acquire_turn_rad > 0.0F && c.acquire_period_s > 0.0F && c.acquire_cycles >= 1 && c.acquire_taper_fraction > 0.0F && c.acquire_taper_fraction <= 0.5F &&
@@ -682,11 +684,12 @@ void ErmController::PiSample(const ErmInputs& in) {
   // that turns round (a correction at the cap that overshoots, the end of a knock's
   // correction) would reverse the drives in one step, +cap to -cap, which saturates d1.
   // The step of that speed is limited too, to what a move's start asks of the drives: in a
-  // hold, and wherever the speed cap binds (now or at the last sample), in a move as in the
-  // wiggle: a wiggle on a knock's correction runs into the cap and turns round there, and so
-  // does a move's request on a fast, deep breath (8.7 mm at 2 s: +cap to -cap at every PI
-  // sample, d1 reversed at full duty and saturated).  A free move or wiggle is left alone (a
-  // move keeps its dead-beat response): the dead-beat PI's answer to the encoders' noise steps the speed by up to
+  // hold, and during the wiggle where the speed cap binds (now or at the last sample: a
+  // wiggle on a knock's correction runs into the cap and turns round there).  In a move at the
+  // cap only a reversal is limited (correction_reversal_step_fraction): on a fast, deep breath
+  // (8.7 mm at 2 s) its request went +cap to -cap at every PI sample and d1 reversed at full
+  // duty, saturated; the hold's limit there cost the lock-in its depth in 8 of 2,400 campaign
+  // cases.  A free move or wiggle is left alone (a move keeps its dead-beat response): the dead-beat PI's answer to the encoders' noise steps the speed by up to
   // ~0.4 v_max, and clipping that costs the lock-in its depth (tried: campaign 1,158 ->
   // 1,101 of 1,200).
   float limited_request[kAxes];
@@ -697,8 +700,12 @@ void ErmController::PiSample(const ErmInputs& in) {
     const float d = limited_request[i] - a.arc_requested_mm;
     step2 += d * d;
   }
-  const float step_cap = config_.correction_speed_step_fraction * workspace_.v_max_mm_s * s.tau_s;
-  const bool step_applies = (s.mode == ErmMode::kHold && !s.lockin.active) || speed_limited || s.speed_capped_last;
+  const bool calm_hold = s.mode == ErmMode::kHold && !s.lockin.active;
+  const bool acquire_capped = s.mode == ErmMode::kAcquire && (speed_limited || s.speed_capped_last);
+  const float step_fraction = calm_hold || acquire_capped ? config_.correction_speed_step_fraction
+                                                          : config_.correction_reversal_step_fraction;
+  const float step_cap = step_fraction * workspace_.v_max_mm_s * s.tau_s;
+  const bool step_applies = calm_hold || speed_limited || s.speed_capped_last;
   const bool step_limited = step_applies && step2 > step_cap * step_cap;
   s.speed_capped_last = speed_limited;
   const float ks = step_limited ? step_cap / std::sqrt(step2) : 1.0F;

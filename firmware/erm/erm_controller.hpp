@@ -90,6 +90,9 @@ struct ErmControllerConfig {
   bool servo_lag_compensation = true;
   float correction_speed_fraction = 0.8F;  // cap on the planner's wrist speed, of v_max (eq. 20)
   float correction_speed_step_fraction = 0.4F;  // cap on its change at one PI sample, of v_max
+  // In a move at the speed cap (with or without the wiggle) only a reversal is limited: the
+  // request turning round from +cap to -cap (a step of 1.6 v_max) on a fast, deep breath.
+  float correction_reversal_step_fraction = 1.0F;
   // Moves (and the targets they may go to) keep this far inside the joint ranges: a move whose
   // planned point reaches this edge stops with the arm still inside the ranges by the servo's
   // lag, holds there and is refused (Refusal::kIkUnreachable), where the hard range would be a

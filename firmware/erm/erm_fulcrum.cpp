@@ -118,6 +118,10 @@ FulcrumResult FulcrumObserve(const FulcrumConfig& c, FulcrumState* s, const Vec3
         const float whole = 2.0F * s->excursion_mm * s->excursion_mm;
         if (patient < whole) patient = whole;
         const float sv = h * h * s->var_mm2 + sensor + patient;
+        // A knock on a patient not yet watched: weigh the window as if the patient breathed
+        // unobserved_excursion_mm (the gates keep what was seen).
+        const float unknown = 2.0F * c.unobserved_excursion_mm * c.unobserved_excursion_mm;
+        const float sv_gain = s->motion_unknown && patient < unknown ? sv - patient + unknown : sv;
         s->last_innovation_mm = innovation;
         // A wrong depth moves the wrist along the turn only; what moved across it was the
         // fulcrum.
@@ -135,7 +139,7 @@ FulcrumResult FulcrumObserve(const FulcrumConfig& c, FulcrumState* s, const Vec3
           s->since_jump_s = 0.0F;
           result = FulcrumResult::kJump;
         } else {
-          const float k = s->var_mm2 * h / sv;
+          const float k = s->var_mm2 * h / sv_gain;
           s->rho_mm += k * innovation;
           s->var_mm2 *= (1.0F - k * h);
           ++s->updates;
@@ -155,6 +159,7 @@ FulcrumResult FulcrumObserve(const FulcrumConfig& c, FulcrumState* s, const Vec3
     // make every later window and lock-in expect a breath of the knock's size).
     s->f_hold_mean = Add(s->f_hold_mean, step);
   } else if (robot_holding) {
+    s->held_s += dt_s;
     const float k_m = dt_s / (c.motion_time_constant_s + dt_s);
     s->speed_var_mm2_s2 += k_m * (step2 / (dt_s * dt_s) - s->speed_var_mm2_s2);
     s->f_hold_mean = Add(s->f_hold_mean, Scale(Sub(f_new, s->f_hold_mean), k_m));
@@ -165,6 +170,8 @@ FulcrumResult FulcrumObserve(const FulcrumConfig& c, FulcrumState* s, const Vec3
   const float dev = Norm(AcrossPart(Sub(f_new, s->f_hold_mean), n));
   const float decay = std::exp(-dt_s / c.excursion_time_constant_s);
   s->excursion_mm = dev > s->excursion_mm * decay ? dev : s->excursion_mm * decay;
+  if (result == FulcrumResult::kJump && s->held_s < c.motion_observed_min_s) s->motion_unknown = true;
+  if (s->held_s >= c.motion_observed_min_s) s->motion_unknown = false;
 
   // Bounds: plausible range, variance floor and cap.
   if (s->rho_mm < c.rho_min_mm || s->rho_mm > c.rho_max_mm) {

@@ -69,6 +69,13 @@ struct FulcrumConfig {
   // window (a 7.6 mm knock over 0.17 s during a beta move: two samples flagged, the remaining
   // 3.6 mm in the next window taught rho 21 mm long with sigma 6 mm).
   float jump_holdoff_s = 0.3F;
+  // The patient's motion level is learnt while the robot holds.  A knock with less than
+  // motion_observed_min_s of hold seen since the start leaves the windows after it with no idea
+  // how the patient breathes (a 9.4 mm breath taken for 0.9 mm: two windows of a beta move read
+  // the breath as 55 mm of depth); then the windows are weighed (not gated) as if the patient
+  // breathed this much until a hold has shown what it does.
+  float motion_observed_min_s = 2.0F;
+  float unobserved_excursion_mm = 5.0F;
   float window_turn_rad = 0.01F;     // desired turn that closes a window (0.57 deg)
   float window_max_s = 2.0F;         // a window older than this is dropped
   float sigma_along_max_mm = 80.0F;  // cap on the along-axis standard deviation
@@ -116,6 +123,8 @@ struct FulcrumState {
   float rho_since_ref_mm = 0.0F;       // time updates since the window start
   float window_age_s = 0.0F;
   float since_jump_s = 1e9F;           // since the last jump (jump_holdoff_s)
+  float held_s = 0.0F;                 // holding time seen since the start (motion_observed_min_s)
+  bool motion_unknown = false;         // knocked before the patient's motion level was seen
   bool have_prev = false;
   bool have_ref = false;               // a window is open (needs a desired direction)
   float last_innovation_mm = 0.0F;

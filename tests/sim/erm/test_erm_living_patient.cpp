@@ -36,6 +36,26 @@ json Target(double t, const char* key, double value, bool relative = false) {
 
 json Word(double t, const char* w) { return json{{"time_s", t}, {"type", "voice"}, {"word", w}}; }
 
+// A campaign case's scenario (tools/campaign --case K --seed S --print): its random placement
+// (rho 170-230 mm, drawn from seed), first error, breath and settle band.
+json CampaignCase(double duration_s, double first_error_mm, int seed, const json& breathing) {
+  json s = Base(duration_s, first_error_mm);
+  s.erase("initial");
+  s.erase("fulcrum_mm");
+  s["placement"] = {{"rho_mm", {170.0, 230.0}}};
+  s["seed"] = seed;
+  s["breathing"] = breathing;
+  s["metrics"]["settle_band_deg"] = 0.3;
+  return s;
+}
+
+json BreathingAt(double amp_mm, double period_s, const json& direction, double phase_deg) {
+  json b = Breathing(amp_mm, period_s);
+  b["direction"] = direction;
+  b["phase_deg"] = phase_deg;
+  return b;
+}
+
 json Run(const json& scenario) {
   erm_sim::RunOptions o;
   o.time_tasks = false;
@@ -195,20 +215,27 @@ TEST(ErmLivingPatient, AcquisitionLearnsTheDepthOnABreathingPatient) {
 // vertical at 2.03 s, the first estimate 40.5 mm long, "arriba" at 1 s during the acquisition):
 // the correction ran at its speed cap and its request turned round at every PI sample, the
 // planner's speed going from +cap to -cap at once, and d1 reversed at full duty (saturated twice,
-// motor speed 0.90 of the limit).  The step of that speed is limited whenever the cap binds, in a
-// move as in a hold: no saturation (peak 0.69).
+// motor speed 0.90 of the limit).  In a move at the cap a reversal of that speed is limited
+// (to 1.0 v_max): no saturation (peak 0.77).
 TEST(ErmLivingPatient, AMoveOnAFastDeepBreathDoesNotSaturateD1) {
-  json s = Base(12.0, 40.5);
-  s.erase("initial");
-  s.erase("fulcrum_mm");
-  s["placement"] = {{"rho_mm", {170.0, 230.0}}};
-  s["seed"] = 650424;
-  json br = Breathing(8.74, 2.03);
-  br["phase_deg"] = 85.4;
-  s["breathing"] = br;
-  s["metrics"]["settle_band_deg"] = 0.3;
+  json s = CampaignCase(12.0, 40.5, 650424, BreathingAt(8.74, 2.03, {0.0, 0.0, 1.0}, 85.4));
   s["commands"] = {Word(1.0, "arriba"), Word(5.59, "right")};
   const json j = Run(s);
   CheckSafe(j, "a move on a fast, deep breath");
-  CHECK_TRUE(Num(j, "peak_speed_fraction") <= 0.8);
+  CHECK_TRUE(Num(j, "peak_speed_fraction") <= 0.85);  // 0.90 before
+}
+
+// A knock during the first acquisition on a patient breathing 9.4 mm whom the robot has held
+// for only 0.5 s (campaign seed 2 case 6): the patient's motion level, learnt while holding,
+// was 0.9 mm, and the beta move's windows after the knock read the breath as depth (rho 55 mm
+// long in two windows, 76 mm RMS while breathing).  A knock before 2 s of hold weighs the
+// windows as if the patient breathed 5 mm until a hold shows what it does.
+TEST(ErmLivingPatient, AKnockBeforeThePatientWasWatchedTeachesNoBreathAsDepth) {
+  json s = CampaignCase(13.28, 14.1, 457833, BreathingAt(9.36, 5.27, {1.0, 0.0, 0.3}, 54.9));
+  s["commands"] = {Target(1.0, "beta_deg", 5.92, true)};
+  s["bumps"] = {{{"time_s", 3.28}, {"displacement_mm", {2.33, -10.41, 6.82}}, {"rise_time_s", 0.0}}};
+  const json j = Run(s);
+  CheckSafe(j, "a knock before the patient was watched");
+  std::printf(" | rho rms breathing %.2f mm", Num(j, "rms_rho_error_breathing_mm"));
+  CHECK_TRUE(Num(j, "rms_rho_error_breathing_mm") <= 3.0);
 }

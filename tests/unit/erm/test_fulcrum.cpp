@@ -232,9 +232,11 @@ TEST(ErmFulcrum, AKnockRampedDuringAMoveTeachesNoDepth) {
   // 7.6 mm knock over 0.17 s, rho taught 21 mm long with sigma 6 mm).  With the hold-off no
   // window teaches until the ramp is over: the depth is never thrown past its first error and
   // the uncertainty covers what is left.
+  double knock_along = 0.0;
   auto run = [&](float holdoff_s, double mm, double rise_s, double first) {
     cfg = erm::FulcrumConfig{};
     cfg.jump_holdoff_s = holdoff_s;
+    cfg.unobserved_excursion_mm = 0.0F;  // the hold-off alone (no hold was seen before the knock)
     scene = Scene{};
     scene.counts = 16384;  // the virtual board's wrist encoders
     scene.jump = {mm, -0.15 * mm, -0.03 * mm};
@@ -252,6 +254,8 @@ TEST(ErmFulcrum, AKnockRampedDuringAMoveTeachesNoDepth) {
       scene.Read(t, planned.WristFor(t, a, b, rho), &w, &n);
       erm::FulcrumObserve(cfg, &st, w, n, Desired(a, b), static_cast<float>(kT), erm::FulcrumMotion::kCommanded);
     }
+    const Vec3<double> nd{n.x, n.y, n.z};
+    knock_along = std::fabs(erm::Dot(scene.jump, nd));  // unobservable: no line shows it
     return ErrorsOf(st, scene.Fulcrum(t), n).along;
   };
   int thrown_without = 0;
@@ -259,10 +263,10 @@ TEST(ErmFulcrum, AKnockRampedDuringAMoveTeachesNoDepth) {
     for (double rise : {0.1, 0.17, 0.3}) {
       for (double first : {-47.0, 40.0}) {
         const double e = run(0.3F, mm, rise, first);
-        CHECK_TRUE(std::fabs(e) <= std::fabs(first));          // never thrown further
-        CHECK_TRUE(std::fabs(e) <= 3.0 * st.sigma_along_mm);   // honest about what is left
+        CHECK_TRUE(std::fabs(e) <= std::fabs(first) + knock_along);  // never thrown further
+        CHECK_TRUE(std::fabs(e) <= 3.0 * st.sigma_along_mm);         // honest about what is left
         const double e0 = run(0.0F, mm, rise, first);
-        if (std::fabs(e0) > 3.0 * st.sigma_along_mm || std::fabs(e0) > std::fabs(first)) ++thrown_without;
+        if (std::fabs(e0) > 3.0 * st.sigma_along_mm || std::fabs(e0) > std::fabs(first) + knock_along) ++thrown_without;
       }
     }
   }
