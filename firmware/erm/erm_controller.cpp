@@ -689,9 +689,9 @@ void ErmController::PiSample(const ErmInputs& in) {
   // cap only a reversal is limited (correction_reversal_step_fraction): on a fast, deep breath
   // (8.7 mm at 2 s) its request went +cap to -cap at every PI sample and d1 reversed at full
   // duty, saturated; the hold's limit there cost the lock-in its depth in 8 of 2,400 campaign
-  // cases.  A free move or wiggle is left alone (a move keeps its dead-beat response): the dead-beat PI's answer to the encoders' noise steps the speed by up to
-  // ~0.4 v_max, and clipping that costs the lock-in its depth (tried: campaign 1,158 ->
-  // 1,101 of 1,200).
+  // cases.  A free move or wiggle is left alone (a move keeps its dead-beat response): the
+  // dead-beat PI's answer to the encoders' noise steps the speed by up to ~0.4 v_max, and
+  // clipping that costs the lock-in its depth (tried: campaign 1,158 -> 1,101 of 1,200).
   float limited_request[kAxes];
   float step2 = 0.0F;
   for (int i = 0; i < kAxes; ++i) {

@@ -250,10 +250,6 @@ float SigmaOf(const FulcrumConfig& c, const FulcrumLockInSums& s, float rho_bar,
   return std::sqrt(breath * breath + noise * noise);
 }
 
-}  // namespace
-
-namespace {
-
 // Adds the held sample to the sums, standing for time_s of the acquisition.
 void AccumulateHeld(FulcrumLockIn* l, float time_s) {
   const FulcrumLockIn::Held& h = l->held;

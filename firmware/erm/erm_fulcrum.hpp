@@ -221,13 +221,13 @@ void FulcrumLockInBegin(const FulcrumConfig& c, FulcrumLockIn* l, const Vec3<flo
 // desired optic direction (never a measurement), rho_filter_mm the filter's rho after this
 // sample's FulcrumObserve (during an acquisition it only follows the time updates, so its
 // changes are the in/out motion: what refers rhobar, a weighted mean of the depth over the
-// window, to the depth at the end).  Each sample weighs its window value times the
-// time it stands for (the trapezoidal rule: half the interval on each side), so the sums are
-// integrals over time whatever the sampling: the controller's PI samples
-// every T but also at once when a command arrives, and counted unweighted, one extra sample near
-// a peak of the wiggle gave the instrument a mean (sum w z of 0.003 against 0.0005), through
-// which the breath across the optic leaked into N (an "out" word during the acquisition on a
-// patient breathing 8.6 mm put the depth 24 mm short).
+// window, to the depth at the end).  Each sample weighs its window value times the time it
+// stands for (the trapezoidal rule: half the interval on each side), so the sums are integrals
+// over time whatever the sampling: the controller's PI samples every T but also at once when a
+// command arrives, and counted unweighted, one extra sample near a peak of the wiggle gave the
+// instrument a mean (sum w z of 0.003 against 0.0005), through which the breath across the
+// optic leaked into N (an "out" word during the acquisition on a patient breathing 8.6 mm put
+// the depth 24 mm short).
 void FulcrumLockInSample(FulcrumLockIn* l, const Vec3<float>& w, const Vec3<float>& n,
                          const Vec3<float>& dn_instrument, float u, float dt_s, float rho_filter_mm);
 // Ends the acquisition: on a clean result (the turn followed the instrument, the two halves
