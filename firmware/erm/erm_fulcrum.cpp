@@ -200,9 +200,10 @@ float FulcrumLockInSigma(float leakage, float excursion_mm, float turn_rms_rad, 
 }
 
 void FulcrumLockInBegin(const FulcrumConfig& c, FulcrumLockIn* l, const Vec3<float>& w, const Vec3<float>& n) {
-  const uint16_t inconsistent = l->inconsistent;
+  const uint16_t inconsistent = l->inconsistent, refused = l->refused;
   *l = FulcrumLockIn{};
   l->inconsistent = inconsistent;
+  l->refused = refused;
   l->active = true;
   l->window_taper = c.lockin_window_taper;
   l->w0 = w;
@@ -268,8 +269,10 @@ void AccumulateHeld(FulcrumLockIn* l, float time_s) {
 
 void FulcrumLockInSample(FulcrumLockIn* l, const Vec3<float>& w, const Vec3<float>& n,
                          const Vec3<float>& dn_instrument, float u, float dt_s, float rho_filter_mm) {
-  if (!l->active || !FiniteVec(w) || !FiniteVec(n) || !FiniteVec(dn_instrument) || !std::isfinite(u) ||
-      !(dt_s > 0.0F) || !std::isfinite(dt_s) || !std::isfinite(rho_filter_mm)) {
+  if (!l->active) return;
+  if (!FiniteVec(w) || !FiniteVec(n) || !FiniteVec(dn_instrument) || !std::isfinite(u) || !(dt_s > 0.0F) ||
+      !std::isfinite(dt_s) || !std::isfinite(rho_filter_mm)) {
+    ++l->refused;  // changes nothing
     return;
   }
   if (l->samples == 0) l->rho_filter0_mm = rho_filter_mm;

@@ -208,6 +208,7 @@ struct FulcrumLockIn {
   float rho_filter0_mm = 0.0F;    // the filter's rho at the first sample
   uint16_t samples = 0;
   uint16_t inconsistent = 0;  // results refused because the halves disagreed
+  uint16_t refused = 0;       // samples refused: non-finite input or a non-positive interval
 };
 
 // The lock-in's standard deviation for a wiggle of RMS turn turn_rms_rad against a fulcrum

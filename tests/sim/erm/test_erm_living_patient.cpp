@@ -239,3 +239,17 @@ TEST(ErmLivingPatient, AKnockBeforeThePatientWasWatchedTeachesNoBreathAsDepth) {
   std::printf(" | rho rms breathing %.2f mm", Num(j, "rms_rho_error_breathing_mm"));
   CHECK_TRUE(Num(j, "rms_rho_error_breathing_mm") <= 3.0);
 }
+
+// An "out" word during the acquisition on a patient breathing 8.6 mm at 4.3 s (campaign seed 4
+// case 52): the PI samples at once when a command arrives, and the lock-in, counting samples
+// rather than the time each stands for, gave its instrument a mean through which the breath
+// leaked (8.8 mm RMS while breathing).  Weighed by time: 0.84 mm.
+TEST(ErmLivingPatient, AWordDuringTheAcquisitionLeaksNoBreathIntoTheDepth) {
+  json s = CampaignCase(12.0, 2.9, 182912, BreathingAt(8.56, 4.31, {0.0, 1.0, 0.3}, 47.6));
+  s["commands"] = {Word(1.0, "right"), Word(4.64, "out")};
+  const json j = Run(s);
+  CheckSafe(j, "a word during the acquisition");
+  std::printf(" | rho rms breathing %.2f mm", Num(j, "rms_rho_error_breathing_mm"));
+  CHECK_TRUE(j["breathing_hold_samples"].get<int>() > 0);
+  CHECK_TRUE(Num(j, "rms_rho_error_breathing_mm") <= 1.5);
+}

@@ -464,6 +464,24 @@ TEST(ErmFulcrum, LockInWeighsItsSamplesByTimeSoThatExtraSamplesLeakNoBreath) {
   CHECK_TRUE(worst_counted > 10.0 * worst_time);  // what the weighting removes
 }
 
+TEST(ErmFulcrum, LockInRefusesBadSamplesCountedAndChangesNothing) {
+  erm::FulcrumLockIn l;
+  const Vec3<float> w0{500.0F, 0.0F, 300.0F}, n0{-0.7F, 0.0F, 0.714F}, dn{0.0F, 0.001F, 0.0F};
+  erm::FulcrumLockInBegin(cfg, &l, w0, n0);
+  erm::FulcrumLockInSample(&l, w0, n0, dn, 0.1F, 0.06F, 200.0F);
+  const erm::FulcrumLockIn before = l;
+  const float nan = std::nanf("");
+  erm::FulcrumLockInSample(&l, Vec3<float>{nan, 0.0F, 0.0F}, n0, dn, 0.2F, 0.06F, 200.0F);
+  erm::FulcrumLockInSample(&l, w0, n0, Vec3<float>{0.0F, nan, 0.0F}, 0.2F, 0.06F, 200.0F);
+  erm::FulcrumLockInSample(&l, w0, n0, dn, 0.2F, 0.0F, 200.0F);   // no time passed
+  erm::FulcrumLockInSample(&l, w0, n0, dn, 0.2F, -0.06F, 200.0F);
+  erm::FulcrumLockInSample(&l, w0, n0, dn, 0.2F, 0.06F, nan);
+  CHECK_EQUAL(5u, static_cast<unsigned>(l.refused));
+  CHECK_EQUAL(static_cast<unsigned>(before.samples), static_cast<unsigned>(l.samples));
+  DOUBLES_EQUAL(before.whole.weights, l.whole.weights, 0.0);
+  DOUBLES_EQUAL(before.held.dt_s, l.held.dt_s, 0.0);
+}
+
 TEST(ErmFulcrum, LockInRefusesAKnockDuringTheAcquisition) {
   // A 3 mm step of the fulcrum across the optic at 2 s, the patient otherwise still: the halves
   // disagree and the depth is not taken (the estimate keeps its first guess and its sigma).
